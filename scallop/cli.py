@@ -1,0 +1,138 @@
+"""Command line: ``scallop simulate``, ``scallop scenarios``.
+
+Errors in the input end the process with status 2 and one line naming the offending key and
+value, before any computation.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .params import ParameterError, RunParams, apply_overrides, parse_assignment
+
+EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="scallop",
+        description="Two-link microscallop in a Carreau fluid: simulate the paper's scenarios.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    sim = sub.add_parser(
+        "simulate", help="run one scenario and write its trajectory",
+        description="Run a paper scenario (or a variation of it) and write the trajectory as "
+        "Parquet. Prints: displacement [um], axial displacement [um], mean speed [um/s], status.",
+    )
+    sim.add_argument("--scenario", default="asymmetric",
+                     help="paper scenario to start from (see `scallop scenarios`); "
+                     "default: asymmetric")
+    sim.add_argument("--config", type=Path, metavar="PARAMS.yaml",
+                     help="YAML with sections geometry, fluid, drive, initial, solver; "
+                     "applied after the scenario, before --set")
+    sim.add_argument("--set", dest="assignments", action="append", default=[],
+                     metavar="KEY=VALUE",
+                     help="override one parameter, units in the key, e.g. fluid.n=0.2, "
+                     "drive.period_s=6, drive.tau_close_N_m=zero_mean, solver.t_end_s=20; "
+                     "repeatable")
+    sim.add_argument("--out", type=Path, required=True, metavar="PATH.parquet",
+                     help="trajectory file to write (atomically)")
+    sim.add_argument("--rrd", type=Path, metavar="PATH.rrd",
+                     help="also write a Rerun recording of the run")
+
+    sub.add_parser("scenarios", help="list the paper scenarios and their parameters",
+                   description="List the five paper scenarios with their parameters.")
+    return parser
+
+
+def _load_params(args) -> RunParams:
+    from .scenarios import scenario_params
+
+    overrides = dict(parse_assignment(a) for a in args.assignments)
+    params = scenario_params(args.scenario)
+    if args.config is not None:
+        import yaml
+
+        try:
+            text = args.config.read_text()
+        except OSError as err:
+            raise ParameterError("--config", str(args.config), f"cannot be read ({err.strerror})")
+        data = yaml.safe_load(text) or {}
+        if not isinstance(data, dict):
+            raise ParameterError("--config", str(args.config), "must hold a mapping of sections")
+        merged = params.to_dict()
+        for section, values in data.items():
+            if isinstance(values, dict):
+                merged = apply_overrides(merged, {f"{section}.{k}": v for k, v in values.items()})
+            else:
+                merged[section] = values
+        params = RunParams.from_dict(merged)
+    return params.with_overrides(overrides)
+
+
+def _simulate(args) -> int:
+    if args.out.suffix != ".parquet":
+        raise ParameterError("--out", str(args.out), "must end in .parquet")
+    params = _load_params(args)
+    # Heavy imports only once the input is known to be good.
+    from ._jax import enable_compilation_cache
+    from .io import write_trajectory
+    from .metrics import run_metrics, summary_line
+    from .simulate import simulate
+
+    enable_compilation_cache()
+    traj = simulate(params)
+    metrics = run_metrics(traj)
+    write_trajectory(args.out, traj, metrics)
+    if args.rrd is not None:
+        from .recording import write_recording
+
+        write_recording(args.rrd, traj, application_id="scallop", recording_id=args.scenario)
+    print(summary_line(args.scenario, metrics))
+    return 0
+
+
+def _scenarios() -> int:
+    from .scenarios import SCENARIOS, scenario_params
+
+    base = RunParams()
+    for name, (changes, claim) in SCENARIOS.items():
+        p = scenario_params(name)
+        print(f"{name}: {', '.join(f'{k}={v}' for k, v in changes.items())}  "
+              f"(paper: {claim})")
+        print(f"    fluid: mu0_Pa_s={p.fluid.mu0_Pa_s} n={p.fluid.n} lambda_s={p.fluid.lambda_s}"
+              f" mu_inf_Pa_s={p.fluid.mu_inf_Pa_s}")
+        d = p.drive
+        print(f"    drive: torque period_s={d.period_s} opening_fraction={d.opening_fraction} "
+              f"tau_open_N_m={d.tau_open_N_m} tau_close_N_m={d.tau_close_N_m}")
+        print(f"    initial: theta_rad={p.initial.theta_rad} alpha_rad={p.initial.alpha_rad}; "
+              f"t_end_s={p.solver.t_end_s}")
+    g = base.geometry
+    print(f"geometry (all): L={g.length_1_m} m, h={g.thickness_1_m} m, m={g.mass_1_kg} kg, "
+          f"k={g.wave_number_per_m} 1/m")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "simulate":
+            return _simulate(args)
+        return _scenarios()
+    except ParameterError as err:
+        print(f"scallop: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Exception as err:  # noqa: BLE001 - one line for the user, not a traceback
+        from .simulate import SimulationError
+
+        if isinstance(err, SimulationError):
+            print(f"scallop: simulation failed: {err}", file=sys.stderr)
+            return EXIT_FAILED
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,142 @@
+"""The compiled integrator: diffrax with PID step control, the stroke switches as ``jump_ts``
+(stepped onto, never across), and the ``collided`` event.
+
+All physical parameters enter as traced arrays, so one program serves every parameter value
+of a given array layout (output rows, padded cycle and switch counts, quadrature nodes).
+Programs are kept per process, and, when the compilation cache is on, exported to disk
+(``jax.export``) so that a new process neither traces nor compiles them again: tracing
+diffrax costs about a second, compiling it two to three.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from functools import lru_cache, partial
+from pathlib import Path
+from typing import Callable, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from . import _jax  # noqa: F401  (float64, EQX_ON_ERROR)
+from .drive import Gait, SquareWave
+from .fluid import Medium, Quadrature
+from .geometry import Links
+from .motion import Model, alpha_margin, diagnose, state_scale, vector_field
+
+#: Names of the program's outputs, in order.
+OUTPUTS = ("ts", "ys", "torque_N_m", "input_power_W", "dissipation_W", "kinetic_energy_J",
+           "carreau_factor_min", "carreau_factor_max", "collided", "max_steps_reached",
+           "failed", "steps")
+METHODS = ("dopri8", "tsit5", "kvaerno5")
+
+
+class ProgramKey(NamedTuple):
+    """What fixes a compiled program: everything static, nothing physical."""
+
+    kind: str  #: 'torque' or 'prescribed'
+    method: str  #: integrator
+    max_steps: int
+    nodes: int  #: quadrature nodes per link
+    n_save: int  #: save instants (sorted output rows and cycle starts)
+    n_jump: int  #: padded stroke switches
+
+
+def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, atol):
+    """Integrate from t = 0 to t_end, saving at ts_save (non-decreasing) and at the final
+    instant (the collision time if the links collide). Returns the arrays of OUTPUTS."""
+    import diffrax
+    import optimistix as optx
+
+    solvers = {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5, "kvaerno5": diffrax.Kvaerno5}
+    scale = state_scale(model)
+    controller = diffrax.ClipStepSizeController(
+        diffrax.PIDController(rtol=rtol, atol=atol), jump_ts=jump_ts
+    )
+    event = diffrax.Event(alpha_margin, root_finder=optx.Newton(rtol=1e-12, atol=1e-12))
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(vector_field(key.kind)),
+        solvers[key.method](),
+        t0=0.0,
+        t1=t_end,
+        dt0=None,
+        y0=y0 / scale,
+        args=(model, drive, scale),
+        saveat=diffrax.SaveAt(ts=ts_save, t1=True),
+        stepsize_controller=controller,
+        event=event,
+        max_steps=key.max_steps,
+        throw=False,
+    )
+    ys, diag = jax.vmap(partial(diagnose, key.kind, model, drive))(sol.ts, sol.ys * scale)
+    results = diffrax.RESULTS
+    return (
+        sol.ts, ys, *diag,
+        sol.result == results.event_occurred,
+        sol.result == results.max_steps_reached,
+        (sol.result != results.successful) & (sol.result != results.event_occurred),
+        sol.stats["num_steps"],
+    )
+
+
+def example_arguments(key: ProgramKey):
+    """Arguments of the right shapes and dtypes for ``key`` (values irrelevant)."""
+    f64 = lambda *shape: jnp.zeros(shape)  # noqa: E731
+    links = Links(f64(2), f64(2), f64(2), f64())
+    model = Model(links, Medium(f64(), f64(), f64(), f64()), Quadrature(f64(key.nodes), f64(key.nodes)))
+    if key.kind == "torque":
+        drive = SquareWave(f64(key.n_jump), f64(), f64())
+    else:
+        drive = Gait(f64(), f64(), f64(), f64())
+    return (model, drive, f64(10), f64(), f64(key.n_save), f64(key.n_jump), f64(), f64())
+
+
+def _export_path(key: ProgramKey) -> Path | None:
+    """Where the exported program lives, or None if the compilation cache is off."""
+    cache = jax.config.jax_compilation_cache_dir
+    if not cache:
+        return None
+    from . import __version__
+
+    ident = repr((__version__, jax.__version__, os.environ.get("EQX_ON_ERROR"), tuple(key)))
+    digest = hashlib.sha256(ident.encode()).hexdigest()[:20]
+    return Path(cache) / f"scallop-solve-{key.kind}-{digest}.jaxexport"
+
+
+@lru_cache(maxsize=32)
+def program(key: ProgramKey) -> Callable:
+    """The compiled integrator for ``key``: call it with the arguments of
+    ``example_arguments(key)`` (any values); it returns the arrays of OUTPUTS."""
+    treedef = jax.tree.structure(example_arguments(key))
+
+    def flat(*leaves):
+        return _solve(key, *jax.tree.unflatten(treedef, leaves))
+
+    path = _export_path(key)
+    if path is None:
+        run = jax.jit(flat)
+        return lambda *args: run(*jax.tree.leaves(args))
+    if path.exists():
+        exported = jax.export.deserialize(bytearray(path.read_bytes()))
+    else:
+        specs = [jax.ShapeDtypeStruct(leaf.shape, leaf.dtype)
+                 for leaf in jax.tree.leaves(example_arguments(key))]
+        exported = jax.export.export(jax.jit(flat))(*specs)
+        _write_atomic(path, exported.serialize())
+    run = jax.jit(exported.call)
+    return lambda *args: run(*jax.tree.leaves(args))
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def run_program(key: ProgramKey, *args) -> dict[str, np.ndarray]:
+    """Call the program for ``key`` and return its outputs by name, as numpy arrays."""
+    outputs = program(key)(*args)
+    return {name: np.asarray(value) for name, value in zip(OUTPUTS, outputs)}
+

@@ -1,0 +1,79 @@
+"""Trajectories on disk: one Parquet file per run, written atomically.
+
+Rows are the saved instants; the schema metadata key ``scallop`` holds JSON with the run's
+parameters, metrics, status and the package version. Each column also carries its unit in
+the field metadata key ``unit``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from .simulate import Trajectory
+
+METADATA_KEY = b"scallop"
+
+UNITS = {
+    "time_s": "s", "x_m": "m", "y_m": "m", "theta_rad": "rad", "alpha_rad": "rad",
+    "xdot_m_per_s": "m/s", "ydot_m_per_s": "m/s", "thetadot_rad_per_s": "rad/s",
+    "alphadot_rad_per_s": "rad/s", "torque_N_m": "N m", "input_power_W": "W",
+    "dissipation_W": "W", "kinetic_energy_J": "J", "carreau_factor_min": "1 (dimensionless)",
+    "carreau_factor_max": "1 (dimensionless)", "work_in_J": "J", "dissipated_J": "J",
+}
+
+
+@contextmanager
+def atomic_path(path: str | os.PathLike):
+    """Yield a temporary path beside ``path``; rename it onto ``path`` only if the block
+    succeeds, so a crash never leaves a half-written file under the final name."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    os.chmod(tmp, 0o644)  # mkstemp's 0600 would make results unreadable to collaborators
+    try:
+        yield Path(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def run_record(traj: Trajectory, metrics: dict) -> dict:
+    """The JSON stored with a run."""
+    from . import __version__
+
+    return {
+        "scallop_version": __version__,
+        "status": traj.status,
+        "params": traj.params.to_dict(),
+        "metrics": metrics,
+    }
+
+
+def trajectory_table(traj: Trajectory, metrics: dict) -> pa.Table:
+    fields = [pa.field(name, pa.float64(), metadata={"unit": UNITS[name]}) for name in UNITS]
+    schema = pa.schema(fields, metadata={METADATA_KEY: json.dumps(run_record(traj, metrics))})
+    return pa.Table.from_pydict({name: traj.columns[name] for name in UNITS}, schema=schema)
+
+
+def write_trajectory(path: str | os.PathLike, traj: Trajectory, metrics: dict) -> None:
+    """Write the run to ``path`` (Parquet) atomically."""
+    table = trajectory_table(traj, metrics)
+    with atomic_path(path) as tmp:
+        pq.write_table(table, tmp, compression="zstd")
+
+
+def read_record(path: str | os.PathLike) -> dict:
+    """The JSON record (params, metrics, status, version) of a trajectory file."""
+    metadata = pq.read_schema(path).metadata or {}
+    if METADATA_KEY not in metadata:
+        raise ValueError(f"{path} is not a scallop trajectory (no '{METADATA_KEY.decode()}' metadata)")
+    return json.loads(metadata[METADATA_KEY])

@@ -1,0 +1,34 @@
+"""The paper's five scenarios (section V.A; MODEL.md section 5), as changes to the base case."""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from .params import ParameterError, RunParams
+
+#: name -> (dotted overrides of the base case, the paper's words)
+SCENARIOS: dict[str, tuple[dict[str, Any], str]] = {
+    "symmetric": ({"drive.opening_fraction": 0.5}, "negligible net displacement"),
+    "asymmetric": ({"drive.opening_fraction": 0.75}, "net displacement"),
+    "high_mu0": (
+        {"drive.opening_fraction": 0.75, "fluid.mu0_Pa_s": 0.6},
+        "decreases to around 60 um in 100 s",
+    ),
+    "low_n": (
+        {"drive.opening_fraction": 0.75, "fluid.n": 0.2},
+        "increases to around 200 um in 100 s",
+    ),
+    "long_period": (
+        {"drive.opening_fraction": 0.75, "drive.period_s": 6.0},
+        "greater displacement than T = 4 s",
+    ),
+}
+
+
+def scenario_params(name: str, overrides: Mapping[str, Any] | None = None,
+                    base: RunParams | None = None) -> RunParams:
+    """The named scenario on ``base`` (default: the paper's base case), then ``overrides``."""
+    if name not in SCENARIOS:
+        raise ParameterError("scenario", name, f"unknown scenario; known: {sorted(SCENARIOS)}")
+    changes = {**SCENARIOS[name][0], **dict(overrides or {})}
+    return (base or RunParams()).with_overrides(changes)

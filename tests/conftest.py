@@ -1,0 +1,21 @@
+"""Shared fixtures. The repository root is importable so tests can reach ``benchmarks``,
+the independent NumPy implementation used as a reference."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from scallop.scenarios import scenario_params  # noqa: E402
+from scallop.simulate import simulate  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def asymmetric_run():
+    """The paper's asymmetric scenario, 100 s, balanced closing torque."""
+    return simulate(scenario_params("asymmetric"))
