@@ -50,7 +50,14 @@ def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, ato
     import diffrax
     import optimistix as optx
 
-    solvers = {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5, "kvaerno5": diffrax.Kvaerno5}
+    if key.method == "kvaerno5":
+        # The chord iteration's default contraction test (kappa = 0.01) rejects almost every
+        # step of a light scallop in a strongly shear-thinning fluid, where the drag is far
+        # from linear in the velocity; 0.5 converges and keeps the error within the step's
+        # tolerance (tests/test_scallop_theorem.py).
+        solver = diffrax.Kvaerno5(root_finder=diffrax.VeryChord(rtol=rtol, atol=atol, kappa=0.5))
+    else:
+        solver = {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5}[key.method]()
     scale = state_scale(model)
     controller = diffrax.ClipStepSizeController(
         diffrax.PIDController(rtol=rtol, atol=atol), jump_ts=jump_ts
@@ -58,7 +65,7 @@ def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, ato
     event = diffrax.Event(alpha_margin, root_finder=optx.Newton(rtol=1e-12, atol=1e-12))
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(vector_field(key.kind)),
-        solvers[key.method](),
+        solver,
         t0=0.0,
         t1=t_end,
         dt0=None,
