@@ -47,7 +47,7 @@ def timed_process(args, env):
 
 def main() -> None:
     params = scenario_params("asymmetric")
-    tau_close = resolve_tau_close(params)  # also compiles
+    tau_close, _ = resolve_tau_close(params)  # also compiles
     simulate(params, tau_close)
 
     warm, traj = best_of(lambda: simulate(params, tau_close), 5)

@@ -46,27 +46,34 @@ def atomic_path(path: str | os.PathLike):
             os.unlink(tmp)
 
 
-def run_record(traj: Trajectory, metrics: dict) -> dict:
-    """The JSON stored with a run."""
+def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> dict:
+    """The JSON stored with a run; ``point`` says where it sits in a sweep."""
     from . import __version__
+    from .provenance import code_digest
 
-    return {
+    record = {
         "scallop_version": __version__,
+        "scallop_code": code_digest(),
         "status": traj.status,
         "params": traj.params.to_dict(),
         "metrics": metrics,
     }
+    if point is not None:
+        record["point"] = point
+    return record
 
 
-def trajectory_table(traj: Trajectory, metrics: dict) -> pa.Table:
+def trajectory_table(traj: Trajectory, metrics: dict, point: dict | None = None) -> pa.Table:
     fields = [pa.field(name, pa.float64(), metadata={"unit": UNITS[name]}) for name in UNITS]
-    schema = pa.schema(fields, metadata={METADATA_KEY: json.dumps(run_record(traj, metrics))})
+    record = json.dumps(run_record(traj, metrics, point))
+    schema = pa.schema(fields, metadata={METADATA_KEY: record})
     return pa.Table.from_pydict({name: traj.columns[name] for name in UNITS}, schema=schema)
 
 
-def write_trajectory(path: str | os.PathLike, traj: Trajectory, metrics: dict) -> None:
+def write_trajectory(path: str | os.PathLike, traj: Trajectory, metrics: dict,
+                     point: dict | None = None) -> None:
     """Write the run to ``path`` (Parquet) atomically."""
-    table = trajectory_table(traj, metrics)
+    table = trajectory_table(traj, metrics, point)
     with atomic_path(path) as tmp:
         pq.write_table(table, tmp, compression="zstd")
 
@@ -77,3 +84,43 @@ def read_record(path: str | os.PathLike) -> dict:
     if METADATA_KEY not in metadata:
         raise ValueError(f"{path} is not a scallop trajectory (no '{METADATA_KEY.decode()}' metadata)")
     return json.loads(metadata[METADATA_KEY])
+
+
+def partition_types(root: str | os.PathLike) -> dict[str, str]:
+    """The hive partition columns of the runs tree and their types, in path order:
+    'VARCHAR' for ``sweep``, ``scenario`` and non-numeric values, else 'DOUBLE' (the names
+    duckdb's ``hive_types`` takes)."""
+    values: dict[str, set[str]] = {}
+    files = sorted(Path(root).rglob("*.parquet"))
+    if not files:
+        raise FileNotFoundError(f"no Parquet files under {root}")
+    for file in files:
+        for part in file.relative_to(root).parts[:-1]:
+            key, _, value = part.partition("=")
+            values.setdefault(key, set()).add(value)
+
+    return {key: "DOUBLE" if key not in ("sweep", "scenario") and all(map(_is_number, texts))
+            else "VARCHAR" for key, texts in values.items()}
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def runs_dataset(root: str | os.PathLike):
+    """The runs tree (``results/runs``) as one pyarrow dataset with typed partition columns
+    (pyarrow alone would read the swept parameters as strings). polars infers the same types
+    from the paths: ``pl.scan_parquet("results/runs/**/*.parquet", hive_partitioning=True)``;
+    duckdb needs them spelt out: ``read_parquet('results/runs/**/*.parquet',
+    hive_partitioning = true, hive_types = partition_types('results/runs'))``."""
+    import pyarrow.dataset as ds
+
+    arrow = {"DOUBLE": pa.float64(), "VARCHAR": pa.string()}
+    schema = pa.schema([(k, arrow[t]) for k, t in partition_types(root).items()])
+    files = sorted(str(f) for f in Path(root).rglob("*.parquet"))
+    return ds.dataset(files, format="parquet", partitioning=ds.partitioning(schema, flavor="hive"),
+                      partition_base_dir=str(root))

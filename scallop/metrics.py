@@ -51,6 +51,10 @@ def run_metrics(traj: Trajectory) -> dict[str, float | int | str | None]:
         "lateral_displacement_m": float((end - start) @ _axis(theta0 + math.pi / 2)),
         "mean_speed_m_per_s": displacement / duration if duration > 0 else math.nan,
         "axial_displacement_per_cycle_m": float(per_cycle.mean()) if per_cycle.size else math.nan,
+        # The speed on settled cycles does not depend on where in a cycle the run ends; the
+        # displacement at t_end does, by up to the stroke's excursion.
+        "settled_speed_m_per_s": (float(per_cycle.mean()) / traj.params.drive.period_s
+                                  if per_cycle.size else math.nan),
         "settled_cycles": int(per_cycle.size),
         "energy_per_cycle_J": float(work_cycle.mean()) if work_cycle.size else math.nan,
         "alpha_min_rad": float(np.min(c["alpha_rad"])),
@@ -62,6 +66,7 @@ def run_metrics(traj: Trajectory) -> dict[str, float | int | str | None]:
         "kinetic_energy_change_J": kinetic_change,
         "power_balance_residual": abs(work - dissipated - kinetic_change) / scale,
         "tau_close_N_m": traj.tau_close_N_m,
+        "closing_rule": traj.closing_rule,
         "solver_steps": traj.steps,
     }
 

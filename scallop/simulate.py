@@ -35,6 +35,7 @@ class Trajectory:
 
     params: RunParams  #: the parameters as given (tau_close may be a rule)
     tau_close_N_m: float | None  #: the closing torque used (torque drives) [N m]
+    closing_rule: str  #: how it was chosen: balanced, zero_mean, given, or why not balanced
     columns: dict[str, np.ndarray]  #: one array per output column, units in the names
     cycle_times_s: np.ndarray  #: (c,) starts of the periods reached, 0 included [s]
     cycle_states: np.ndarray  #: (c, 10) state, input work and dissipation at those instants
@@ -92,6 +93,15 @@ class Layout(NamedTuple):
     def for_params(cls, params: RunParams) -> "Layout":
         cycles = int(np.floor(params.solver.t_end_s / params.drive.period_s + 1e-12)) + 1
         return cls(len(output_times(params.solver)), _pad_size(cycles), _pad_size(2 * cycles))
+
+    @classmethod
+    def covering(cls, runs: list[RunParams]) -> "Layout":
+        """One layout large enough for every run with the same output rows (e.g. a period
+        sweep), so that they all use one compiled program."""
+        layouts = {cls.for_params(p) for p in runs}
+        if len({lay.n_out for lay in layouts}) > 1:
+            raise ValueError("runs with different output row counts cannot share a layout")
+        return cls(*(max(values) for values in zip(*layouts)))
 
 
 def _pad(values: np.ndarray, size: int, fill: float) -> np.ndarray:
@@ -153,25 +163,39 @@ def _raw_run(params: RunParams, tau_close_N_m: float | None, t_end_s: float, lay
     )
 
 
+class OpensThrough(SimulationError):
+    """The links open through each other (alpha reaches 2 pi) in the first opening stroke,
+    before any closing torque acts: no closing torque can make the gait periodic."""
+
+
 def balance_residual(params: RunParams, layout: Layout, tau_close_N_m: float) -> float:
     """alpha(2 T) - alpha(T) [rad] for a closing torque; positive means alpha creeps open.
 
     A run that collides within these two periods returns -2 pi (closed through) or +2 pi
     (opened through), which keeps the sign right for the bracketing root solve."""
-    raw = _raw_run(params, tau_close_N_m, 2 * params.drive.period_s, layout)
+    drive = params.drive
+    raw = _raw_run(params, tau_close_N_m, 2 * drive.period_s, layout)
     if raw["collided"]:
-        return -TWO_PI if raw["final"]["ys"][3] < math.pi else TWO_PI
+        opened = raw["final"]["ys"][3] > math.pi
+        if opened and raw["final"]["ts"] <= drive.opening_fraction * drive.period_s:
+            raise OpensThrough(
+                f"alpha reaches 2 pi at t = {raw['final']['ts']:.3f} s, in the first opening "
+                "stroke"
+            )
+        return TWO_PI if opened else -TWO_PI
     alpha = raw["cycles"]["ys"][:, 3]
     return float(alpha[2] - alpha[1])
 
 
-def balanced_tau_close(params: RunParams, xtol_rel: float = 1e-10) -> float:
+def balanced_tau_close(params: RunParams, layout: Layout | None = None,
+                       xtol_rel: float = 1e-10) -> float:
     """The closing torque for which alpha(2 T) = alpha(T) (MODEL.md section 4) [N m].
 
     Brent's method on a bracket grown geometrically from the zero-mean torque; each
-    evaluation integrates two periods with the main run's compiled program."""
+    evaluation integrates two periods with the main run's compiled program. Raises
+    OpensThrough if the first opening stroke already collides."""
     guess = params.drive.zero_mean_tau_close_N_m()
-    residual = partial(balance_residual, params, Layout.for_params(params))
+    residual = partial(balance_residual, params, layout or Layout.for_params(params))
     low = high = guess
     r_low = r_high = residual(guess)
     growth = 1.25
@@ -198,28 +222,38 @@ def balanced_tau_close(params: RunParams, xtol_rel: float = 1e-10) -> float:
     return scipy.optimize.brentq(residual, low, high, xtol=xtol_rel * guess, rtol=1e-14)
 
 
-def resolve_tau_close(params: RunParams) -> float | None:
-    """The numeric closing torque the run uses [N m], or None for a prescribed gait."""
+def resolve_tau_close(params: RunParams, layout: Layout | None = None) -> tuple[float | None, str]:
+    """The numeric closing torque the run uses [N m] (None for a prescribed gait), and how it
+    was chosen. A gait that cannot be balanced because the links open through each other
+    before the first closing stroke gets the zero-mean torque, and the run ends collided."""
     drive = params.drive
     if not isinstance(drive, TorqueDrive):
-        return None
+        return None, "prescribed gait"
     if drive.tau_close_N_m == "balanced":
-        return balanced_tau_close(params)
+        try:
+            return balanced_tau_close(params, layout), "balanced"
+        except OpensThrough as why:
+            return drive.zero_mean_tau_close_N_m(), f"zero_mean (cannot balance: {why})"
     if drive.tau_close_N_m == "zero_mean":
-        return drive.zero_mean_tau_close_N_m()
-    return float(drive.tau_close_N_m)
+        return drive.zero_mean_tau_close_N_m(), "zero_mean"
+    return float(drive.tau_close_N_m), "given"
 
 
-def simulate(params: RunParams, tau_close_N_m: float | None = None) -> Trajectory:
+def simulate(params: RunParams, tau_close_N_m: float | None = None,
+             layout: Layout | None = None) -> Trajectory:
     """Run the model. ``tau_close_N_m`` overrides the closing rule (e.g. an already balanced
-    value, to skip the root solve)."""
+    value, to skip the root solve); ``layout`` (default: the run's own) lets runs of a batch
+    share one compiled program."""
+    layout = layout or Layout.for_params(params)
     if tau_close_N_m is None:
-        tau_close_N_m = resolve_tau_close(params)
-    raw = _raw_run(params, tau_close_N_m, params.solver.t_end_s, Layout.for_params(params))
-    return _trajectory(params, tau_close_N_m, raw)
+        tau_close_N_m, rule = resolve_tau_close(params, layout)
+    else:
+        rule = "given"
+    raw = _raw_run(params, tau_close_N_m, params.solver.t_end_s, layout)
+    return _trajectory(params, tau_close_N_m, rule, raw)
 
 
-def _trajectory(params: RunParams, tau_close_N_m, raw) -> Trajectory:
+def _trajectory(params: RunParams, tau_close_N_m, rule: str, raw) -> Trajectory:
     out, final = raw["out"], raw["final"]
     t_final = float(final["ts"])
     keep = np.isfinite(out["ts"]) & (out["ts"] <= t_final)
@@ -237,6 +271,7 @@ def _trajectory(params: RunParams, tau_close_N_m, raw) -> Trajectory:
     return Trajectory(
         params=params,
         tau_close_N_m=tau_close_N_m,
+        closing_rule=rule,
         columns=columns,
         cycle_times_s=cycles["ts"][reached],
         cycle_states=cycles["ys"][reached],

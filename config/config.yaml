@@ -1,0 +1,90 @@
+# scallop workflow configuration.
+#
+# `snakemake -c2` (or `make sweep`) reads this file, checks it against
+# workflow/schemas/config.schema.yaml before any job starts, then runs every named scenario
+# once and every sweep below. All quantities are SI; the unit is in each key's name.
+# Results land in results/ (trajectories, recordings, tables, figures), logs in logs/.
+
+# The base case: the paper's microscallop in the paper's Carreau fluid (MODEL.md sections
+# 1-5). Any key of the five sections may be set; keys left out take the package defaults,
+# which are the paper's values (see README.md, "Parameters").
+base:
+  geometry:
+    length_1_m: 0.8e-3        # side of each square link (length = width)
+    length_2_m: 0.8e-3
+    thickness_1_m: 0.1e-3     # plate thickness; RFT filament radius a = thickness / 2
+    thickness_2_m: 0.1e-3
+    mass_1_kg: 61.76e-9       # PDMS plates
+    mass_2_kg: 61.76e-9
+    wave_number_per_m: 1.0    # the RFT sheet wave number k of the paper's Table I
+  fluid:
+    mu0_Pa_s: 0.377           # zero-shear viscosity
+    n: 0.3                    # Carreau power index (n = 1 or lambda_s = 0: Newtonian)
+    lambda_s: 0.512           # relaxation time
+    mu_inf_Pa_s: 0.0          # infinite-shear viscosity (the paper sets it to zero)
+  drive:
+    kind: torque              # square-wave torque, +tau_open while opening, -tau_close after
+    period_s: 4.0
+    opening_fraction: 0.5     # fraction of each period spent opening (0.75: slow open, fast close)
+    tau_open_N_m: 2.5e-14
+    tau_close_N_m: balanced   # balanced (periodic gait, root-solved), zero_mean, or a number
+  initial:
+    x_m: 0.0
+    y_m: 0.0
+    theta_rad: 0.523          # body axis against the lab x axis
+    alpha_rad: 0.5618         # opening angle; the scallop starts at rest
+  solver:
+    t_end_s: 100.0            # every run lasts 100 s, as in the paper
+    output_rate_Hz: 20.0      # rows per second in each trajectory file
+    rtol: 1.0e-8
+    atol: 1.0e-10             # on the state scaled by L, 1 rad and the drag energy
+    quadrature_nodes: 16      # Gauss-Legendre nodes along each link
+    method: dopri8
+
+# Named scenarios: changes to the base, as dotted keys. These five are the paper's section
+# V.A (MODEL.md section 5); results/tables/paper_scenarios.parquet checks its claims on them.
+# Add more freely; each named scenario is run once (sweep=scenarios in results/runs).
+scenarios:
+  symmetric: {drive.opening_fraction: 0.5}
+  asymmetric: {drive.opening_fraction: 0.75}
+  high_mu0: {drive.opening_fraction: 0.75, fluid.mu0_Pa_s: 0.6}
+  low_n: {drive.opening_fraction: 0.75, fluid.n: 0.2}
+  long_period: {drive.opening_fraction: 0.75, drive.period_s: 6.0}
+
+# Sweeps: a scenario plus grids over dotted parameters. mode one_at_a_time varies each grid
+# alone around the scenario; mode product runs every combination. Each sweep gets a table
+# (results/tables/<name>.parquet and .csv) and a figure (results/figures/sweep_<name>.png).
+sweeps:
+  n:                          # displacement versus the power index
+    scenario: asymmetric
+    mode: one_at_a_time
+    grid:
+      fluid.n: [0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+  mu0:                        # displacement versus the zero-shear viscosity
+    scenario: asymmetric
+    mode: one_at_a_time
+    grid:
+      fluid.mu0_Pa_s: [0.1, 0.2, 0.3, 0.377, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+  period:                     # displacement versus the actuation period
+    scenario: asymmetric
+    mode: one_at_a_time
+    grid:
+      drive.period_s: [2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]
+  n_x_mu0:                    # a small product grid
+    scenario: asymmetric
+    mode: product
+    grid:
+      fluid.n: [0.2, 0.3, 0.5, 0.8]
+      fluid.mu0_Pa_s: [0.2, 0.377, 0.6, 1.0]
+
+# Points simulated by one job. Start-up (imports, loading the compiled integrator) costs
+# about 2 s, one run about 0.2 s, so a few points per job keep the cores busy on simulation.
+chunk_size: 8
+
+# Write a Rerun recording (.rrd) per run under results/recordings/ (same folders as runs).
+recordings: true
+
+# Lie-bracket accessibility analysis (results/accessibility/): bracket depth of the
+# systematic Hall basis.
+accessibility:
+  depth: 4

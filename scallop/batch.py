@@ -1,0 +1,60 @@
+"""Many runs in one process: what a workflow job does with its chunk of points.
+
+Start-up (imports, loading the compiled integrator) costs seconds, a run tens of
+milliseconds, so a job simulates several points. Runs with the same number of output rows
+share one array layout, hence one compiled program.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+from .io import write_trajectory
+from .metrics import run_metrics
+from .params import RunParams
+from .simulate import Layout, simulate
+
+
+@dataclass(frozen=True)
+class RunJob:
+    """One run and where its results go."""
+
+    params: RunParams
+    trajectory_path: Path
+    recording_path: Path | None  #: None: no Rerun recording
+    application_id: str  #: shared by the recordings of a sweep
+    recording_id: str
+    point: dict | None = None  #: stored with the trajectory (sweep, scenario, partition)
+
+
+def shared_layouts(runs: Sequence[RunParams]) -> list[Layout]:
+    """A layout per run, the same for all runs with the same number of output rows."""
+    groups: dict[int, list[RunParams]] = {}
+    for p in runs:
+        groups.setdefault(Layout.for_params(p).n_out, []).append(p)
+    covering = {n_out: Layout.covering(group) for n_out, group in groups.items()}
+    return [covering[Layout.for_params(p).n_out] for p in runs]
+
+
+def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print) -> list[dict]:
+    """Simulate each job and write its files; returns the metrics, in order.
+
+    A run that collides is a result like any other; a solver failure raises."""
+    if any(j.recording_path is not None for j in jobs):
+        from .recording import write_recording
+    results = []
+    for job, layout in zip(jobs, shared_layouts([j.params for j in jobs])):
+        start = time.perf_counter()
+        traj = simulate(job.params, layout=layout)
+        metrics = run_metrics(traj)
+        write_trajectory(job.trajectory_path, traj, metrics, job.point)
+        if job.recording_path is not None:
+            write_recording(job.recording_path, traj, application_id=job.application_id,
+                            recording_id=job.recording_id)
+        log(f"{job.recording_id}: {metrics['status']}, displacement "
+            f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s")
+        results.append(metrics)
+    return results

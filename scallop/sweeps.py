@@ -1,0 +1,217 @@
+"""Sweeps declared in a config, expanded into parameter points and chunks of work.
+
+A sweep is a base scenario plus grids over dotted parameters (``fluid.n``, ``drive.period_s``,
+``geometry.length_1_m`` ...), expanded one factor at a time (each grid varied alone around the
+scenario, duplicates dropped) or as a full product. Every point gets a hive-style path
+``sweep=<name>/scenario=<name>/<key>=<value>/...`` whose keys are the same for every point of the
+config (the union of all swept keys), so the whole results tree reads as one dataset with the
+same partition columns. Points are grouped in chunks of a few per job, in a fixed order, so
+that changing one grid value changes one chunk only.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from .params import ParameterError, RunParams
+
+MODES = ("one_at_a_time", "product")
+#: Defaults of the workflow config's top-level keys (workflow/schemas/config.schema.yaml).
+DEFAULT_CHUNK_SIZE = 8
+RUNS_DIR, RECORDINGS_DIR = "results/runs", "results/recordings"
+#: The pseudo-sweep that runs every named scenario once.
+SCENARIO_SWEEP = "scenarios"
+
+
+@dataclass(frozen=True)
+class Point:
+    """One parameter point of a sweep."""
+
+    sweep: str
+    scenario: str
+    partition: tuple[tuple[str, Any], ...]  #: (key, value) in path order, sweep and scenario first
+    params: RunParams
+    varied: tuple[str, ...] = ()  #: dotted keys this point changes from its scenario
+
+    @property
+    def path(self) -> str:
+        """Hive-style relative folder, e.g. ``sweep=n/scenario=asymmetric/n=0.2/...``."""
+        return "/".join(f"{key}={format_value(value)}" for key, value in self.partition)
+
+    @property
+    def values(self) -> dict[str, Any]:
+        return dict(self.partition)
+
+    def describe(self) -> dict[str, Any]:
+        """What is stored with the run's trajectory about its place in the sweep."""
+        return {"sweep": self.sweep, "scenario": self.scenario, "path": self.path,
+                "partition": self.values, "varied": list(self.varied)}
+
+
+def trajectory_file(point: Point) -> str:
+    """Where a point's trajectory goes, relative to the workflow's directory."""
+    return f"{RUNS_DIR}/{point.path}/trajectory.parquet"
+
+
+def recording_file(point: Point) -> str:
+    """Where a point's Rerun recording goes: the same folders under another root, so that
+    the runs tree holds Parquet files only and reads as one dataset."""
+    return f"{RECORDINGS_DIR}/{point.path}/trajectory.rrd"
+
+
+def application_id(sweep: str) -> str:
+    """The Rerun application id shared by all recordings of a sweep."""
+    return f"scallop-{sweep}"
+
+
+@dataclass(frozen=True)
+class Chunk:
+    """A few points of one sweep, simulated by one job."""
+
+    sweep: str
+    index: int
+    points: tuple[Point, ...]
+
+    @property
+    def name(self) -> str:
+        return f"{self.sweep}_{self.index:03d}"
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Everything the workflow runs: points by sweep, chunks, and the partition keys."""
+
+    partition_keys: tuple[str, ...]  #: after sweep and scenario
+    sweeps: dict[str, tuple[Point, ...]]  #: sweep name -> its points, scenarios first
+    swept: dict[str, tuple[str, ...]]  #: sweep name -> its dotted grid keys
+    chunks: tuple[Chunk, ...]
+
+
+def format_value(value: Any) -> str:
+    """Canonical text of a partition value: shortest round-tripping float, else str."""
+    if value is None or isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, (int, float)):
+        return repr(float(value))
+    return str(value)
+
+
+def partition_name(dotted: str) -> str:
+    """``'fluid.mu0_Pa_s'`` -> ``'mu0_Pa_s'``: the column name of a swept parameter."""
+    return dotted.rsplit(".", 1)[-1]
+
+
+def scenario_params(base: RunParams, scenarios: Mapping[str, Mapping[str, Any]], name: str) -> RunParams:
+    if name not in scenarios:
+        raise ParameterError("scenario", name, f"unknown scenario; known: {sorted(scenarios)}")
+    return base.with_overrides(scenarios[name])
+
+
+def expand_grid(grid: Mapping[str, list], mode: str) -> list[dict[str, Any]]:
+    """The override dicts of a sweep, in a fixed order, without duplicates."""
+    if mode == "product":
+        keys = list(grid)
+        combos = [dict(zip(keys, values)) for values in itertools.product(*grid.values())]
+    elif mode == "one_at_a_time":
+        combos = [{key: value} for key, values in grid.items() for value in values]
+    else:
+        raise ParameterError("mode", mode, f"must be one of {MODES}")
+    return combos
+
+
+def _dedupe(points: list[Point]) -> list[Point]:
+    seen, out = set(), []
+    for p in points:
+        if p.path not in seen:
+            seen.add(p.path)
+            out.append(p)
+    return out
+
+
+def _value(params: RunParams, dotted: str) -> Any:
+    """The parameter's value, or None where this run has no such parameter (a key of the
+    prescribed drive in a run with the torque drive, say)."""
+    section, name = dotted.split(".")
+    return params.to_dict().get(section, {}).get(name)
+
+
+def split_chunks(sweep: str, points: tuple[Point, ...], chunk_size: int) -> list[Chunk]:
+    """Consecutive chunks of at most ``chunk_size`` points, as equal in size as possible
+    (9 points in chunks of 8 make 5 + 4, not 8 + 1). Membership depends only on the points'
+    order and count, so changing one grid value changes one chunk."""
+    count = math.ceil(len(points) / chunk_size)
+    bounds = [round(i * len(points) / count) for i in range(count + 1)]
+    return [Chunk(sweep, i, points[bounds[i]:bounds[i + 1]]) for i in range(count)]
+
+
+def build_plan(config: Mapping[str, Any]) -> Plan:
+    """Expand the ``base``, ``scenarios`` and ``sweeps`` of a workflow config.
+
+    Every point's parameters are built (and so validated) here, before any job runs."""
+    base = RunParams.from_dict(config.get("base") or {})
+    scenarios = config.get("scenarios") or {}
+    sweeps_cfg = config.get("sweeps") or {}
+    chunk_size = int(config.get("chunk_size", DEFAULT_CHUNK_SIZE))
+    if SCENARIO_SWEEP in sweeps_cfg:
+        raise ParameterError(f"sweeps.{SCENARIO_SWEEP}", SCENARIO_SWEEP,
+                             "is reserved for the runs of the named scenarios")
+
+    swept = {name: tuple(sweep.get("grid") or {}) for name, sweep in sweeps_cfg.items()}
+    keys: list[str] = []
+    for name, dotted_keys in swept.items():
+        for dotted in dotted_keys:
+            column = partition_name(dotted)
+            owner = next((k for k in keys if partition_name(k) == column), None)
+            if owner is not None and owner != dotted:
+                raise ParameterError(f"sweeps.{name}.grid.{dotted}", dotted,
+                                     f"has the same column name '{column}' as {owner}")
+            if owner is None:
+                keys.append(dotted)
+
+    def point(sweep: str, scenario: str, params: RunParams, varied=()) -> Point:
+        partition = (("sweep", sweep), ("scenario", scenario),
+                     *((partition_name(k), _value(params, k)) for k in keys))
+        return Point(sweep, scenario, partition, params, tuple(varied))
+
+    def checked(where: str, make):
+        try:
+            return make()
+        except ParameterError as err:
+            raise ParameterError(f"{where}: {err.name}", err.value, str(err).split(": ", 1)[-1]) from None
+
+    sweeps: dict[str, tuple[Point, ...]] = {
+        SCENARIO_SWEEP: tuple(
+            point(SCENARIO_SWEEP, name, checked(f"scenarios.{name}",
+                                                lambda n=name: scenario_params(base, scenarios, n)))
+            for name in scenarios
+        )
+    }
+    for name, sweep in sweeps_cfg.items():
+        scenario = sweep.get("scenario")
+        start = checked(f"sweeps.{name}.scenario", lambda: scenario_params(base, scenarios, scenario))
+        known = start.to_dict()
+        for dotted in sweep.get("grid") or {}:
+            section, _, key = dotted.partition(".")
+            if key not in known.get(section, {}):
+                raise ParameterError(
+                    f"sweeps.{name}.grid.{dotted}", dotted,
+                    f"is not a parameter of scenario {scenario!r}; its {section} keys are "
+                    f"{sorted(known.get(section, {}))}")
+        mode = sweep.get("mode", "one_at_a_time")
+        if mode not in MODES:
+            raise ParameterError(f"sweeps.{name}.mode", mode, f"must be one of {MODES}")
+        points = []
+        for overrides in expand_grid(sweep.get("grid") or {}, mode):
+            label = ", ".join(f"{k}={v!r}" for k, v in overrides.items())
+            params = checked(f"sweeps.{name} ({label})", lambda o=overrides: start.with_overrides(o))
+            points.append(point(name, scenario, params, overrides))
+        sweeps[name] = tuple(_dedupe(points))
+
+    chunks = tuple(chunk for name, points in sweeps.items()
+                   for chunk in split_chunks(name, points, chunk_size))
+    swept[SCENARIO_SWEEP] = ()
+    return Plan(tuple(partition_name(k) for k in keys), sweeps, swept, chunks)
+

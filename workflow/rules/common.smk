@@ -1,0 +1,80 @@
+# Config validation first, then the plan of runs and the small input functions.
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from scallop.params import ParameterError
+from scallop.provenance import code_digest
+from scallop.scenarios import SCENARIOS as PAPER_SCENARIOS
+from scallop.sweeps import (
+    SCENARIO_SWEEP,
+    application_id,
+    build_plan,
+    recording_file,
+    trajectory_file,
+)
+
+# Defaults live in the package and the schema documents them; the schema does not insert
+# them, because the drive's keys depend on its kind.
+validate(config, schema="../schemas/config.schema.yaml", set_default=False)
+try:
+    PLAN = build_plan(config)
+except ParameterError as err:
+    raise WorkflowError(f"invalid config: {err}") from None
+
+RECORDINGS = config.get("recordings", True)
+# Passed to every job as a parameter: editing the package re-runs what it computed.
+CODE = code_digest()
+ACCESSIBILITY_DEPTH = config.get("accessibility", {}).get("depth", 4)
+SWEEPS = [name for name in PLAN.sweeps if name != SCENARIO_SWEEP]
+SCENARIO_POINTS = {p.scenario: p for p in PLAN.sweeps[SCENARIO_SWEEP]}
+
+
+wildcard_constraints:
+    sweep="|".join(SWEEPS) or "NO_SWEEPS",
+    scenario="|".join(SCENARIO_POINTS),
+
+
+def chunk_outputs(chunk):
+    files = [trajectory_file(p) for p in chunk.points]
+    if RECORDINGS:
+        files += [recording_file(p) for p in chunk.points]
+    return files
+
+
+def chunk_jobs(chunk):
+    """Everything a chunk job needs, as plain data (also what re-runs it when it changes)."""
+    return [
+        {
+            "params": p.params.to_dict(),
+            "point": p.describe(),
+            "trajectory": trajectory_file(p),
+            "recording": recording_file(p) if RECORDINGS else None,
+            "application_id": application_id(p.sweep),
+        }
+        for p in chunk.points
+    ]
+
+
+def sweep_trajectories(wildcards):
+    return [trajectory_file(p) for p in PLAN.sweeps[wildcards.sweep]]
+
+
+def sweep_columns(sweep):
+    """(partition column, dotted key) of each swept parameter."""
+    return [[key.rsplit(".", 1)[-1], key] for key in PLAN.swept[sweep]]
+
+
+def scenario_trajectory(wildcards):
+    return trajectory_file(SCENARIO_POINTS[wildcards.scenario])
+
+
+def all_targets():
+    targets = [trajectory_file(p) for points in PLAN.sweeps.values() for p in points]
+    if RECORDINGS:
+        targets += [recording_file(p) for points in PLAN.sweeps.values() for p in points]
+    targets += expand("results/tables/{sweep}.{ext}", sweep=SWEEPS, ext=["parquet", "csv"])
+    targets += ["results/tables/paper_scenarios.parquet", "results/tables/paper_scenarios.csv"]
+    targets += expand("results/figures/scenario_{scenario}.png", scenario=SCENARIO_POINTS)
+    targets += expand("results/figures/sweep_{sweep}.png", sweep=SWEEPS)
+    targets += ["results/accessibility/brackets.parquet", "results/accessibility/brackets.csv"]
+    return targets

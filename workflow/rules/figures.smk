@@ -1,0 +1,47 @@
+rule scenario_figure:
+    input:
+        scenario_trajectory,
+    output:
+        report(
+            "results/figures/scenario_{scenario}.png",
+            caption="../report/scenario_figure.rst",
+            category="Paper scenarios",
+            labels={"scenario": "{scenario}", "type": "panels"},
+        ),
+    log:
+        "logs/figures/scenario_{scenario}.log",
+    params:
+        code=CODE,
+    resources:
+        runtime=10,
+        mem_mb=1000,
+    conda:
+        "../envs/scallop.yaml"
+    script:
+        "../scripts/scenario_figure.py"
+
+
+rule sweep_figure:
+    input:
+        "results/tables/{sweep}.parquet",
+    output:
+        report(
+            "results/figures/sweep_{sweep}.png",
+            caption="../report/sweep_figure.rst",
+            category="Sweeps",
+            subcategory="{sweep}",
+            labels={"sweep": "{sweep}", "type": "figure"},
+        ),
+    log:
+        "logs/figures/sweep_{sweep}.log",
+    params:
+        swept=lambda wildcards: sweep_columns(wildcards.sweep),
+        mode=lambda wildcards: config["sweeps"][wildcards.sweep].get("mode", "one_at_a_time"),
+        code=CODE,
+    resources:
+        runtime=10,
+        mem_mb=1000,
+    conda:
+        "../envs/scallop.yaml"
+    script:
+        "../scripts/sweep_figure.py"

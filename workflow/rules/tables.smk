@@ -1,0 +1,47 @@
+rule sweep_table:
+    input:
+        sweep_trajectories,
+    output:
+        parquet="results/tables/{sweep}.parquet",
+        csv=report(
+            "results/tables/{sweep}.csv",
+            caption="../report/sweep_table.rst",
+            category="Sweeps",
+            subcategory="{sweep}",
+            labels={"sweep": "{sweep}", "type": "table"},
+        ),
+    log:
+        "logs/tables/{sweep}.log",
+    params:
+        code=CODE,
+    resources:
+        runtime=10,
+        mem_mb=1000,
+    conda:
+        "../envs/scallop.yaml"
+    script:
+        "../scripts/sweep_table.py"
+
+
+rule paper_scenarios:
+    input:
+        **{name: trajectory_file(SCENARIO_POINTS[name]) for name in PAPER_SCENARIOS},
+    output:
+        parquet="results/tables/paper_scenarios.parquet",
+        csv=report(
+            "results/tables/paper_scenarios.csv",
+            caption="../report/paper_scenarios.rst",
+            category="Paper scenarios",
+            labels={"scenario": "all", "type": "claims table"},
+        ),
+    log:
+        "logs/tables/paper_scenarios.log",
+    params:
+        code=CODE,
+    resources:
+        runtime=10,
+        mem_mb=1000,
+    conda:
+        "../envs/scallop.yaml"
+    script:
+        "../scripts/paper_scenarios.py"

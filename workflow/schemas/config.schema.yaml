@@ -1,0 +1,146 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: scallop workflow configuration
+description: >
+  Base case, named scenarios and sweeps of the microscallop model. All quantities are SI and
+  carry their unit in the key name. Checked before any job starts; every parameter point is
+  then built and validated by the scallop package as well.
+type: object
+additionalProperties: false
+required: [base, scenarios, sweeps]
+
+$defs:
+  positive: {type: number, exclusiveMinimum: 0}
+  dotted_changes:
+    description: "Changes to the base case as dotted keys, e.g. {fluid.n: 0.2, drive.period_s: 6}."
+    type: object
+    propertyNames:
+      pattern: "^(geometry|fluid|drive|initial|solver)\\.[A-Za-z][A-Za-z0-9_]*$"
+    additionalProperties:
+      type: [number, string]
+
+properties:
+  base:
+    description: "The base case (MODEL.md sections 1-5); omitted keys take the paper's values."
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      geometry:
+        description: "The two square plates; link 1 opens towards +alpha/2, link 2 towards -alpha/2."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          length_1_m: {$ref: "#/$defs/positive", default: 0.0008, description: "Side of square link 1 [m]."}
+          length_2_m: {$ref: "#/$defs/positive", default: 0.0008, description: "Side of square link 2 [m]."}
+          thickness_1_m: {$ref: "#/$defs/positive", default: 0.0001, description: "Thickness of link 1 [m]; RFT radius a = thickness / 2."}
+          thickness_2_m: {$ref: "#/$defs/positive", default: 0.0001, description: "Thickness of link 2 [m]."}
+          mass_1_kg: {$ref: "#/$defs/positive", default: 6.176e-8, description: "Mass of link 1 [kg]."}
+          mass_2_kg: {$ref: "#/$defs/positive", default: 6.176e-8, description: "Mass of link 2 [kg]."}
+          wave_number_per_m: {$ref: "#/$defs/positive", default: 1.0, description: "RFT sheet wave number k [1/m] (paper, Table I)."}
+      fluid:
+        description: "Carreau fluid, mu = mu_inf + (mu0 - mu_inf) (1 + (lambda g)^2)^((n-1)/2)."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          mu0_Pa_s: {$ref: "#/$defs/positive", default: 0.377, description: "Zero-shear viscosity [Pa s]."}
+          n: {$ref: "#/$defs/positive", default: 0.3, description: "Carreau power index [dimensionless]; 1 is Newtonian."}
+          lambda_s: {type: number, minimum: 0, default: 0.512, description: "Relaxation time [s]; 0 is Newtonian."}
+          mu_inf_Pa_s: {type: number, minimum: 0, default: 0.0, description: "Infinite-shear viscosity [Pa s], below mu0_Pa_s."}
+      drive:
+        description: "Actuation. kind torque is the paper's square wave; kind prescribed imposes alpha(t)."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          kind: {type: string, enum: [torque, prescribed], default: torque, description: "torque (square wave) or prescribed (imposed reciprocal gait)."}
+          period_s: {$ref: "#/$defs/positive", default: 4.0, description: "Actuation period T [s]."}
+          opening_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "Fraction of each period spent opening, in (0, 1)."}
+          tau_open_N_m: {$ref: "#/$defs/positive", default: 2.5e-14, description: "Opening torque [N m] (torque drive)."}
+          tau_close_N_m:
+            description: "Closing torque [N m] (torque drive): balanced (the periodic gait, root-solved), zero_mean, or a number >= 0."
+            default: balanced
+            oneOf:
+              - {type: string, enum: [balanced, zero_mean]}
+              - {type: number, minimum: 0}
+          alpha_min_rad: {type: number, exclusiveMinimum: 0, default: 0.5618, description: "Closed angle of a prescribed gait [rad]."}
+          alpha_max_rad: {type: number, exclusiveMinimum: 0, default: 1.2, description: "Open angle of a prescribed gait [rad]."}
+      initial:
+        description: "Initial configuration; the scallop starts at rest."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          x_m: {type: number, default: 0.0, description: "Hinge x [m]."}
+          y_m: {type: number, default: 0.0, description: "Hinge y [m]."}
+          theta_rad: {type: number, default: 0.523, description: "Body axis against the lab x axis [rad]."}
+          alpha_rad: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 6.283185307179586, default: 0.5618, description: "Opening angle [rad], in (0, 2 pi)."}
+      solver:
+        description: "Integration and output settings."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          t_end_s: {$ref: "#/$defs/positive", default: 100.0, description: "Simulated duration [s]."}
+          output_rate_Hz: {$ref: "#/$defs/positive", default: 20.0, description: "Rows per simulated second in trajectory files [Hz]."}
+          rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-8, description: "Relative tolerance of the step-size controller."}
+          atol: {$ref: "#/$defs/positive", default: 1.0e-10, description: "Absolute tolerance on the scaled state (L, 1 rad, drag energy)."}
+          quadrature_nodes: {type: integer, minimum: 2, maximum: 256, default: 16, description: "Gauss-Legendre nodes along each link."}
+          method: {type: string, enum: [dopri8, tsit5, kvaerno5], default: dopri8, description: "Integrator; kvaerno5 (implicit) for very light links."}
+          max_steps: {type: integer, minimum: 1, default: 1000000, description: "Step budget; exceeding it fails the run."}
+          settle_cycles: {type: integer, minimum: 0, default: 2, description: "Cycles discarded as transient before per-cycle metrics."}
+  scenarios:
+    description: "Named changes to the base; each is run once. The paper's five are required."
+    type: object
+    required: [symmetric, asymmetric, high_mu0, low_n, long_period]
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
+    additionalProperties: {$ref: "#/$defs/dotted_changes"}
+  sweeps:
+    description: "Named sweeps; each is a scenario plus grids over dotted parameters."
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$", not: {const: scenarios}}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [scenario, grid]
+      properties:
+        scenario: {type: string, description: "Name of the scenario the sweep starts from."}
+        mode:
+          type: string
+          enum: [one_at_a_time, product]
+          default: one_at_a_time
+          description: "one_at_a_time varies each grid alone around the scenario; product runs every combination."
+        grid:
+          description: "Dotted parameter -> list of values, e.g. {fluid.n: [0.2, 0.5, 1.0]}."
+          type: object
+          minProperties: 1
+          propertyNames:
+            pattern: "^(geometry|fluid|drive|initial|solver)\\.[A-Za-z][A-Za-z0-9_]*$"
+          additionalProperties:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: [number, string]}
+  chunk_size:
+    description: "Parameter points simulated by one job (start-up costs about 2 s, a run about 0.2 s)."
+    type: integer
+    minimum: 1
+    default: 8
+  recordings:
+    description: "Write a Rerun recording (.rrd) for every run under results/recordings/."
+    type: boolean
+    default: true
+  accessibility:
+    description: "Lie-bracket accessibility analysis."
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      depth:
+        description: "Depth of the Philip Hall basis of brackets (the paper's set is always checked too)."
+        type: integer
+        minimum: 1
+        maximum: 6
+        default: 4

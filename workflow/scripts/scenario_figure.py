@@ -1,0 +1,15 @@
+"""The paper's panels (torque, x, y, alpha, theta against time) for one scenario."""
+
+import sys
+
+
+def main(trajectory, scenario, png):
+    import pandas as pd
+
+    from scallop.figures import scenario_figure
+
+    scenario_figure(pd.read_parquet(trajectory), f"scenario {scenario}", png)
+
+
+sys.stderr = open(snakemake.log[0], "w")
+main(snakemake.input[0], snakemake.wildcards.scenario, snakemake.output[0])

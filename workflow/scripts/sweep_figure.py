@@ -1,0 +1,17 @@
+"""Displacement against the swept parameter(s) of one sweep."""
+
+import sys
+
+
+def main(table, swept, mode, sweep, png):
+    import pandas as pd
+
+    from scallop.figures import sweep_figure
+
+    sweep_figure(pd.read_parquet(table), [tuple(pair) for pair in swept], mode,
+                 f"sweep {sweep} (100 s runs)", png)
+
+
+sys.stderr = open(snakemake.log[0], "w")
+main(snakemake.input[0], snakemake.params.swept, snakemake.params.mode,
+     snakemake.wildcards.sweep, snakemake.output[0])
