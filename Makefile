@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 CORES  ?= 2
 STAMP  := $(VENV)/.installed
 
-.PHONY: venv sweep test bench report clean
+.PHONY: venv sweep test bench bench-sweeps report clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -18,13 +18,16 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 sweep: $(STAMP)
-	$(BIN)/snakemake -c$(CORES)
+	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/snakemake -c$(CORES)
 
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_core.py
+
+bench-sweeps: $(STAMP)
+	$(BIN)/python benchmarks/bench_sweeps.py
 
 report: $(STAMP)
 	$(BIN)/snakemake -c$(CORES) --report report.html

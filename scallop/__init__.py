@@ -4,7 +4,7 @@ from . import _jax  # noqa: F401  (float64 before any array is made)
 from .params import (
     Fluid, Geometry, Initial, ParameterError, PrescribedDrive, RunParams, Solver, TorqueDrive,
 )
-from .simulate import SimulationError, Trajectory, simulate
+from .simulation import SimulationError, Trajectory, simulate
 
 __version__ = "0.1.0"
 

@@ -15,7 +15,7 @@ from typing import Callable, Sequence
 from .io import write_trajectory
 from .metrics import run_metrics
 from .params import RunParams
-from .simulate import Layout, simulate
+from .simulation import Layout, simulate
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""Command line: ``scallop simulate``, ``scallop scenarios``.
+"""Command line: ``scallop simulate``, ``scallop scenarios``, ``scallop accessibility``.
 
 Errors in the input end the process with status 2 and one line naming the offending key and
 value, before any computation.
@@ -7,6 +7,7 @@ value, before any computation.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
@@ -45,6 +46,30 @@ def _parser() -> argparse.ArgumentParser:
 
     sub.add_parser("scenarios", help="list the paper scenarios and their parameters",
                    description="List the five paper scenarios with their parameters.")
+
+    acc = sub.add_parser(
+        "accessibility", help="Lie-bracket rank of the control system at chosen states",
+        description="Rank of the paper's eight brackets and of the Philip Hall basis of "
+        "f0, f1, f2 (drift, unit torque on link 1, on link 2) at rest and moving states, on "
+        "the dimensionless fields (MODEL.md section 7). Prints, per state, fluid and bracket "
+        "set: rank, tolerance, gap, singular values, spanning brackets, missing directions.",
+    )
+    acc.add_argument("--depth", type=int, default=4, metavar="K",
+                     help="longest bracket of the Hall basis, 1 to 6; default: 4")
+    acc.add_argument("--state", metavar="X,Y,THETA,ALPHA,XDOT,YDOT,THETADOT,ALPHADOT",
+                     help="one state in SI units [m, rad, m/s, rad/s]; default: the default "
+                     "cases (four rest openings and a moving state of the asymmetric run)")
+    acc.add_argument("--fluid", default="both", choices=("carreau", "newtonian", "both"),
+                     help="carreau: the base (paper's) fluid; newtonian: the same with n = 1; "
+                     "default: both")
+    acc.add_argument("--set", dest="assignments", action="append", default=[],
+                     metavar="KEY=VALUE",
+                     help="override a base parameter, e.g. geometry.mass_1_kg=1e-7; repeatable")
+    acc.add_argument("--rtol", type=float, default=None,
+                     help="relative rank tolerance (singular values <= rtol * s_max are "
+                     "dropped); default: 1e-10")
+    acc.add_argument("--dimensional", action="store_true",
+                     help="rank the SI fields instead, without rescaling (for comparison)")
     return parser
 
 
@@ -81,7 +106,7 @@ def _simulate(args) -> int:
     from ._jax import enable_compilation_cache
     from .io import write_trajectory
     from .metrics import run_metrics, summary_line
-    from .simulate import simulate
+    from .simulation import simulate
 
     enable_compilation_cache()
     traj = simulate(params)
@@ -92,6 +117,48 @@ def _simulate(args) -> int:
 
         write_recording(args.rrd, traj, application_id="scallop", recording_id=args.scenario)
     print(summary_line(args.scenario, metrics))
+    return 0
+
+
+def _parse_state(text: str) -> tuple[float, ...]:
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise ParameterError("--state", text, "must be 8 comma-separated numbers") from None
+    if not all(math.isfinite(v) for v in values):
+        raise ParameterError("--state", text, "must be finite")
+    if len(values) != 8:
+        raise ParameterError("--state", text, f"needs 8 comma-separated numbers, got {len(values)}"
+                             " (x, y, theta, alpha, xdot, ydot, thetadot, alphadot; SI)")
+    return values
+
+
+def _accessibility(args) -> int:
+    from .accessibility import FLUIDS, MAX_DEPTH, RTOL, Case, default_cases
+
+    base = RunParams().with_overrides(dict(parse_assignment(a) for a in args.assignments))
+    if not 1 <= args.depth <= MAX_DEPTH:
+        raise ParameterError("--depth", args.depth, f"must lie in [1, {MAX_DEPTH}]")
+    rtol = RTOL if args.rtol is None else args.rtol
+    if not 0 < rtol < 1:
+        raise ParameterError("--rtol", rtol, "must lie in (0, 1)")
+    fluids = tuple(FLUIDS) if args.fluid == "both" else (args.fluid,)
+    cases = None
+    if args.state is not None:
+        state = _parse_state(args.state)
+        if not 0 < state[3] < 2 * math.pi:
+            raise ParameterError("--state", args.state, "alpha (4th value) must lie in (0, 2 pi)")
+        cases = [Case("given", fluid, state, base.with_overrides(FLUIDS[fluid]))
+                 for fluid in fluids]
+    from ._jax import enable_compilation_cache
+    from .accessibility import accessibility_table, format_table
+
+    enable_compilation_cache()
+    if cases is None:
+        cases = default_cases(base, fluids)
+    table = accessibility_table(cases, args.depth, rtol, dimensionless=not args.dimensional)
+    print(format_table(table), end="")
     return 0
 
 
@@ -121,12 +188,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "simulate":
             return _simulate(args)
+        if args.command == "accessibility":
+            return _accessibility(args)
         return _scenarios()
     except ParameterError as err:
         print(f"scallop: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except Exception as err:  # noqa: BLE001 - one line for the user, not a traceback
-        from .simulate import SimulationError
+        from .simulation import SimulationError
 
         if isinstance(err, SimulationError):
             print(f"scallop: simulation failed: {err}", file=sys.stderr)

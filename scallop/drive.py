@@ -1,6 +1,6 @@
 """Actuation: the paper's square-wave torque, and an imposed reciprocal gait.
 
-Both are pure functions of time; ``simulate`` closes the equations of motion with them
+Both are pure functions of time; ``motion`` closes the equations of motion with them
 (MODEL.md section 4).
 """
 

@@ -14,7 +14,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .geometry import Links, link_angles, link_frames, link_jacobian, point_velocities
+from .geometry import Links, link_angles, link_frames, point_velocities
 from .params import Fluid
 
 
@@ -100,5 +100,6 @@ def link_loads(medium: Medium, links: Links, quad: Quadrature, q: Array, qdot: A
 def generalized_force(loads: LinkLoads) -> Array:
     """(4,) fluid generalised force (Q_x, Q_y, Q_theta, Q_alpha) by virtual work:
     Q_theta = tau_1 + tau_2, Q_alpha = (tau_1 - tau_2) / 2."""
-    per_link = jnp.concatenate([loads.force_N, loads.torque_N_m[:, None]], axis=1)  # (2, 3)
-    return jnp.sum(link_jacobian() * per_link[:, :, None], axis=(0, 1))
+    force, torque = loads.force_N, loads.torque_N_m
+    return jnp.stack([force[0, 0] + force[1, 0], force[0, 1] + force[1, 1],
+                      torque[0] + torque[1], (torque[0] - torque[1]) / 2])

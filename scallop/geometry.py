@@ -36,15 +36,6 @@ class Links(NamedTuple):
         )
 
 
-def link_jacobian() -> Array:
-    """(2, 3, 4): d(xdot, ydot, phidot_i)/d(qdot) for each link.
-
-    The same matrix maps each link's (force_x, force_y, torque) to generalised forces by its
-    transpose (virtual work), so inertia and fluid loads share it."""
-    eye = jnp.eye(3, 4)
-    return jnp.stack([eye.at[2, 3].set(0.5), eye.at[2, 3].set(-0.5)])
-
-
 def link_angles(q: Array) -> Array:
     """(2,) phi_i = theta +/- alpha/2 [rad] for q = (x, y, theta, alpha)."""
     return q[2] + SIDE * q[3] / 2

@@ -42,6 +42,7 @@ class ProgramKey(NamedTuple):
     nodes: int  #: quadrature nodes per link
     n_save: int  #: save instants (sorted output rows and cycle starts)
     n_jump: int  #: padded stroke switches
+    batch: int = 0  #: 0: one run per call; B: B runs per call, vectorised with jax.vmap
 
 
 def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, atol):
@@ -89,8 +90,10 @@ def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, ato
 
 
 def example_arguments(key: ProgramKey):
-    """Arguments of the right shapes and dtypes for ``key`` (values irrelevant)."""
-    f64 = lambda *shape: jnp.zeros(shape)  # noqa: E731
+    """Arguments of the right shapes and dtypes for ``key`` (values irrelevant); batched
+    programs take every argument with a leading axis of size ``key.batch``."""
+    lead = (key.batch,) if key.batch else ()
+    f64 = lambda *shape: jnp.zeros(lead + shape)  # noqa: E731
     links = Links(f64(2), f64(2), f64(2), f64())
     model = Model(links, Medium(f64(), f64(), f64(), f64()), Quadrature(f64(key.nodes), f64(key.nodes)))
     if key.kind == "torque":
@@ -116,10 +119,12 @@ def _export_path(key: ProgramKey) -> Path | None:
 def program(key: ProgramKey) -> Callable:
     """The compiled integrator for ``key``: call it with the arguments of
     ``example_arguments(key)`` (any values); it returns the arrays of OUTPUTS."""
-    treedef = jax.tree.structure(example_arguments(key))
+    treedef = jax.tree.structure(example_arguments(key._replace(batch=0)))
 
-    def flat(*leaves):
+    def one(*leaves):
         return _solve(key, *jax.tree.unflatten(treedef, leaves))
+
+    flat = jax.vmap(one) if key.batch else one
 
     path = _export_path(key)
     if path is None:

@@ -16,7 +16,7 @@ from pathlib import Path
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from .simulate import Trajectory
+from .simulation import Trajectory
 
 METADATA_KEY = b"scallop"
 

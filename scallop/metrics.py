@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .simulate import WORK, Trajectory
+from .simulation import WORK, Trajectory
 
 
 def _axis(theta_rad: float) -> np.ndarray:

@@ -17,7 +17,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .simulate import Trajectory
+from .simulation import Trajectory
 
 TIMELINE = "time"  #: a duration timeline [s]
 UM_PER_M = 1e6

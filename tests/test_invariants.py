@@ -10,7 +10,7 @@ from benchmarks.numpy_model import simulate_numpy
 from scallop import RunParams
 from scallop.metrics import run_metrics
 from scallop.scenarios import scenario_params
-from scallop.simulate import simulate
+from scallop.simulation import simulate
 
 SHORT = {"solver.t_end_s": 20.0}
 

@@ -6,7 +6,7 @@ import numpy as np
 
 from scallop import RunParams
 from scallop.metrics import per_cycle_axial_displacement_m
-from scallop.simulate import simulate
+from scallop.simulation import simulate
 
 NOMINAL_MASS_KG = 61.76e-9
 

@@ -5,7 +5,7 @@ import pytest
 
 from scallop.metrics import run_metrics
 from scallop.scenarios import SCENARIOS, scenario_params
-from scallop.simulate import simulate
+from scallop.simulation import simulate
 
 
 @pytest.fixture(scope="module")

@@ -5,13 +5,10 @@ metadata) and change one thing."""
 
 from __future__ import annotations
 
-import hashlib
 import os
-import re
 import shutil
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -26,41 +23,12 @@ from scallop.io import partition_types, read_record, runs_dataset
 from scallop.recording import ENTITIES, recording_ids, sample_counts
 from scallop.scenarios import SCENARIOS
 from scallop.sweeps import build_plan
+from workflow_runs import (
+    ROOT, SNAKEMAKE, checksums, job_counts, load_config, make_workdir, snakemake, tables,
+)
 
-ROOT = Path(__file__).resolve().parents[1]
-TINY = yaml.safe_load((ROOT / "tests/data/tiny_config.yaml").read_text())
-SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+TINY = load_config("tiny_config.yaml")
 pytestmark = pytest.mark.slow
-
-
-def make_workdir(path: Path, config: dict) -> Path:
-    (path / "config").mkdir(parents=True, exist_ok=True)
-    (path / "config/config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
-    return path
-
-
-def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
-    cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(workdir), "-c2", *args]
-    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=workdir)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"{' '.join(cmd)} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
-    return proc
-
-
-def job_counts(dry_run_output: str) -> dict[str, int]:
-    """Rule -> job count from the 'Job stats' table of a dry run."""
-    table = dry_run_output.split("Job stats:")[1].split("Reasons:")[0]
-    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.M)
-            if m.group(1) != "total"}
-
-
-def tables(workdir: Path) -> dict[str, bytes]:
-    return {p.name: p.read_bytes() for p in sorted((workdir / "results/tables").glob("*.csv"))}
-
-
-def checksums(workdir: Path) -> dict[str, tuple[str, int]]:
-    return {str(p.relative_to(workdir)): (hashlib.sha256(p.read_bytes()).hexdigest(), p.stat().st_mtime_ns)
-            for p in sorted((workdir / "results").rglob("*")) if p.is_file()}
 
 
 @pytest.fixture(scope="module")

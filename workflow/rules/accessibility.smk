@@ -13,8 +13,7 @@ rule accessibility:
         depth=ACCESSIBILITY_DEPTH,
         code=CODE,
     resources:
-        runtime=20,
-        mem_mb=4000,
+        **job_resources(runtime=20, mem_mb=4000),
     conda:
         "../envs/scallop.yaml"
     script:

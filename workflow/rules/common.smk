@@ -34,6 +34,15 @@ wildcard_constraints:
     scenario="|".join(SCENARIO_POINTS),
 
 
+def job_resources(runtime, mem_mb, cpus_per_task=1):
+    """Resources of a job: runtime [min], memory [MB], cores; plus the SLURM partition when
+    the config names one (`--config slurm_partition=NAME`)."""
+    resources = dict(runtime=runtime, mem_mb=mem_mb, cpus_per_task=cpus_per_task)
+    if config.get("slurm_partition"):
+        resources["slurm_partition"] = config["slurm_partition"]
+    return resources
+
+
 def chunk_outputs(chunk):
     files = [trajectory_file(p) for p in chunk.points]
     if RECORDINGS:

@@ -13,8 +13,7 @@ rule scenario_figure:
     params:
         code=CODE,
     resources:
-        runtime=10,
-        mem_mb=1000,
+        **job_resources(runtime=10, mem_mb=1000),
     conda:
         "../envs/scallop.yaml"
     script:
@@ -39,8 +38,7 @@ rule sweep_figure:
         mode=lambda wildcards: config["sweeps"][wildcards.sweep].get("mode", "one_at_a_time"),
         code=CODE,
     resources:
-        runtime=10,
-        mem_mb=1000,
+        **job_resources(runtime=10, mem_mb=1000),
     conda:
         "../envs/scallop.yaml"
     script:

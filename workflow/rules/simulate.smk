@@ -14,9 +14,7 @@ for _chunk in PLAN.chunks:
             jobs=chunk_jobs(_chunk),
             code=CODE,
         resources:
-            runtime=30,
-            mem_mb=2000,
-            cpus_per_task=1,
+            **job_resources(runtime=30, mem_mb=2000),
         conda:
             "../envs/scallop.yaml"
         script:

@@ -15,8 +15,7 @@ rule sweep_table:
     params:
         code=CODE,
     resources:
-        runtime=10,
-        mem_mb=1000,
+        **job_resources(runtime=10, mem_mb=1000),
     conda:
         "../envs/scallop.yaml"
     script:
@@ -39,8 +38,7 @@ rule paper_scenarios:
     params:
         code=CODE,
     resources:
-        runtime=10,
-        mem_mb=1000,
+        **job_resources(runtime=10, mem_mb=1000),
     conda:
         "../envs/scallop.yaml"
     script:

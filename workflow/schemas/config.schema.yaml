@@ -144,3 +144,7 @@ properties:
         minimum: 1
         maximum: 6
         default: 4
+  slurm_partition:
+    description: "SLURM partition for every job when run with --workflow-profile workflow/profiles/slurm; empty: the cluster's default partition."
+    type: string
+    default: ""

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from functools import partial
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -104,6 +104,12 @@ class Layout(NamedTuple):
         return cls(*(max(values) for values in zip(*layouts)))
 
 
+#: The two-period runs of the balanced root solve save only the cycle starts 0, T and 2 T, so
+#: one small program serves them all, whatever the period or the main run's output size: it
+#: runs more than twice as fast as the main program over the same two periods.
+BALANCE_LAYOUT = Layout(n_out=1, n_cycle=8, n_jump=8)
+
+
 def _pad(values: np.ndarray, size: int, fill: float) -> np.ndarray:
     return np.concatenate([values, np.full(size - values.size, fill)])
 
@@ -114,8 +120,21 @@ def _row_mask(values: np.ndarray, reached: int) -> np.ndarray:
     return mask.reshape((-1,) + (1,) * (values.ndim - 1))
 
 
-def _raw_run(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layout: Layout):
-    """One call of the compiled integrator over [0, t_end_s]; a dict of numpy arrays."""
+class _Call(NamedTuple):
+    """One run's arguments for the compiled integrator, and what is needed to read its
+    outputs back."""
+
+    key: ProgramKey
+    args: tuple
+    order: np.ndarray  #: sorting permutation of the save instants
+    n_out: int  #: output rows actually wanted
+    n_cycles: int  #: cycle starts actually wanted
+    layout: Layout
+    t_end_s: float
+    max_steps: int
+
+
+def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layout: Layout) -> _Call:
     drive, solver = params.drive, params.solver
     period = drive.period_s
     jump_ts = switch_times(period, drive.opening_fraction, t_end_s, layout.n_jump)
@@ -128,112 +147,135 @@ def _raw_run(params: RunParams, tau_close_N_m: float | None, t_end_s: float, lay
     order = np.argsort(save_ts, kind="stable")
     key = ProgramKey(drive.kind, solver.method, solver.max_steps, solver.quadrature_nodes,
                      save_ts.size, layout.n_jump)
-    raw = run_program(
-        key, Model.from_params(params), drive_arrays(params, tau_close_N_m, jump_ts),
+    args = (
+        Model.from_params(params), drive_arrays(params, tau_close_N_m, jump_ts),
         jnp.asarray(initial_state(params)), jnp.asarray(float(t_end_s)),
         jnp.asarray(save_ts[order]), jnp.asarray(jump_ts),
         jnp.asarray(solver.rtol), jnp.asarray(solver.atol),
     )
+    return _Call(key, args, order, out_ts.size, n_cycles, layout, t_end_s, solver.max_steps)
+
+
+def _collect(call: _Call, raw: dict[str, np.ndarray]) -> dict:
+    """Check one run's outputs and split them into output rows, cycle starts and the end."""
     if bool(raw["max_steps_reached"]):
         raise SimulationError(
-            f"the solver reached solver.max_steps = {solver.max_steps} before "
-            f"t = {t_end_s} s; raise solver.max_steps, or use solver.method = kvaerno5 "
+            f"the solver reached solver.max_steps = {call.max_steps} before "
+            f"t = {call.t_end_s} s; raise solver.max_steps, or use solver.method = kvaerno5 "
             "if the links are very light"
         )
     if bool(raw["failed"]) or not np.all(np.isfinite(raw["ys"][0])):
         raise SimulationError(
-            f"the solver failed before t = {t_end_s} s (step size collapsed or the "
+            f"the solver failed before t = {call.t_end_s} s (step size collapsed or the "
             "implicit solve diverged); tighten or loosen solver.rtol / solver.atol"
         )
-    unsort = np.empty_like(order)
-    unsort[order] = np.arange(order.size)
+    unsort = np.empty_like(call.order)
+    unsort[call.order] = np.arange(call.order.size)
     # diffrax packs what it saved first, the final instant next, then +inf padding.
     rows = {name: raw[name] for name in ("ts", "ys", *DIAGNOSTICS)}
     last = int(np.count_nonzero(np.isfinite(raw["ts"]))) - 1
     final = {k: v[last] for k, v in rows.items()}
     saved = {k: np.where(_row_mask(v, last), v, np.inf if k == "ts" else np.nan)[:-1][unsort]
              for k, v in rows.items()}
-    n_out = out_ts.size
+    start = call.layout.n_out
     return dict(
-        out={k: v[:n_out] for k, v in saved.items()},
-        cycles={k: v[layout.n_out: layout.n_out + n_cycles] for k, v in saved.items()},
+        out={k: v[: call.n_out] for k, v in saved.items()},
+        cycles={k: v[start: start + call.n_cycles] for k, v in saved.items()},
         final=final,
         collided=bool(raw["collided"]),
         steps=int(raw["steps"]),
     )
 
 
-class OpensThrough(SimulationError):
-    """The links open through each other (alpha reaches 2 pi) in the first opening stroke,
-    before any closing torque acts: no closing torque can make the gait periodic."""
+def _run_calls(calls: list[_Call], batch: int) -> list[dict]:
+    """Run prepared calls sharing one ProgramKey: one by one (batch 0), or ``batch`` at a
+    time through the vmapped program, the last group padded with copies of its last call."""
+    if batch == 0:
+        return [_collect(c, run_program(c.key, *c.args)) for c in calls]
+    results = []
+    for begin in range(0, len(calls), batch):
+        group = calls[begin: begin + batch]
+        padded = group + [group[-1]] * (batch - len(group))
+        stacked = jax.tree.map(lambda *leaves: jnp.stack(leaves), *(c.args for c in padded))
+        raw = run_program(group[0].key._replace(batch=batch), *stacked)
+        results += [_collect(c, {k: v[i] for k, v in raw.items()}) for i, c in enumerate(group)]
+    return results
 
 
-def balance_residual(params: RunParams, layout: Layout, tau_close_N_m: float) -> float:
-    """alpha(2 T) - alpha(T) [rad] for a closing torque; positive means alpha creeps open.
-
-    A run that collides within these two periods returns -2 pi (closed through) or +2 pi
-    (opened through), which keeps the sign right for the bracketing root solve."""
-    drive = params.drive
-    raw = _raw_run(params, tau_close_N_m, 2 * drive.period_s, layout)
-    if raw["collided"]:
-        opened = raw["final"]["ys"][3] > math.pi
-        if opened and raw["final"]["ts"] <= drive.opening_fraction * drive.period_s:
-            raise OpensThrough(
-                f"alpha reaches 2 pi at t = {raw['final']['ts']:.3f} s, in the first opening "
-                "stroke"
-            )
-        return TWO_PI if opened else -TWO_PI
-    alpha = raw["cycles"]["ys"][:, 3]
-    return float(alpha[2] - alpha[1])
+def _raw_run(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layout: Layout):
+    """One run over [0, t_end_s]; a dict of numpy arrays."""
+    return _run_calls([_prepare(params, tau_close_N_m, t_end_s, layout)], batch=0)[0]
 
 
-def balanced_tau_close(params: RunParams, layout: Layout | None = None,
-                       xtol_rel: float = 1e-10) -> float:
-    """The closing torque for which alpha(2 T) = alpha(T) (MODEL.md section 4) [N m].
+def _balance_residuals(runs: list[RunParams], batch: int,
+                       tau_close_N_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """alpha(2 T) - alpha(T) [rad] of each run for its closing torque, and whether its links
+    opened through each other in the first opening stroke (no closing torque can help).
 
-    Brent's method on a bracket grown geometrically from the zero-mean torque; each
-    evaluation integrates two periods with the main run's compiled program. Raises
-    OpensThrough if the first opening stroke already collides."""
-    guess = params.drive.zero_mean_tau_close_N_m()
-    residual = partial(balance_residual, params, layout or Layout.for_params(params))
-    low = high = guess
-    r_low = r_high = residual(guess)
-    growth = 1.25
-    for _ in range(40):
-        if r_low == 0 or r_high == 0 or (r_low > 0 > r_high):
-            break
-        if r_high > 0:  # closing too weak: alpha creeps open
-            low, r_low = high, r_high
-            high *= growth
-            r_high = residual(high)
+    Positive means alpha creeps open. A run that collides within the two periods gives
+    -2 pi (closed through) or +2 pi (opened through), keeping the sign right for bracketing."""
+    calls = [_prepare(p, float(tau), 2 * p.drive.period_s, BALANCE_LAYOUT)
+             for p, tau in zip(runs, np.ravel(tau_close_N_m))]
+    residual, opens_through = np.empty(len(runs)), np.zeros(len(runs), bool)
+    for i, (p, raw) in enumerate(zip(runs, _run_calls(calls, batch))):
+        if raw["collided"]:
+            opened = raw["final"]["ys"][3] > math.pi
+            residual[i] = TWO_PI if opened else -TWO_PI
+            first_stroke = p.drive.opening_fraction * p.drive.period_s
+            opens_through[i] = opened and raw["final"]["ts"] <= first_stroke
         else:
-            high, r_high = low, r_low
-            low /= growth
-            r_low = residual(low)
-    else:
+            alpha = raw["cycles"]["ys"][:, 3]
+            residual[i] = alpha[2] - alpha[1]
+    return residual.reshape(np.shape(tau_close_N_m)), opens_through
+
+
+def balanced_tau_close(runs: list[RunParams], batch: int = 0,
+                       xtol_rel: float = 1e-10) -> list[tuple[float, str]]:
+    """The closing torque for which alpha(2 T) = alpha(T) (MODEL.md section 4) of each run,
+    and how it was chosen [N m].
+
+    Elementwise bracketing and Chandrupatla's method (scipy.optimize.elementwise) from the
+    zero-mean torque; each evaluation integrates two periods of every unsettled run. A run whose links open through each other before
+    the first closing stroke cannot be balanced: it gets the zero-mean torque (and will end
+    collided)."""
+    from scipy.optimize import elementwise  # only balanced runs pay for its import
+
+    guess = np.array([p.drive.zero_mean_tau_close_N_m() for p in runs])
+    _, opens_through = _balance_residuals(runs, batch, guess)
+    todo = np.flatnonzero(~opens_through)
+    result = [(float(guess[i]), "zero_mean (cannot balance: the links open through each "
+               "other in the first opening stroke)") for i in range(len(runs))]
+    if todo.size == 0:
+        return result
+
+    def residual(tau, index):
+        index = np.asarray(index, dtype=int).ravel()
+        values, _ = _balance_residuals([runs[todo[i]] for i in index], batch, tau.ravel())
+        return values.reshape(np.shape(tau))
+
+    index = np.arange(todo.size)
+    bracket = elementwise.bracket_root(residual, 0.9 * guess[todo], 1.1 * guess[todo],
+                                       xmin=0.0, factor=1.5, args=(index,), maxiter=40)
+    if not np.all(bracket.success):
+        bad = runs[todo[np.flatnonzero(~bracket.success)[0]]]
         raise SimulationError(
-            "no balanced closing torque between "
-            f"{low:.3e} and {high:.3e} N m; set drive.tau_close_N_m to a number or 'zero_mean'"
-        )
-    if r_low == 0 or r_high == 0:
-        return low if r_low == 0 else high
-    import scipy.optimize  # only balanced runs pay for its import
+            f"no balanced closing torque found for {bad.drive}; set drive.tau_close_N_m to "
+            "a number or 'zero_mean'")
+    root = elementwise.find_root(residual, bracket.bracket, args=(index,),
+                                 tolerances=dict(xrtol=xtol_rel, xatol=0.0, fatol=0.0, frtol=0.0))
+    for i, tau in zip(todo, np.atleast_1d(root.x)):
+        result[i] = (float(tau), "balanced")
+    return result
 
-    return scipy.optimize.brentq(residual, low, high, xtol=xtol_rel * guess, rtol=1e-14)
 
-
-def resolve_tau_close(params: RunParams, layout: Layout | None = None) -> tuple[float | None, str]:
+def resolve_tau_close(params: RunParams) -> tuple[float | None, str]:
     """The numeric closing torque the run uses [N m] (None for a prescribed gait), and how it
-    was chosen. A gait that cannot be balanced because the links open through each other
-    before the first closing stroke gets the zero-mean torque, and the run ends collided."""
+    was chosen: 'balanced', 'zero_mean', 'given', or why it could not be balanced."""
     drive = params.drive
     if not isinstance(drive, TorqueDrive):
         return None, "prescribed gait"
     if drive.tau_close_N_m == "balanced":
-        try:
-            return balanced_tau_close(params, layout), "balanced"
-        except OpensThrough as why:
-            return drive.zero_mean_tau_close_N_m(), f"zero_mean (cannot balance: {why})"
+        return balanced_tau_close([params])[0]
     if drive.tau_close_N_m == "zero_mean":
         return drive.zero_mean_tau_close_N_m(), "zero_mean"
     return float(drive.tau_close_N_m), "given"
@@ -244,13 +286,28 @@ def simulate(params: RunParams, tau_close_N_m: float | None = None,
     """Run the model. ``tau_close_N_m`` overrides the closing rule (e.g. an already balanced
     value, to skip the root solve); ``layout`` (default: the run's own) lets runs of a batch
     share one compiled program."""
-    layout = layout or Layout.for_params(params)
-    if tau_close_N_m is None:
-        tau_close_N_m, rule = resolve_tau_close(params, layout)
-    else:
-        rule = "given"
-    raw = _raw_run(params, tau_close_N_m, params.solver.t_end_s, layout)
-    return _trajectory(params, tau_close_N_m, rule, raw)
+    return simulate_many([params], [tau_close_N_m], layout or Layout.for_params(params))[0]
+
+
+def simulate_many(runs: list[RunParams], tau_close_N_m: list[float | None] | None = None,
+                  layout: Layout | None = None, batch: int = 0) -> list[Trajectory]:
+    """Run several models with one compiled program: one after another (``batch`` 0), or
+    ``batch`` at a time vectorised with ``jax.vmap``. All runs must share kind, method,
+    quadrature nodes and output rows; ``layout`` defaults to one covering them all."""
+    layout = layout or Layout.covering(runs)
+    given = tau_close_N_m or [None] * len(runs)
+    rules: list[tuple[float | None, str]] = [
+        (tau, "given") if tau is not None else None for tau in given]
+    to_balance = [i for i, r in enumerate(rules)
+                  if r is None and isinstance(runs[i].drive, TorqueDrive)
+                  and runs[i].drive.tau_close_N_m == "balanced"]
+    if to_balance:
+        for i, rule in zip(to_balance, balanced_tau_close([runs[i] for i in to_balance], batch)):
+            rules[i] = rule
+    rules = [r if r is not None else resolve_tau_close(p) for r, p in zip(rules, runs)]
+    calls = [_prepare(p, tau, p.solver.t_end_s, layout) for p, (tau, _) in zip(runs, rules)]
+    return [_trajectory(p, tau, rule, raw)
+            for p, (tau, rule), raw in zip(runs, rules, _run_calls(calls, batch))]
 
 
 def _trajectory(params: RunParams, tau_close_N_m, rule: str, raw) -> Trajectory:

@@ -1,0 +1,409 @@
+"""Accessibility of the microscallop: the rank of the Lie algebra of its vector fields.
+
+The control-affine form ``zdot = f0(z) + u1 f1(z) + u2 f2(z)`` on the state
+z = (x, y, theta, alpha, xdot, ydot, thetadot, alphadot), with u_i a torque on link i alone
+[N m] (MODEL.md section 7; paper section V.B). The fields are the simulator's own equations:
+``f0 = [qdot; accelerations(..., generalized_force(link_loads(...)))]`` and
+``f_i = [0; M(q)^-1 LINK_TORQUES[i]]``.
+
+Before a rank test the fields are made dimensionless: lengths in L (link 1), time in
+``t_v = m / (k b_perp L^2)`` (link 1, zero-shear viscosity), torque in ``m L^2 / t_v^2``. With
+``Z = S z`` (positions / L, velocities t_v / L, angles as they are, angular rates times t_v)
+
+    F0(Z) = t_v S f0(S^-1 Z),    F_i(Z) = t_v (m L^2 / t_v^2) S f_i(S^-1 Z),
+
+so every bracket of the F's is a pure number. The rank is decided by the SVD of the matrix
+whose columns are the bracket vectors at one state, with the tolerance ``RTOL * s_max``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import partial
+from typing import NamedTuple, Sequence
+
+import jax.numpy as jnp
+import numpy as np
+from jax import Array
+
+from .dynamics import LINK_TORQUES, accelerations, mass_matrix, solve_spd
+from .fluid import drag_coefficients, generalized_force, link_loads
+from .lie import (
+    VectorField, Word, bracket_values, hall_basis, taylor_coefficients, word_length, word_name,
+)
+from .motion import STATE_NAMES, Model
+from .params import ParameterError, RunParams
+
+__all__ = [
+    "PAPER_SET", "RTOL", "MAX_DEPTH", "FLUIDS", "Scales", "RankReport", "Case",
+    "control_fields", "dimensionless_fields", "scales", "bracket_vectors", "rank_report",
+    "moving_state", "default_cases", "bracket_sets", "accessibility_table", "format_table",
+]
+
+DIMENSION = 8
+#: Deepest Hall basis offered: depth k differentiates f0 k - 1 times (8^k numbers per field).
+MAX_DEPTH = 6
+
+#: The paper's eight brackets (section V.B): f1, f2, [f0,f1], [f0,f2], [f0,[f0,f1]],
+#: [f0,[f0,f2]], [f1,[f0,f1]], [f1,[f0,[f0,f1]]]. All are Philip Hall words.
+PAPER_SET: tuple[Word, ...] = (
+    1, 2, (0, 1), (0, 2), (0, (0, 1)), (0, (0, 2)), (1, (0, 1)), (1, (0, (0, 1))),
+)
+
+#: Relative rank tolerance: singular values at or below RTOL * s_max count as zero. To depth
+#: 4, rounding in the bracket vectors sits at ~1e-16 s_max (eps times modest growth through
+#: four levels of differentiation and the mass-matrix solve), and the smallest structurally
+#: non-zero singular values met in the default cases are ~1e-7 s_max: 1e-10 lies orders of
+#: magnitude from both, and the reported gap and margin show by how much. Deeper, in the
+#: Carreau fluid, each further pair of velocity derivatives multiplies a bracket by about
+#: (lambda * shear rate per unit dimensionless speed)^2 ~ 1e3, so by depth 6 s_max ~ 1e11 and
+#: the short brackets (|f1| ~ 6) fall below the tolerance; ``rank_by_depth`` keeps them visible.
+RTOL = 1e-10
+
+#: Fluid label -> dotted overrides of the base parameters. 'carreau' is the base fluid (the
+#: paper's); 'newtonian' keeps mu0 and sets n = 1, so R = 1 everywhere.
+FLUIDS: dict[str, dict[str, float]] = {"carreau": {}, "newtonian": {"fluid.n": 1.0}}
+
+#: Rest configurations of the default cases besides 'initial' (the base initial state, the
+#: seed's alpha = 0.5618 by default): name -> opening angle alpha [rad].
+REST_OPENINGS: dict[str, float] = {"small": 0.25, "right_angle": math.pi / 2, "wide": 2.5}
+#: The moving state of the default cases: the asymmetric scenario at t = 5 s, mid-way through
+#: the opening stroke of its second period ([4 s, 7 s)); a 6 s run reaches it.
+MOVING_TIME_S, MOVING_RUN_S = 5.0, 6.0
+
+
+# --- the vector fields ---------------------------------------------------------------------
+
+def drift(model: Model, z: Array) -> Array:
+    """(8,) f0(z): the motion with no torque, [qdot; M^-1 (Q_fluid - c)]."""
+    q, qdot = z[:4], z[4:]
+    force = generalized_force(link_loads(model.medium, model.links, model.quad, q, qdot))
+    return jnp.concatenate([qdot, accelerations(model.links, q, qdot, force)])
+
+
+def control(model: Model, z: Array, link: int) -> Array:
+    """(8,) f_i(z) for a unit torque on link ``link`` (0 or 1) alone: [0; M(q)^-1 e_i]."""
+    qddot = solve_spd(mass_matrix(model.links, z[:4]), LINK_TORQUES[link])
+    return jnp.concatenate([jnp.zeros(4), qddot])
+
+
+@dataclass(frozen=True)
+class Scales:
+    """The units of the dimensionless fields (MODEL.md section 7)."""
+
+    length_m: float  #: L, side of link 1 [m]
+    time_s: float  #: t_v = m / (k b_perp L^2), link 1 with mu0 [s]
+    torque_N_m: float  #: m L^2 / t_v^2 [N m]
+
+    @property
+    def state(self) -> np.ndarray:
+        """(8,) diagonal of S, Z = S z: 1/L, 1/L, 1, 1, t_v/L, t_v/L, t_v, t_v."""
+        inv_l, t = 1.0 / self.length_m, self.time_s
+        return np.array([inv_l, inv_l, 1.0, 1.0, t * inv_l, t * inv_l, t, t])
+
+
+def scales(params: RunParams) -> Scales:
+    """L, t_v and the torque unit of ``params`` (link 1, zero-shear viscosity)."""
+    model = Model.from_params(params)
+    _, b_perp = drag_coefficients(model.medium, model.links)
+    length = params.geometry.length_1_m
+    mass = params.geometry.mass_1_kg
+    time = mass / (params.geometry.wave_number_per_m * float(b_perp[0]) * length**2)
+    return Scales(length, time, mass * length**2 / time**2)
+
+
+class _System(NamedTuple):
+    """The arrays the stacked fields read: the model and the change of units."""
+
+    model: Model
+    state_scale: Array  #: (8,) S
+    time_scale: Array  #: t_v, or 1
+    input_scale: Array  #: torque unit, or 1
+
+
+def _system(params: RunParams, dimensionless: bool) -> _System:
+    if dimensionless:
+        s = scales(params)
+        units = (s.state, s.time_s, s.torque_N_m)
+    else:
+        units = (np.ones(DIMENSION), 1.0, 1.0)
+    return _System(Model.from_params(params), *(jnp.asarray(u) for u in units))
+
+
+def _scaled_field(index: int, z: Array, system: _System) -> Array:
+    """(8,) F_index at z in the system's units: t S f0(S^-1 z), or t u S f_i(S^-1 z)."""
+    model, s, t, u = system
+    z_si = z / s
+    if index == 0:
+        return t * s * drift(model, z_si)
+    return t * u * s * control(model, z_si, index - 1)
+
+
+def _stacked_fields(z: Array, system: _System) -> Array:
+    """(3, 8) F0, F1, F2 at z (module level, so its derivatives compile once per shape)."""
+    return jnp.stack([_scaled_field(i, z, system) for i in range(3)])
+
+
+def _fields(params: RunParams, dimensionless: bool) -> tuple[VectorField, ...]:
+    system = _system(params, dimensionless)
+    return tuple(partial(_scaled_field, i, system=system) for i in range(3))
+
+
+def control_fields(params: RunParams) -> tuple[VectorField, VectorField, VectorField]:
+    """(f0, f1, f2), each z (8,) SI -> (8,) SI rates: the simulator's equations."""
+    return _fields(params, dimensionless=False)
+
+
+def dimensionless_fields(params: RunParams) -> tuple[VectorField, VectorField, VectorField]:
+    """(F0, F1, F2), each a function of Z = S z (8,) returning dimensionless rates."""
+    return _fields(params, dimensionless=True)
+
+
+def bracket_vectors(params: RunParams, words: Sequence[Word], state: Sequence[float], *,
+                    dimensionless: bool = True) -> np.ndarray:
+    """(8, len(words)): the bracket words of f0, f1, f2 at the state z (SI).
+
+    Dimensionless (default): the brackets of F0, F1, F2 at Z = S z, pure numbers. Otherwise
+    the brackets of the SI fields at z, in mixed SI units."""
+    system = _system(params, dimensionless)
+    z = jnp.asarray(np.asarray(state, dtype=float) * np.asarray(system.state_scale))
+    order = max(word_length(w) for w in words) - 1
+    return bracket_values(taylor_coefficients(_stacked_fields, z, order, system), words)
+
+
+# --- the rank test -------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class RankReport:
+    """The span of a set of bracket vectors at one state."""
+
+    rank: int
+    dimension: int  #: dimension of the state space (8)
+    singular_values: tuple[float, ...]  #: all of them, largest first
+    rtol: float  #: relative tolerance
+    tolerance: float  #: rtol * s_max: singular values at or below it count as zero
+    gap: float  #: smallest kept / largest dropped singular value (inf: none dropped)
+    spanning: tuple[str, ...]  #: first brackets, in the given order, that reach the rank
+    #: unit covectors (8,) annihilating the span, one per missing dimension
+    missing: tuple[tuple[float, ...], ...]
+
+    @property
+    def spans(self) -> bool:
+        """Whether the brackets span the whole tangent space."""
+        return self.rank == self.dimension
+
+    @property
+    def margin(self) -> float:
+        """Smallest kept singular value over the tolerance (how far inside the rank is)."""
+        kept = self.singular_values[: self.rank]
+        return kept[-1] / self.tolerance if kept and self.tolerance > 0 else math.nan
+
+
+def rank_report(vectors: np.ndarray, names: Sequence[str], rtol: float = RTOL) -> RankReport:
+    """Rank of the columns of ``vectors`` (n, k) by SVD, tolerance ``rtol * s_max``.
+
+    ``spanning`` is greedy in column order: a column is kept if its part orthogonal to the
+    columns kept before it exceeds the same tolerance, until the rank is reached (or, in
+    pathological cases, the columns run out)."""
+    vectors = np.asarray(vectors, dtype=float)
+    n, k = vectors.shape
+    if len(names) != k:
+        raise ValueError(f"{k} columns but {len(names)} names")
+    if not 0 < rtol < 1:
+        raise ParameterError("rtol", rtol, "must lie in (0, 1)")
+    if not np.all(np.isfinite(vectors)):
+        raise ValueError("bracket vectors are not finite")
+    u, s, _ = np.linalg.svd(vectors, full_matrices=True)
+    tolerance = rtol * (s[0] if s.size else 0.0)
+    rank = int(np.sum(s > tolerance))
+    if rank == 0:
+        gap = math.nan
+    elif rank == s.size:
+        gap = math.inf
+    else:
+        gap = float(s[rank - 1] / s[rank]) if s[rank] > 0 else math.inf
+    spanning = _greedy_span(vectors, tolerance, rank)
+    missing = tuple(tuple(float(c) for c in _sign_fixed(u[:, i])) for i in range(rank, n))
+    return RankReport(rank, n, tuple(float(v) for v in s), rtol, float(tolerance), gap,
+                      tuple(names[j] for j in spanning), missing)
+
+
+def _greedy_span(vectors: np.ndarray, tolerance: float, rank: int) -> list[int]:
+    """Indices of the first columns, in order, each with a part orthogonal to the ones before
+    it larger than ``tolerance``, until ``rank`` are found (Gram-Schmidt, twice for accuracy).
+
+    A projection, not the rank of the growing submatrix: a huge column that is new in one
+    direction but large along an old weak one would make that submatrix look singular."""
+    basis = np.zeros((vectors.shape[0], 0))
+    chosen: list[int] = []
+    for j in range(vectors.shape[1]):
+        if len(chosen) == rank:
+            break
+        residual = vectors[:, j]
+        for _ in range(2):
+            residual = residual - basis @ (basis.T @ residual)
+        norm = np.linalg.norm(residual)
+        if norm > tolerance:
+            basis = np.column_stack([basis, residual / norm])
+            chosen.append(j)
+    return chosen
+
+
+def _sign_fixed(v: np.ndarray) -> np.ndarray:
+    """v with its largest component positive, so reports are reproducible."""
+    return v if v[np.argmax(np.abs(v))] >= 0 else -v
+
+
+# --- the cases -----------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Case:
+    """One state in one fluid."""
+
+    name: str  #: configuration label, e.g. 'initial', 'moving'
+    fluid: str  #: fluid label, e.g. 'carreau', 'newtonian'
+    state: tuple[float, ...]  #: z (8,) in SI: x, y [m], theta, alpha [rad], then rates
+    params: RunParams  #: geometry, fluid and quadrature the fields are built from
+
+    def __post_init__(self) -> None:
+        state = tuple(float(v) for v in self.state)
+        if len(state) != DIMENSION:
+            raise ParameterError("state", self.state, f"needs {DIMENSION} numbers: "
+                                 "x, y, theta, alpha, xdot, ydot, thetadot, alphadot (SI)")
+        if not all(math.isfinite(v) for v in state):
+            raise ParameterError("state", self.state, "must be finite")
+        if not 0 < state[3] < 2 * math.pi:
+            raise ParameterError("state", self.state, "alpha (4th value) must lie in (0, 2 pi)")
+        object.__setattr__(self, "state", state)
+
+    @property
+    def at_rest(self) -> bool:
+        return not any(self.state[4:])
+
+
+def moving_state(base: RunParams | None = None, time_s: float = MOVING_TIME_S,
+                 run_s: float = MOVING_RUN_S) -> np.ndarray:
+    """(8,) the state of the asymmetric scenario (on ``base``) at ``time_s``, from a run of
+    ``run_s`` seconds (closing torque as the scenario sets it, 'balanced' by default)."""
+    from .scenarios import scenario_params
+    from .simulation import simulate
+
+    params = scenario_params("asymmetric", {"solver.t_end_s": run_s}, base=base)
+    columns = simulate(params).columns
+    row = int(np.argmin(np.abs(columns["time_s"] - time_s)))
+    if abs(columns["time_s"][row] - time_s) > 1e-9 * max(1.0, time_s):
+        raise ParameterError("time_s", time_s, "is not an output instant of the run")
+    return np.array([columns[name][row] for name in STATE_NAMES])
+
+
+def default_cases(base: RunParams | None = None,
+                  fluids: Sequence[str] = tuple(FLUIDS), moving: bool = True) -> list[Case]:
+    """The base initial state, the rest openings of ``REST_OPENINGS`` and the moving state,
+    in each fluid.
+
+    Rest states have x = y = 0 and the base theta. The moving state comes from the base
+    (Carreau) fluid's asymmetric run and is evaluated, unchanged, in every fluid."""
+    base = base or RunParams()
+    for fluid in fluids:
+        if fluid not in FLUIDS:
+            raise ParameterError("fluid", fluid, f"must be one of {sorted(FLUIDS)}")
+    theta = base.initial.theta_rad
+    openings = {"initial": base.initial.alpha_rad, **REST_OPENINGS}
+    states = {name: (0.0, 0.0, theta, alpha, 0.0, 0.0, 0.0, 0.0)
+              for name, alpha in openings.items()}
+    if moving:
+        states["moving"] = tuple(moving_state(base))
+    return [Case(name, fluid, state, base.with_overrides(FLUIDS[fluid]))
+            for name, state in states.items() for fluid in fluids]
+
+
+def bracket_sets(depth: int) -> dict[str, tuple[Word, ...]]:
+    """'paper' (the paper's eight) and 'hall-<depth>' (the Philip Hall basis to ``depth``)."""
+    if isinstance(depth, bool) or not isinstance(depth, int) or not 1 <= depth <= MAX_DEPTH:
+        raise ParameterError("depth", depth, f"must be an integer in [1, {MAX_DEPTH}]")
+    return {"paper": PAPER_SET, f"hall-{depth}": tuple(hall_basis(3, depth))}
+
+
+def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
+                        rtol: float = RTOL, dimensionless: bool = True):
+    """pandas.DataFrame, one row per case x bracket set ('paper', 'hall-<depth>').
+
+    Columns: case, fluid, bracket_set, the state (x_m ... alphadot_rad_per_s), rank,
+    dimension, spans, rank_by_depth (rank of the set's brackets of length <= 1, 2, ..., each
+    with its own tolerance), singular_values, tolerance, rtol, gap, margin (smallest kept singular
+    value / tolerance), spanning, n_brackets, brackets, missing (unit covectors annihilating
+    the span, in the coordinates of the matrix: Z, or z in SI), dimensionless."""
+    import pandas as pd
+
+    sets = bracket_sets(depth)
+    cases = default_cases() if cases is None else list(cases)
+    words = list(dict.fromkeys(w for ws in sets.values() for w in ws))
+    rows = []
+    for case in cases:
+        matrix = bracket_vectors(case.params, words, case.state, dimensionless=dimensionless)
+        column = {w: j for j, w in enumerate(words)}
+        for set_name, set_words in sets.items():
+            names = [word_name(w) for w in set_words]
+            vectors = matrix[:, [column[w] for w in set_words]]
+            report = rank_report(vectors, names, rtol)
+            lengths = np.array([word_length(w) for w in set_words])
+            by_depth = [_rank(vectors[:, lengths <= n], rtol)
+                        for n in range(1, lengths.max() + 1)]
+            rows.append({
+                "case": case.name, "fluid": case.fluid, "bracket_set": set_name,
+                **dict(zip(STATE_NAMES, case.state)),
+                "rank": report.rank, "dimension": report.dimension, "spans": report.spans,
+                "rank_by_depth": by_depth,
+                "singular_values": list(report.singular_values),
+                "tolerance": report.tolerance, "rtol": report.rtol, "gap": report.gap,
+                "margin": report.margin,
+                "spanning": list(report.spanning), "n_brackets": len(set_words),
+                "brackets": names, "missing": [list(m) for m in report.missing],
+                "dimensionless": dimensionless,
+            })
+    return pd.DataFrame(rows)
+
+
+def _rank(vectors: np.ndarray, rtol: float) -> int:
+    """Rank of the columns with the tolerance rtol * (their own largest singular value)."""
+    if vectors.shape[1] == 0:
+        return 0
+    s = np.linalg.svd(vectors, compute_uv=False)
+    return int(np.sum(s > rtol * s[0]))
+
+
+# --- text ----------------------------------------------------------------------------------
+
+_COMPONENTS = ("X", "Y", "theta", "alpha", "Xdot", "Ydot", "thetadot", "alphadot")
+
+
+def _covector(c: Sequence[float], dimensionless: bool) -> str:
+    labels = _COMPONENTS if dimensionless else STATE_NAMES
+    terms = [f"{v:+.3f} d{label}" for v, label in zip(c, labels) if abs(v) >= 5e-4]
+    return " ".join(terms)
+
+
+def format_table(table) -> str:
+    """The rows of ``accessibility_table`` as readable text, one block per row."""
+    lines = []
+    for row in table.itertuples(index=False):
+        state = ", ".join(f"{getattr(row, n):.4g}" for n in STATE_NAMES)
+        verdict = "spans" if row.spans else "does NOT span"
+        units = "dimensionless" if row.dimensionless else "SI (not rescaled)"
+        gap = "none dropped" if math.isinf(row.gap) else f"{row.gap:.3g}"
+        margin = f"smallest kept = {row.margin:.3g} x tolerance"
+        lines += [
+            f"{row.case} | {row.fluid} | {row.bracket_set} ({row.n_brackets} brackets, {units})",
+            f"  state z = ({state})",
+            f"  rank {row.rank} of {row.dimension}: {verdict} T_zM; "
+            "by bracket length <= 1, 2, ...: " + " ".join(str(r) for r in row.rank_by_depth),
+            f"  tolerance {row.tolerance:.3e} (= {row.rtol:.0e} s_max), "
+            f"gap s_kept_min / s_dropped_max: {gap}; {margin}",
+            "  singular values: " + " ".join(f"{v:.3e}" for v in row.singular_values),
+            "  spanning: " + ", ".join(row.spanning),
+        ]
+        lines += [f"  missing: {_covector(m, row.dimensionless)} = 0 on every bracket"
+                  for m in row.missing]
+        lines.append("")
+    return "\n".join(lines).rstrip() + "\n"

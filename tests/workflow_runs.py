@@ -1,0 +1,56 @@
+"""Helpers for the tests that drive Snakemake in temporary working directories."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+SNAKEMAKE = str(BIN / "snakemake")
+
+
+def load_config(name: str) -> dict:
+    return yaml.safe_load((ROOT / "tests/data" / name).read_text())
+
+
+def make_workdir(path: Path, config: dict) -> Path:
+    (path / "config").mkdir(parents=True, exist_ok=True)
+    (path / "config/config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    return path
+
+
+def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+    """Run the repository's Snakefile in ``workdir`` with the venv's tools on PATH (jobs
+    submitted to SLURM inherit it)."""
+    cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(workdir), "-c2", *args]
+    env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"}
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=workdir, env=env)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    return proc
+
+
+def job_counts(dry_run_output: str) -> dict[str, int]:
+    """Rule -> job count from the 'Job stats' table of a dry run."""
+    table = dry_run_output.split("Job stats:")[1].split("Reasons:")[0]
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\w+)\s+(\d+)$", table, re.M)
+            if m.group(1) != "total"}
+
+
+def tables(workdir: Path) -> dict[str, bytes]:
+    """The CSV tables of a run, by file name."""
+    return {p.name: p.read_bytes() for p in sorted((workdir / "results/tables").glob("*.csv"))}
+
+
+def checksums(workdir: Path) -> dict[str, tuple[str, int]]:
+    """Content hash and modification time of every result file."""
+    return {str(p.relative_to(workdir)): (hashlib.sha256(p.read_bytes()).hexdigest(),
+                                          p.stat().st_mtime_ns)
+            for p in sorted((workdir / "results").rglob("*")) if p.is_file()}
