@@ -2,7 +2,8 @@
 
     python benchmarks/bench_sweeps.py [--points 64 1000]      (or: make bench-sweeps)
 
-For each grid (n x mu0 x period, product, around the asymmetric scenario, 100 s runs) it runs
+For each grid (64 points: n x mu0; 1,000 points: n x mu0 x period; products around the
+asymmetric scenario, 100 s runs) it runs
 `snakemake -c2` for the sweep's table and figure in a fresh working directory, so every point
 gets its trajectory, recording and table row, and reports points per second. The compilation
 cache is warmed first (the cost of a first-ever run is reported separately). The baseline is a
@@ -33,25 +34,20 @@ from benchmarks.numpy_model import simulate_numpy  # noqa: E402
 from scallop.scenarios import SCENARIOS, scenario_params  # noqa: E402
 
 BIN = Path(sys.executable).parent
-GRIDS = {  # points -> (n values, mu0 values, period values)
-    64: (4, 4, 4),
-    1000: (10, 10, 10),
+#: points -> the swept grids, each (first, last, count), around the asymmetric scenario
+GRIDS = {
+    64: {"fluid.n": (0.2, 1.0, 8), "fluid.mu0_Pa_s": (0.3, 1.0, 8)},
+    1000: {"fluid.n": (0.2, 1.0, 10), "fluid.mu0_Pa_s": (0.3, 1.0, 10),
+           "drive.period_s": (2.0, 6.5, 10)},
 }
 
 
 def sweep_config(points: int, chunk_size: int) -> dict:
-    count_n, count_mu, count_t = GRIDS[points]
+    grid = {key: [round(float(v), 4) for v in np.linspace(*spec)]
+            for key, spec in GRIDS[points].items()}
     return {
         "scenarios": {name: changes for name, (changes, _) in SCENARIOS.items()},
-        "sweeps": {"big": {
-            "scenario": "asymmetric",
-            "mode": "product",
-            "grid": {
-                "fluid.n": [round(v, 4) for v in np.linspace(0.2, 1.0, count_n)],
-                "fluid.mu0_Pa_s": [round(v, 4) for v in np.linspace(0.3, 1.0, count_mu)],
-                "drive.period_s": [round(v, 4) for v in np.linspace(2.0, 6.5, count_t)],
-            },
-        }},
+        "sweeps": {"big": {"scenario": "asymmetric", "mode": "product", "grid": grid}},
         "chunk_size": chunk_size,
         "recordings": True,
     }
@@ -63,7 +59,7 @@ def run_snakemake(workdir: Path, config: dict, *targets: str) -> float:
     env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ['PATH']}"}
     start = time.perf_counter()
     subprocess.run([str(BIN / "snakemake"), "-s", str(ROOT / "Snakefile"), "-d", str(workdir),
-                    "-c2", "-q", *targets], check=True, env=env, capture_output=True)
+                    "-c2", *targets], check=True, env=env, capture_output=True)
     return time.perf_counter() - start
 
 
@@ -73,8 +69,8 @@ def baseline_per_point(table: pd.DataFrame, sample: int = 6) -> float:
                                                           sample).astype(int)]
     times = []
     for _, row in rows.iterrows():
-        params = scenario_params("asymmetric", {"fluid.n": row["n"], "fluid.mu0_Pa_s": row["mu0_Pa_s"],
-                                                "drive.period_s": row["period_s"]})
+        params = scenario_params("asymmetric", {f"fluid.{k}" if k != "period_s" else f"drive.{k}": row[k]
+                                                for k in ("n", "mu0_Pa_s", "period_s") if k in row})
         start = time.perf_counter()
         simulate_numpy(params, row["tau_close_N_m"], t_eval=np.arange(2001) / 20.0)
         times.append(time.perf_counter() - start)

@@ -8,6 +8,7 @@ share one array layout, hence one compiled program.
 from __future__ import annotations
 
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
@@ -39,22 +40,32 @@ def shared_layouts(runs: Sequence[RunParams]) -> list[Layout]:
     return [covering[Layout.for_params(p).n_out] for p in runs]
 
 
+def _write(job: RunJob, traj, metrics: dict) -> None:
+    write_trajectory(job.trajectory_path, traj, metrics, job.point)
+    if job.recording_path is not None:
+        from .recording import write_recording
+
+        write_recording(job.recording_path, traj, application_id=job.application_id,
+                        recording_id=job.recording_id)
+
+
 def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print) -> list[dict]:
     """Simulate each job and write its files; returns the metrics, in order.
 
-    A run that collides is a result like any other; a solver failure raises."""
-    if any(j.recording_path is not None for j in jobs):
-        from .recording import write_recording
+    Files are written by one background thread while the next point integrates (JAX, Arrow
+    and Rerun release the GIL), which hides most of the ~25 ms of writing per point. A run
+    that collides is a result like any other; a solver or writing failure raises."""
     results = []
-    for job, layout in zip(jobs, shared_layouts([j.params for j in jobs])):
-        start = time.perf_counter()
-        traj = simulate(job.params, layout=layout)
-        metrics = run_metrics(traj)
-        write_trajectory(job.trajectory_path, traj, metrics, job.point)
-        if job.recording_path is not None:
-            write_recording(job.recording_path, traj, application_id=job.application_id,
-                            recording_id=job.recording_id)
-        log(f"{job.recording_id}: {metrics['status']}, displacement "
-            f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s")
-        results.append(metrics)
+    with ThreadPoolExecutor(max_workers=1) as writer:
+        pending = []
+        for job, layout in zip(jobs, shared_layouts([j.params for j in jobs])):
+            start = time.perf_counter()
+            traj = simulate(job.params, layout=layout)
+            metrics = run_metrics(traj)
+            pending.append(writer.submit(_write, job, traj, metrics))
+            log(f"{job.recording_id}: {metrics['status']}, displacement "
+                f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s")
+            results.append(metrics)
+        for future in pending:
+            future.result()  # re-raises a failed write
     return results

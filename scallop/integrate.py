@@ -63,7 +63,10 @@ def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, ato
     controller = diffrax.ClipStepSizeController(
         diffrax.PIDController(rtol=rtol, atol=atol), jump_ts=jump_ts
     )
-    event = diffrax.Event(alpha_margin, root_finder=optx.Newton(rtol=1e-12, atol=1e-12))
+    # Bisection, not Newton: when the links close fast, Newton's iteration on the dense
+    # interpolant can fail to converge and the run would be lost; bisection always brackets
+    # the collision instant (to 1e-12 s, once per run).
+    event = diffrax.Event(alpha_margin, root_finder=optx.Bisection(rtol=1e-12, atol=1e-12))
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(vector_field(key.kind)),
         solver,
@@ -108,9 +111,11 @@ def _export_path(key: ProgramKey) -> Path | None:
     cache = jax.config.jax_compilation_cache_dir
     if not cache:
         return None
-    from . import __version__
+    from .provenance import code_digest
 
-    ident = repr((__version__, jax.__version__, os.environ.get("EQX_ON_ERROR"), tuple(key)))
+    # Keyed by the package's source digest: an exported program is the traced model, so any
+    # edit to the physics must miss the old one.
+    ident = repr((code_digest(), jax.__version__, os.environ.get("EQX_ON_ERROR"), tuple(key)))
     digest = hashlib.sha256(ident.encode()).hexdigest()[:20]
     return Path(cache) / f"scallop-solve-{key.kind}-{digest}.jaxexport"
 

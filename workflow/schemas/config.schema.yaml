@@ -6,7 +6,7 @@ description: >
   then built and validated by the scallop package as well.
 type: object
 additionalProperties: false
-required: [base, scenarios, sweeps]
+required: [scenarios]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
