@@ -202,11 +202,6 @@ def _run_calls(calls: list[_Call], batch: int) -> list[dict]:
     return results
 
 
-def _raw_run(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layout: Layout):
-    """One run over [0, t_end_s]; a dict of numpy arrays."""
-    return _run_calls([_prepare(params, tau_close_N_m, t_end_s, layout)], batch=0)[0]
-
-
 def _balance_residuals(runs: list[RunParams], batch: int,
                        tau_close_N_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """alpha(2 T) - alpha(T) [rad] of each run for its closing torque, and whether its links

@@ -10,7 +10,7 @@ from benchmarks.numpy_model import simulate_numpy
 from scallop import RunParams
 from scallop.metrics import run_metrics
 from scallop.scenarios import scenario_params
-from scallop.simulation import simulate
+from scallop.simulation import simulate, simulate_many
 
 SHORT = {"solver.t_end_s": 20.0}
 
@@ -120,3 +120,14 @@ def test_strong_closing_collides_and_keeps_the_data():
     rate = params.solver.output_rate_Hz
     np.testing.assert_allclose(c["time_s"][:-1], np.arange(c["time_s"].size - 1) / rate)
     assert run_metrics(traj)["status"] == "collided"
+
+
+def test_vmapped_batch_gives_the_loop_runs():
+    runs = [scenario_params("asymmetric", {"solver.t_end_s": 8.0, "fluid.n": n, "drive.period_s": t})
+            for n, t in ((0.3, 4.0), (0.6, 3.0), (0.2, 4.0))]
+    loop = simulate_many(runs)
+    batched = simulate_many(runs, batch=2)  # two calls, the second padded
+    for a, b in zip(loop, batched):
+        assert a.status == b.status and a.closing_rule == b.closing_rule
+        np.testing.assert_allclose(b.tau_close_N_m, a.tau_close_N_m, rtol=1e-8)
+        np.testing.assert_allclose(b.columns["x_m"], a.columns["x_m"], rtol=1e-6, atol=1e-12)
