@@ -230,9 +230,9 @@ def balanced_tau_close(runs: list[RunParams], batch: int = 0,
     and how it was chosen [N m].
 
     Elementwise bracketing and Chandrupatla's method (scipy.optimize.elementwise) from the
-    zero-mean torque; each evaluation integrates two periods of every unsettled run. A run whose links open through each other before
-    the first closing stroke cannot be balanced: it gets the zero-mean torque (and will end
-    collided)."""
+    zero-mean torque; each evaluation integrates two periods of every unsettled run. A run
+    whose links open through each other before the first closing stroke cannot be balanced:
+    it gets the zero-mean torque (and will end collided)."""
     from scipy.optimize import elementwise  # only balanced runs pay for its import
 
     guess = np.array([p.drive.zero_mean_tau_close_N_m() for p in runs])
@@ -291,15 +291,14 @@ def simulate_many(runs: list[RunParams], tau_close_N_m: list[float | None] | Non
     quadrature nodes and output rows; ``layout`` defaults to one covering them all."""
     layout = layout or Layout.covering(runs)
     given = tau_close_N_m or [None] * len(runs)
-    rules: list[tuple[float | None, str]] = [
-        (tau, "given") if tau is not None else None for tau in given]
-    to_balance = [i for i, r in enumerate(rules)
-                  if r is None and isinstance(runs[i].drive, TorqueDrive)
-                  and runs[i].drive.tau_close_N_m == "balanced"]
+    rules = [(tau, "given") if tau is not None else None for tau in given]
+    # The balanced ones are root-solved together (one vmapped call per step when batched).
+    to_balance = [i for i, (rule, p) in enumerate(zip(rules, runs)) if rule is None
+                  and isinstance(p.drive, TorqueDrive) and p.drive.tau_close_N_m == "balanced"]
     if to_balance:
         for i, rule in zip(to_balance, balanced_tau_close([runs[i] for i in to_balance], batch)):
             rules[i] = rule
-    rules = [r if r is not None else resolve_tau_close(p) for r, p in zip(rules, runs)]
+    rules = [rule or resolve_tau_close(p) for rule, p in zip(rules, runs)]
     calls = [_prepare(p, tau, p.solver.t_end_s, layout) for p, (tau, _) in zip(runs, rules)]
     return [_trajectory(p, tau, rule, raw)
             for p, (tau, rule), raw in zip(runs, rules, _run_calls(calls, batch))]
