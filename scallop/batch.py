@@ -33,11 +33,12 @@ class RunJob:
 
 def shared_layouts(runs: Sequence[RunParams]) -> list[Layout]:
     """A layout per run, the same for all runs with the same number of output rows."""
+    rows = [Layout.for_params(p).n_out for p in runs]
     groups: dict[int, list[RunParams]] = {}
-    for p in runs:
-        groups.setdefault(Layout.for_params(p).n_out, []).append(p)
+    for p, n_out in zip(runs, rows):
+        groups.setdefault(n_out, []).append(p)
     covering = {n_out: Layout.covering(group) for n_out, group in groups.items()}
-    return [covering[Layout.for_params(p).n_out] for p in runs]
+    return [covering[n_out] for n_out in rows]
 
 
 def _write(job: RunJob, traj, metrics: dict) -> None:

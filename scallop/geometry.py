@@ -52,12 +52,6 @@ def link_frames(phi: Array) -> tuple[Array, Array]:
     return jnp.stack([c, s], axis=-1), jnp.stack([-s, c], axis=-1)
 
 
-def link_tips(links: Links, q: Array) -> Array:
-    """(2, 2) lab position of each link's free end [m]."""
-    e, _ = link_frames(link_angles(q))
-    return q[:2] + links.length_m[:, None] * e
-
-
 def point_velocities(q: Array, qdot: Array, s: Array) -> tuple[Array, Array]:
     """Velocity along and across each link of the points at distances s (2, k) [m].
 

@@ -86,15 +86,19 @@ def read_record(path: str | os.PathLike) -> dict:
     return json.loads(metadata[METADATA_KEY])
 
 
-def partition_types(root: str | os.PathLike) -> dict[str, str]:
+def _run_files(root: str | os.PathLike) -> list[Path]:
+    files = sorted(Path(root).rglob("*.parquet"))
+    if not files:
+        raise FileNotFoundError(f"no Parquet files under {root}")
+    return files
+
+
+def partition_types(root: str | os.PathLike, files: list[Path] | None = None) -> dict[str, str]:
     """The hive partition columns of the runs tree and their types, in path order:
     'VARCHAR' for ``sweep``, ``scenario`` and non-numeric values, else 'DOUBLE' (the names
     duckdb's ``hive_types`` takes)."""
     values: dict[str, set[str]] = {}
-    files = sorted(Path(root).rglob("*.parquet"))
-    if not files:
-        raise FileNotFoundError(f"no Parquet files under {root}")
-    for file in files:
+    for file in files if files is not None else _run_files(root):
         for part in file.relative_to(root).parts[:-1]:
             key, _, value = part.partition("=")
             values.setdefault(key, set()).add(value)
@@ -119,8 +123,9 @@ def runs_dataset(root: str | os.PathLike):
     hive_partitioning = true, hive_types = partition_types('results/runs'))``."""
     import pyarrow.dataset as ds
 
+    files = _run_files(root)
     arrow = {"DOUBLE": pa.float64(), "VARCHAR": pa.string()}
-    schema = pa.schema([(k, arrow[t]) for k, t in partition_types(root).items()])
-    files = sorted(str(f) for f in Path(root).rglob("*.parquet"))
-    return ds.dataset(files, format="parquet", partitioning=ds.partitioning(schema, flavor="hive"),
+    schema = pa.schema([(k, arrow[t]) for k, t in partition_types(root, files).items()])
+    return ds.dataset([str(f) for f in files], format="parquet",
+                      partitioning=ds.partitioning(schema, flavor="hive"),
                       partition_base_dir=str(root))

@@ -39,6 +39,7 @@ def run_metrics(traj: Trajectory) -> dict[str, float | int | str | None]:
     displacement = float(np.linalg.norm(end - start))
     skip = traj.params.solver.settle_cycles
     per_cycle = settled(per_cycle_axial_displacement_m(traj), skip)
+    per_cycle_mean = float(per_cycle.mean()) if per_cycle.size else math.nan
     work_cycle = settled(per_cycle_work_J(traj), skip)
     work, dissipated = float(c["work_in_J"][-1]), float(c["dissipated_J"][-1])
     kinetic_change = float(c["kinetic_energy_J"][-1] - c["kinetic_energy_J"][0])
@@ -50,11 +51,10 @@ def run_metrics(traj: Trajectory) -> dict[str, float | int | str | None]:
         "axial_displacement_m": float((end - start) @ _axis(theta0)),
         "lateral_displacement_m": float((end - start) @ _axis(theta0 + math.pi / 2)),
         "mean_speed_m_per_s": displacement / duration if duration > 0 else math.nan,
-        "axial_displacement_per_cycle_m": float(per_cycle.mean()) if per_cycle.size else math.nan,
+        "axial_displacement_per_cycle_m": per_cycle_mean,
         # The speed on settled cycles does not depend on where in a cycle the run ends; the
         # displacement at t_end does, by up to the stroke's excursion.
-        "settled_speed_m_per_s": (float(per_cycle.mean()) / traj.params.drive.period_s
-                                  if per_cycle.size else math.nan),
+        "settled_speed_m_per_s": per_cycle_mean / traj.params.drive.period_s,
         "settled_cycles": int(per_cycle.size),
         "energy_per_cycle_J": float(work_cycle.mean()) if work_cycle.size else math.nan,
         "alpha_min_rad": float(np.min(c["alpha_rad"])),

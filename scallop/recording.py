@@ -61,7 +61,11 @@ def blueprint() -> rrb.Blueprint:
 
 
 def _link_strips_um(traj: Trajectory) -> np.ndarray:
-    """(N, 2, 2, 2): per row, per link, the hinge and the tip [um]."""
+    """(N, 2, 2, 2): per row, per link, the hinge and the tip [um].
+
+    NumPy, not the model's JAX kinematics: an eager JAX call would recompile for every new
+    row count (every collided run), about 0.5 s each. Same convention as
+    ``geometry.link_angles``: link 1 at theta + alpha/2, link 2 at theta - alpha/2."""
     c, g = traj.columns, traj.params.geometry
     hinge = np.column_stack([c["x_m"], c["y_m"]])
     strips = []

@@ -87,6 +87,7 @@ class Plan:
     partition_keys: tuple[str, ...]  #: after sweep and scenario
     sweeps: dict[str, tuple[Point, ...]]  #: sweep name -> its points, scenarios first
     swept: dict[str, tuple[str, ...]]  #: sweep name -> its dotted grid keys
+    modes: dict[str, str]  #: sweep name -> one_at_a_time or product
     chunks: tuple[Chunk, ...]
 
 
@@ -111,7 +112,7 @@ def scenario_params(base: RunParams, scenarios: Mapping[str, Mapping[str, Any]],
 
 
 def expand_grid(grid: Mapping[str, list], mode: str) -> list[dict[str, Any]]:
-    """The override dicts of a sweep, in a fixed order, without duplicates."""
+    """The override dicts of a sweep, in a fixed order (``build_plan`` drops duplicates)."""
     if mode == "product":
         keys = list(grid)
         combos = [dict(zip(keys, values)) for values in itertools.product(*grid.values())]
@@ -131,11 +132,11 @@ def _dedupe(points: list[Point]) -> list[Point]:
     return out
 
 
-def _value(params: RunParams, dotted: str) -> Any:
-    """The parameter's value, or None where this run has no such parameter (a key of the
-    prescribed drive in a run with the torque drive, say)."""
+def _value(tree: Mapping[str, Mapping[str, Any]], dotted: str) -> Any:
+    """The parameter's value in ``RunParams.to_dict()`` form, or None where the run has no
+    such parameter (a key of the prescribed drive in a run with the torque drive, say)."""
     section, name = dotted.split(".")
-    return params.to_dict().get(section, {}).get(name)
+    return tree.get(section, {}).get(name)
 
 
 def split_chunks(sweep: str, points: tuple[Point, ...], chunk_size: int) -> list[Chunk]:
@@ -172,8 +173,9 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
                 keys.append(dotted)
 
     def point(sweep: str, scenario: str, params: RunParams, varied=()) -> Point:
+        tree = params.to_dict()
         partition = (("sweep", sweep), ("scenario", scenario),
-                     *((partition_name(k), _value(params, k)) for k in keys))
+                     *((partition_name(k), _value(tree, k)) for k in keys))
         return Point(sweep, scenario, partition, params, tuple(varied))
 
     def checked(where: str, make):
@@ -182,6 +184,7 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
         except ParameterError as err:
             raise ParameterError(f"{where}: {err.name}", err.value, str(err).split(": ", 1)[-1]) from None
 
+    modes = {SCENARIO_SWEEP: "one_at_a_time"}
     sweeps: dict[str, tuple[Point, ...]] = {
         SCENARIO_SWEEP: tuple(
             point(SCENARIO_SWEEP, name, checked(f"scenarios.{name}",
@@ -200,7 +203,7 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
                     f"sweeps.{name}.grid.{dotted}", dotted,
                     f"is not a parameter of scenario {scenario!r}; its {section} keys are "
                     f"{sorted(known.get(section, {}))}")
-        mode = sweep.get("mode", "one_at_a_time")
+        mode = modes[name] = sweep.get("mode", "one_at_a_time")
         if mode not in MODES:
             raise ParameterError(f"sweeps.{name}.mode", mode, f"must be one of {MODES}")
         points = []
@@ -213,5 +216,5 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
     chunks = tuple(chunk for name, points in sweeps.items()
                    for chunk in split_chunks(name, points, chunk_size))
     swept[SCENARIO_SWEEP] = ()
-    return Plan(tuple(partition_name(k) for k in keys), sweeps, swept, chunks)
+    return Plan(tuple(partition_name(k) for k in keys), sweeps, swept, modes, chunks)
 

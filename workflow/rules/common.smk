@@ -9,6 +9,7 @@ from scallop.sweeps import (
     SCENARIO_SWEEP,
     application_id,
     build_plan,
+    partition_name,
     recording_file,
     trajectory_file,
 )
@@ -70,7 +71,7 @@ def sweep_trajectories(wildcards):
 
 def sweep_columns(sweep):
     """(partition column, dotted key) of each swept parameter."""
-    return [[key.rsplit(".", 1)[-1], key] for key in PLAN.swept[sweep]]
+    return [[partition_name(key), key] for key in PLAN.swept[sweep]]
 
 
 def scenario_trajectory(wildcards):

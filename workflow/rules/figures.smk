@@ -35,7 +35,7 @@ rule sweep_figure:
         "logs/figures/sweep_{sweep}.log",
     params:
         swept=lambda wildcards: sweep_columns(wildcards.sweep),
-        mode=lambda wildcards: config["sweeps"][wildcards.sweep].get("mode", "one_at_a_time"),
+        mode=lambda wildcards: PLAN.modes[wildcards.sweep],
         code=CODE,
     resources:
         **job_resources(runtime=10, mem_mb=1000),
