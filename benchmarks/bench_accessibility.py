@@ -24,10 +24,10 @@ jax.config.update("jax_enable_compilation_cache", False)
 import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
-from scallop.accessibility import (  # noqa: E402
+from scallop.analysis.accessibility import (  # noqa: E402
     FLUIDS, PAPER_SET, bracket_vectors, dimensionless_fields, rank_report, scales,
 )
-from scallop.lie import hall_basis, word_field, word_name  # noqa: E402
+from scallop.analysis.lie import hall_basis, word_field, word_name  # noqa: E402
 from scallop.params import RunParams  # noqa: E402
 
 imported = time.perf_counter() - start

@@ -25,9 +25,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from benchmarks.numpy_model import simulate_numpy  # noqa: E402
-from scallop.metrics import run_metrics  # noqa: E402
+from scallop.analysis.metrics import run_metrics  # noqa: E402
 from scallop.scenarios import scenario_params  # noqa: E402
-from scallop.simulation import output_times, resolve_tau_close, simulate  # noqa: E402
+from scallop.model.simulation import output_times, resolve_tau_close, simulate  # noqa: E402
 
 
 def best_of(fn, repeat):

@@ -9,7 +9,7 @@ gets its trajectory, recording and table row, and reports points per second. The
 cache is warmed first (the cost of a first-ever run is reported separately). The baseline is a
 plain scipy solve_ivp (LSODA, NumPy right-hand side) integration of a sample of the same points
 with the balanced closing torques the pipeline found, one core, no files written.
-It also reports the in-process choices measured for issue 5: a loop over points in one process
+It also reports the in-process choices for running many points: a loop over points in one process
 against jax.vmap batches, and a cold `scallop simulate` process with and without the cache.
 """
 
@@ -81,7 +81,7 @@ def in_process_choices() -> None:
     """Loop against vmap batches on 32 mixed points, in this process."""
     import itertools
 
-    from scallop.simulation import simulate_many
+    from scallop.model.simulation import simulate_many
 
     grid = itertools.product([0.2, 0.3, 0.5, 0.8], [0.3, 0.5], [3.0, 4.0, 5.0, 6.0])
     runs = [scenario_params("asymmetric", {"fluid.n": n, "fluid.mu0_Pa_s": m, "drive.period_s": t})

@@ -1,6 +1,6 @@
 """The microscallop written the straightforward way: NumPy and scipy ``solve_ivp``.
 
-This is an independent implementation of MODEL.md, sharing no code with the ``scallop``
+This is an independent implementation of the model of docs/physics.md, sharing no code with the ``scallop``
 package: the mass matrix and velocity terms are the paper's eqs. 17-21 typed in, the fluid
 loads are eqs. 6-16 vectorised over the quadrature nodes, and the square-wave torque is
 handled by integrating each stroke separately. It serves as the speed baseline of the

@@ -5,9 +5,9 @@
 # once and every sweep below. All quantities are SI; the unit is in each key's name.
 # Results land in results/ (trajectories, recordings, tables, figures), logs in logs/.
 
-# The base case: the paper's microscallop in the paper's Carreau fluid (MODEL.md sections
-# 1-5). Any key of the five sections may be set; keys left out take the package defaults,
-# which are the paper's values (see README.md, "Parameters").
+# The base case: the paper's microscallop in the paper's Carreau fluid (docs/physics.md).
+# Any key of the five sections may be set; keys left out take the package defaults, which are
+# the paper's values (see README.md, "Parameters").
 base:
   geometry:
     length_1_m: 0.8e-3        # side of each square link (length = width)
@@ -42,7 +42,7 @@ base:
     method: dopri8
 
 # Named scenarios: changes to the base, as dotted keys. These five are the paper's section
-# V.A (MODEL.md section 5); results/tables/paper_scenarios.parquet checks its claims on them.
+# V.A; results/tables/paper_scenarios.parquet checks its claims on them.
 # Add more freely; each named scenario is run once (sweep=scenarios in results/runs).
 scenarios:
   symmetric: {drive.opening_fraction: 0.5}

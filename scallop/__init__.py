@@ -1,14 +1,47 @@
-"""scallop: a two-link microscallop swimming in a shear-thinning (Carreau) fluid."""
+"""scallop: planar swimmers made of rigid links, in Newtonian and shear-thinning fluids.
 
-from . import _jax  # noqa: F401  (float64 before any array is made)
-from .params import (
-    Fluid, Geometry, Initial, ParameterError, PrescribedDrive, RunParams, Solver, TorqueDrive,
-)
-from .simulation import SimulationError, Trajectory, simulate
+The public API is small and imported lazily, so that ``import scallop`` is cheap and has no
+side effects: JAX (and its float64 mode, which the model needs) is loaded only when a name
+from the model is first used. The layers, each a subpackage:
+
+- ``scallop.model``: the JAX physics and its integration (one source for simulation,
+  gradients and Lie brackets);
+- ``scallop.analysis``: what a run reports, Lie brackets and accessibility;
+- ``scallop.io``: files: trajectories (Parquet), the runs tree, Rerun recordings;
+- ``scallop.pipeline``: sweep plans, chunks of runs, tables and figures for the workflow.
+"""
+
+from __future__ import annotations
+
+import importlib
 
 __version__ = "0.1.0"
 
-__all__ = [
-    "Fluid", "Geometry", "Initial", "ParameterError", "PrescribedDrive", "RunParams",
-    "SimulationError", "Solver", "TorqueDrive", "Trajectory", "simulate", "__version__",
-]
+#: public name -> module that defines it
+_API = {
+    "Fluid": "scallop.params",
+    "Geometry": "scallop.params",
+    "Initial": "scallop.params",
+    "ParameterError": "scallop.params",
+    "PrescribedDrive": "scallop.params",
+    "RunParams": "scallop.params",
+    "Solver": "scallop.params",
+    "TorqueDrive": "scallop.params",
+    "scenario_params": "scallop.scenarios",
+    "SimulationError": "scallop.model.simulation",
+    "Trajectory": "scallop.model.simulation",
+    "simulate": "scallop.model.simulation",
+    "run_metrics": "scallop.analysis.metrics",
+}
+
+__all__ = [*_API, "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _API:
+        return getattr(importlib.import_module(_API[name]), name)
+    raise AttributeError(f"module 'scallop' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

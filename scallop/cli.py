@@ -51,7 +51,7 @@ def _parser() -> argparse.ArgumentParser:
         "accessibility", help="Lie-bracket rank of the control system at chosen states",
         description="Rank of the paper's eight brackets and of the Philip Hall basis of "
         "f0, f1, f2 (drift, unit torque on link 1, on link 2) at rest and moving states, on "
-        "the dimensionless fields (MODEL.md section 7). Prints, per state, fluid and bracket "
+        "the dimensionless fields (docs/physics.md, accessibility). Prints, per state, fluid and bracket "
         "set: rank, tolerance, gap, singular values, spanning brackets, missing directions.",
     )
     acc.add_argument("--depth", type=int, default=4, metavar="K",
@@ -103,17 +103,17 @@ def _simulate(args) -> int:
         raise ParameterError("--out", str(args.out), "must end in .parquet")
     params = _load_params(args)
     # Heavy imports only once the input is known to be good.
-    from ._jax import enable_compilation_cache
-    from .io import write_trajectory
-    from .metrics import run_metrics, summary_line
-    from .simulation import simulate
+    from .model.jaxconfig import enable_compilation_cache
+    from .io.trajectory import write_trajectory
+    from .analysis.metrics import run_metrics, summary_line
+    from .model.simulation import simulate
 
     enable_compilation_cache()
     traj = simulate(params)
     metrics = run_metrics(traj)
     write_trajectory(args.out, traj, metrics)
     if args.rrd is not None:
-        from .recording import write_recording
+        from .io.recording import write_recording
 
         write_recording(args.rrd, traj, application_id="scallop", recording_id=args.scenario)
     print(summary_line(args.scenario, metrics))
@@ -135,7 +135,7 @@ def _parse_state(text: str) -> tuple[float, ...]:
 
 
 def _accessibility(args) -> int:
-    from .accessibility import FLUIDS, MAX_DEPTH, RTOL, Case, default_cases
+    from .analysis.accessibility import FLUIDS, MAX_DEPTH, RTOL, Case, default_cases
 
     base = RunParams().with_overrides(dict(parse_assignment(a) for a in args.assignments))
     if not 1 <= args.depth <= MAX_DEPTH:
@@ -151,8 +151,8 @@ def _accessibility(args) -> int:
             raise ParameterError("--state", args.state, "alpha (4th value) must lie in (0, 2 pi)")
         cases = [Case("given", fluid, state, base.with_overrides(FLUIDS[fluid]))
                  for fluid in fluids]
-    from ._jax import enable_compilation_cache
-    from .accessibility import accessibility_table, format_table
+    from .model.jaxconfig import enable_compilation_cache
+    from .analysis.accessibility import accessibility_table, format_table
 
     enable_compilation_cache()
     if cases is None:
@@ -195,7 +195,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"scallop: error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except Exception as err:  # noqa: BLE001 - one line for the user, not a traceback
-        from .simulation import SimulationError
+        from .model.simulation import SimulationError
 
         if isinstance(err, SimulationError):
             print(f"scallop: simulation failed: {err}", file=sys.stderr)

@@ -3,7 +3,7 @@
 Every quantity is SI and its unit is in its name (``mu0_Pa_s``, ``period_s``). Each section
 checks its own invariants when it is built, so an invalid value is reported with the field's
 full dotted name before any computation starts. The defaults are the paper's case
-(MODEL.md sections 1-5).
+(docs/physics.md).
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The paper's five scenarios (section V.A; MODEL.md section 5), as changes to the base case."""
+"""The paper's five scenarios (section V.A), as changes to the base case."""
 
 from __future__ import annotations
 

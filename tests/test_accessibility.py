@@ -11,21 +11,21 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from scallop.accessibility import (
+from scallop.analysis.accessibility import (
     FLUIDS, PAPER_SET, Case, accessibility_table, bracket_vectors, control_fields,
     default_cases, dimensionless_fields, moving_state, rank_report, scales,
 )
 from scallop.cli import main
-from scallop.dynamics import LINK_TORQUES, mass_matrix, velocity_terms
-from scallop.fluid import generalized_force, link_loads
-from scallop.lie import (
+from scallop.model.dynamics import LINK_TORQUES, mass_matrix, velocity_terms
+from scallop.model.fluid import generalized_force, link_loads
+from scallop.analysis.lie import (
     bracket_values, hall_basis, lie_bracket, taylor_coefficients, witt_dimension, word_field,
     word_length, word_name,
 )
-from scallop.motion import STATE_NAMES, Model
+from scallop.model.motion import STATE_NAMES, Model
 from scallop.params import ParameterError, RunParams
 
-REST = np.array([0.0, 0.0, 0.523, 0.5618, 0.0, 0.0, 0.0, 0.0])  # the seed's initial state
+REST = np.array([0.0, 0.0, 0.523, 0.5618, 0.0, 0.0, 0.0, 0.0])  # the paper's initial state
 CARREAU = RunParams()
 NEWTONIAN = RunParams().with_overrides(FLUIDS["newtonian"])
 HALL4 = hall_basis(3, 4)

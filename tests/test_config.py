@@ -6,7 +6,7 @@ import yaml
 
 from scallop.params import Fluid, Geometry, Initial, PrescribedDrive, Solver, TorqueDrive
 from scallop.scenarios import SCENARIOS
-from scallop.sweeps import DEFAULT_CHUNK_SIZE, build_plan
+from scallop.pipeline.sweeps import DEFAULT_CHUNK_SIZE, build_plan
 from workflow_runs import ROOT, snakemake
 
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())

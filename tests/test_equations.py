@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from benchmarks.numpy_model import NumpyScallop
-from scallop.dynamics import kinetic_energy, mass_matrix, velocity_terms
-from scallop.geometry import Links
+from scallop.model.dynamics import kinetic_energy, mass_matrix, velocity_terms
+from scallop.model.geometry import Links
 from scallop.params import Geometry, RunParams
 
 # Unequal links, so that terms that cancel for a symmetric scallop are exercised too.
@@ -18,7 +18,7 @@ LINKS = Links.from_params(GEOMETRY)
 
 
 def kinetic_energy_of_plates(q, qdot):
-    """MODEL.md section 2, written from the plates' point velocities, not from M."""
+    """The kinetic energy of docs/physics.md, written from the plates' point velocities, not from M."""
     total = 0.0
     for i, side in enumerate((1.0, -1.0)):
         m, L = LINKS.mass_kg[i], LINKS.length_m[i]

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from benchmarks.numpy_model import NumpyScallop
-from scallop.fluid import (Medium, Quadrature, carreau_factor, generalized_force, link_loads)
-from scallop.geometry import Links, link_rates
+from scallop.model.fluid import (Medium, Quadrature, carreau_factor, generalized_force, link_loads)
+from scallop.model.geometry import Links, link_rates
 from scallop.params import Fluid, Geometry, RunParams
 
 GEOMETRY = Geometry(length_2_m=1.0e-3, thickness_2_m=0.15e-3)

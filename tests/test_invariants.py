@@ -8,9 +8,9 @@ import pytest
 
 from benchmarks.numpy_model import simulate_numpy
 from scallop import RunParams
-from scallop.metrics import run_metrics
+from scallop.analysis.metrics import run_metrics
 from scallop.scenarios import scenario_params
-from scallop.simulation import simulate, simulate_many
+from scallop.model.simulation import simulate, simulate_many
 
 SHORT = {"solver.t_end_s": 20.0}
 

@@ -9,9 +9,10 @@ import pyarrow.parquet as pq
 import pytest
 
 from scallop import __version__
-from scallop.io import UNITS, atomic_path, read_record, write_trajectory
-from scallop.metrics import run_metrics
-from scallop.recording import ENTITIES, recording_ids, sample_counts, write_recording
+from scallop.io.trajectory import UNITS, read_record, write_trajectory
+from scallop.io.atomic import atomic_path
+from scallop.analysis.metrics import run_metrics
+from scallop.io.recording import ENTITIES, recording_ids, sample_counts, write_recording
 
 
 def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):

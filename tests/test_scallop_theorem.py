@@ -5,8 +5,8 @@ times; the same gait in the Carreau fluid swims."""
 import numpy as np
 
 from scallop import RunParams
-from scallop.metrics import per_cycle_axial_displacement_m
-from scallop.simulation import simulate
+from scallop.analysis.metrics import per_cycle_axial_displacement_m
+from scallop.model.simulation import simulate
 
 NOMINAL_MASS_KG = 61.76e-9
 

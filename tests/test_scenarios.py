@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from scallop.metrics import run_metrics
+from scallop.analysis.metrics import run_metrics
 from scallop.scenarios import SCENARIOS, scenario_params
-from scallop.simulation import simulate
+from scallop.model.simulation import simulate
 
 
 @pytest.fixture(scope="module")

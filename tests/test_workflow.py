@@ -19,10 +19,12 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from scallop.io import partition_types, read_record, runs_dataset
-from scallop.recording import ENTITIES, recording_ids, sample_counts
+from scallop.io.dataset import partition_types, runs_dataset
+
+from scallop.io.trajectory import read_record
+from scallop.io.recording import ENTITIES, recording_ids, sample_counts
 from scallop.scenarios import SCENARIOS
-from scallop.sweeps import build_plan
+from scallop.pipeline.sweeps import build_plan
 from workflow_runs import (
     ROOT, SNAKEMAKE, checksums, job_counts, load_config, make_workdir, snakemake, tables,
 )

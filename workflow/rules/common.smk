@@ -3,9 +3,9 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from scallop.params import ParameterError
-from scallop.provenance import code_digest
+from scallop.pipeline.provenance import code_digest
 from scallop.scenarios import SCENARIOS as PAPER_SCENARIOS
-from scallop.sweeps import (
+from scallop.pipeline.sweeps import (
     SCENARIO_SWEEP,
     application_id,
     build_plan,

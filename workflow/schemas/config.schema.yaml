@@ -20,7 +20,7 @@ $defs:
 
 properties:
   base:
-    description: "The base case (MODEL.md sections 1-5); omitted keys take the paper's values."
+    description: "The base case; omitted keys take the paper's values."
     type: object
     additionalProperties: false
     default: {}

@@ -4,8 +4,9 @@ import sys
 
 
 def main(trajectories, parquet_path, csv_path):
-    from scallop.io import atomic_path, read_record
-    from scallop.tables import paper_claims
+    from scallop.io.atomic import atomic_path
+    from scallop.io.trajectory import read_record
+    from scallop.pipeline.tables import paper_claims
 
     table = paper_claims({name: read_record(path)["metrics"] for name, path in trajectories.items()})
     with atomic_path(parquet_path) as tmp:

@@ -6,7 +6,7 @@ import sys
 def main(trajectory, scenario, png):
     import pandas as pd
 
-    from scallop.figures import scenario_figure
+    from scallop.pipeline.figures import scenario_figure
 
     scenario_figure(pd.read_parquet(trajectory), f"scenario {scenario}", png)
 

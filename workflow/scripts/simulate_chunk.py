@@ -5,8 +5,8 @@ from pathlib import Path
 
 
 def main(jobs, log):
-    from scallop._jax import enable_compilation_cache
-    from scallop.batch import RunJob, run_jobs
+    from scallop.model.jaxconfig import enable_compilation_cache
+    from scallop.pipeline.batch import RunJob, run_jobs
     from scallop.params import RunParams
 
     enable_compilation_cache()

@@ -6,7 +6,7 @@ import sys
 def main(table, swept, mode, sweep, png):
     import pandas as pd
 
-    from scallop.figures import sweep_figure
+    from scallop.pipeline.figures import sweep_figure
 
     sweep_figure(pd.read_parquet(table), [tuple(pair) for pair in swept], mode,
                  f"sweep {sweep} (100 s runs)", png)

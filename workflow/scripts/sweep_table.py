@@ -4,8 +4,9 @@ import sys
 
 
 def main(trajectories, parquet_path, csv_path):
-    from scallop.io import atomic_path, read_record
-    from scallop.tables import sweep_table
+    from scallop.io.atomic import atomic_path
+    from scallop.io.trajectory import read_record
+    from scallop.pipeline.tables import sweep_table
 
     table = sweep_table(read_record(path) for path in trajectories)
     with atomic_path(parquet_path) as tmp:

@@ -2,7 +2,7 @@
 
 Each link is a plate rotating about its hinge edge, with kinetic energy
 T_i = m_i/2 [|rdot|^2 + L_i phidot_i (-xdot sin phi_i + ydot cos phi_i) + L_i^2 phidot_i^2/3]
-(MODEL.md section 2). There is no potential energy.
+(docs/physics.md). There is no potential energy.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from .geometry import Links, link_angles, link_rates
 
 #: Generalised force of a unit actuation torque, equal and opposite on the two links [1/(N m)].
 ACTUATION = jnp.array([0.0, 0.0, 0.0, 1.0])
-#: Generalised forces of a unit torque on link 1 alone and on link 2 alone (MODEL.md section 7).
+#: Generalised forces of a unit torque on link 1 alone and on link 2 alone.
 LINK_TORQUES = jnp.array([[0.0, 0.0, 1.0, 0.5], [0.0, 0.0, 1.0, -0.5]])
 
 

@@ -3,7 +3,7 @@
 Newtonian drag coefficients of a filament of length 2l = L and radius a = h/2 (paper eqs. 6-7);
 the Carreau factor R (eqs. 9-12) evaluated at each quadrature node, so it varies along the link;
 force densities per unit area -R b u k (eq. 13); loads integrated over each link (eqs. 14-16,
-19) with Gauss-Legendre quadrature. MODEL.md section 3.
+19) with Gauss-Legendre quadrature.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 from jax import Array
 
 from .geometry import Links, link_angles, link_frames, point_velocities
-from .params import Fluid
+from ..params import Fluid
 
 
 class Medium(NamedTuple):

@@ -12,12 +12,15 @@ from __future__ import annotations
 import os
 from collections import Counter
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .simulation import Trajectory
+if TYPE_CHECKING:  # the model (and JAX) only for annotations
+    from ..model.simulation import Trajectory
+
 
 TIMELINE = "time"  #: a duration timeline [s]
 UM_PER_M = 1e6

@@ -38,7 +38,7 @@ PAPER_FACTOR = 1.5  #: "around X" read off the paper's missing figures: within X
 
 
 def paper_claims(metrics: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
-    """Each claim of the paper (section V.A, MODEL.md section 5) beside the model's number,
+    """Each claim of the paper (section V.A) beside the model's number,
     with the criterion used and whether it holds. ``metrics`` maps scenario name to metrics."""
     d = {name: m["displacement_m"] * 1e6 for name, m in metrics.items()}  # um
     v = {name: m["settled_speed_m_per_s"] for name, m in metrics.items()}

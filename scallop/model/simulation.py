@@ -1,7 +1,7 @@
 """A run: parameters in, a Trajectory out.
 
 Turns RunParams into the arrays of the compiled integrator (``integrate``), resolves the
-closing torque (the 'balanced' root solve of MODEL.md section 4), and assembles the saved
+closing torque (the 'balanced' root solve), and assembles the saved
 rows, the states at cycle starts and the status (``ok`` or ``collided``).
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 from .drive import Gait, SquareWave, switch_times
 from .integrate import ProgramKey, run_program
 from .motion import DISSIPATED, STATE_NAMES, TWO_PI, WORK, Diagnostics, Model
-from .params import PrescribedDrive, RunParams, TorqueDrive
+from ..params import PrescribedDrive, RunParams, TorqueDrive
 
 __all__ = ["Trajectory", "SimulationError", "simulate", "STATE_NAMES", "WORK", "DISSIPATED"]
 
@@ -226,7 +226,7 @@ def _balance_residuals(runs: list[RunParams], batch: int,
 
 def balanced_tau_close(runs: list[RunParams], batch: int = 0,
                        xtol_rel: float = 1e-10) -> list[tuple[float, str]]:
-    """The closing torque for which alpha(2 T) = alpha(T) (MODEL.md section 4) of each run,
+    """The closing torque for which alpha(2 T) = alpha(T) of each run,
     and how it was chosen [N m].
 
     Elementwise bracketing and Chandrupatla's method (scipy.optimize.elementwise) from the

@@ -17,7 +17,7 @@ from .drive import gait_motion, square_wave_torque
 from .dynamics import ACTUATION, accelerations, accelerations_with_alpha_imposed, kinetic_energy
 from .fluid import LinkLoads, Medium, Quadrature, drag_coefficients, generalized_force, link_loads
 from .geometry import Links
-from .params import RunParams
+from ..params import RunParams
 
 STATE_NAMES = ("x_m", "y_m", "theta_rad", "alpha_rad",
                "xdot_m_per_s", "ydot_m_per_s", "thetadot_rad_per_s", "alphadot_rad_per_s")

@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Mapping
 
-from .params import ParameterError, RunParams
+from ..params import ParameterError, RunParams
 
 MODES = ("one_at_a_time", "product")
 #: Defaults of the workflow config's top-level keys (workflow/schemas/config.schema.yaml).

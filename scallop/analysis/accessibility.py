@@ -2,7 +2,7 @@
 
 The control-affine form ``zdot = f0(z) + u1 f1(z) + u2 f2(z)`` on the state
 z = (x, y, theta, alpha, xdot, ydot, thetadot, alphadot), with u_i a torque on link i alone
-[N m] (MODEL.md section 7; paper section V.B). The fields are the simulator's own equations:
+[N m] (paper section V.B). The fields are the simulator's own equations:
 ``f0 = [qdot; accelerations(..., generalized_force(link_loads(...)))]`` and
 ``f_i = [0; M(q)^-1 LINK_TORQUES[i]]``.
 
@@ -27,13 +27,13 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .dynamics import LINK_TORQUES, accelerations, mass_matrix, solve_spd
-from .fluid import drag_coefficients, generalized_force, link_loads
+from ..model.dynamics import LINK_TORQUES, accelerations, mass_matrix, solve_spd
+from ..model.fluid import drag_coefficients, generalized_force, link_loads
 from .lie import (
     VectorField, Word, bracket_values, hall_basis, taylor_coefficients, word_length, word_name,
 )
-from .motion import STATE_NAMES, Model
-from .params import ParameterError, RunParams
+from ..model.motion import STATE_NAMES, Model
+from ..params import ParameterError, RunParams
 
 __all__ = [
     "PAPER_SET", "RTOL", "MAX_DEPTH", "FLUIDS", "Scales", "RankReport", "Case",
@@ -66,7 +66,7 @@ RTOL = 1e-10
 FLUIDS: dict[str, dict[str, float]] = {"carreau": {}, "newtonian": {"fluid.n": 1.0}}
 
 #: Rest configurations of the default cases besides 'initial' (the base initial state, the
-#: seed's alpha = 0.5618 by default): name -> opening angle alpha [rad].
+#: paper's initial alpha = 0.5618 by default): name -> opening angle alpha [rad].
 REST_OPENINGS: dict[str, float] = {"small": 0.25, "right_angle": math.pi / 2, "wide": 2.5}
 #: The moving state of the default cases: the asymmetric scenario at t = 5 s, mid-way through
 #: the opening stroke of its second period ([4 s, 7 s)); a 6 s run reaches it.
@@ -90,7 +90,7 @@ def control(model: Model, z: Array, link: int) -> Array:
 
 @dataclass(frozen=True)
 class Scales:
-    """The units of the dimensionless fields (MODEL.md section 7)."""
+    """The units of the dimensionless fields."""
 
     length_m: float  #: L, side of link 1 [m]
     time_s: float  #: t_v = m / (k b_perp L^2), link 1 with mu0 [s]
@@ -286,8 +286,8 @@ def moving_state(base: RunParams | None = None, time_s: float = MOVING_TIME_S,
                  run_s: float = MOVING_RUN_S) -> np.ndarray:
     """(8,) the state of the asymmetric scenario (on ``base``) at ``time_s``, from a run of
     ``run_s`` seconds (closing torque as the scenario sets it, 'balanced' by default)."""
-    from .scenarios import scenario_params
-    from .simulation import simulate
+    from ..scenarios import scenario_params
+    from ..model.simulation import simulate
 
     params = scenario_params("asymmetric", {"solver.t_end_s": run_s}, base=base)
     columns = simulate(params).columns

@@ -1,7 +1,7 @@
 """Kinematics of the two links: their angles, directions and the velocity of points on them.
 
 Link 1 points along phi_1 = theta + alpha/2 and link 2 along phi_2 = theta - alpha/2; a point
-at distance s from the hinge on link i is r + s (cos phi_i, sin phi_i) (MODEL.md section 1).
+at distance s from the hinge on link i is r + s (cos phi_i, sin phi_i).
 Arrays indexed by link have a leading axis of size 2.
 """
 
@@ -12,7 +12,7 @@ from typing import NamedTuple
 import jax.numpy as jnp
 from jax import Array
 
-from .params import Geometry
+from ..params import Geometry
 
 #: d phi_i / d alpha: link 1 opens with +alpha/2, link 2 with -alpha/2.
 SIDE = jnp.array([1.0, -1.0])

@@ -1,4 +1,4 @@
-"""What a run reports (MODEL.md section 6): displacement, speed, per-cycle figures, energy."""
+"""What a run reports: displacement, speed, per-cycle figures, energy."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .simulation import WORK, Trajectory
+from ..model.simulation import WORK, Trajectory
 
 
 def _axis(theta_rad: float) -> np.ndarray:

@@ -20,7 +20,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import _jax  # noqa: F401  (float64, EQX_ON_ERROR)
+from . import jaxconfig  # noqa: F401  (float64, EQX_ON_ERROR)
 from .drive import Gait, SquareWave
 from .fluid import Medium, Quadrature
 from .geometry import Links
@@ -111,7 +111,7 @@ def _export_path(key: ProgramKey) -> Path | None:
     cache = jax.config.jax_compilation_cache_dir
     if not cache:
         return None
-    from .provenance import code_digest
+    from ..pipeline.provenance import code_digest
 
     # Keyed by the package's source digest: an exported program is the traced model, so any
     # edit to the physics must miss the old one.

@@ -13,10 +13,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
-from .io import write_trajectory
-from .metrics import run_metrics
-from .params import RunParams
-from .simulation import Layout, simulate
+from ..io.trajectory import write_trajectory
+from ..analysis.metrics import run_metrics
+from ..params import RunParams
+from ..model.simulation import Layout, simulate
 
 
 @dataclass(frozen=True)
@@ -44,7 +44,7 @@ def shared_layouts(runs: Sequence[RunParams]) -> list[Layout]:
 def _write(job: RunJob, traj, metrics: dict) -> None:
     write_trajectory(job.trajectory_path, traj, metrics, job.point)
     if job.recording_path is not None:
-        from .recording import write_recording
+        from ..io.recording import write_recording
 
         write_recording(job.recording_path, traj, application_id=job.application_id,
                         recording_id=job.recording_id)

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from .io import atomic_path  # noqa: E402
+from ..io.trajectory import atomic_path  # noqa: E402
 
 PANELS = (("torque_N_m", "torque [N m]", 1.0), ("x_m", "x [um]", 1e6), ("y_m", "y [um]", 1e6),
           ("alpha_rad", "alpha [rad]", 1.0), ("theta_rad", "theta [rad]", 1.0))

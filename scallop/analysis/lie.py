@@ -1,6 +1,6 @@
 """Lie brackets of vector fields, exactly, by automatic differentiation; the Philip Hall basis.
 
-No physics here. Convention (MODEL.md section 7): ``[f, g](z) = Dg(z) f(z) - Df(z) g(z)``.
+No physics here. Convention: ``[f, g](z) = Dg(z) f(z) - Df(z) g(z)``.
 
 Two ways to evaluate a bracket, which agree to rounding (a test checks it):
 

@@ -1,7 +1,7 @@
 """Actuation: the paper's square-wave torque, and an imposed reciprocal gait.
 
 Both are pure functions of time; ``motion`` closes the equations of motion with them
-(MODEL.md section 4).
+(docs/physics.md, drives).
 """
 
 from __future__ import annotations

@@ -1,0 +1,1 @@
+"""What runs report (metrics), the paper's claims, Lie brackets and accessibility ranks."""

@@ -1,0 +1,1 @@
+"""Files: atomic writes, trajectories as Parquet, the runs tree as a dataset, Rerun recordings."""

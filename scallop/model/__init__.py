@@ -1,0 +1,6 @@
+"""The physics in JAX and its integration with diffrax.
+
+Importing any module of this package turns on JAX's float64 mode for the whole process
+(``jax_enable_x64``): the model needs it for tolerances of 1e-8 and the third derivatives of
+the accessibility analysis. See ``scallop.model.jaxconfig``.
+"""
