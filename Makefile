@@ -1,13 +1,15 @@
 # Two commands set everything up on a fresh machine:
 #   make sweep   creates/updates .venv and runs the default sweep (snakemake -c2)
 #   make test    creates/updates .venv and runs the tests
+#   make docs    builds the documentation into site/, warnings as errors
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 CORES  ?= 2
 STAMP  := $(VENV)/.installed
+DOCS_STAMP := $(VENV)/.installed-docs
 
-.PHONY: venv sweep test bench bench-sweeps report clean
+.PHONY: venv sweep test docs bench bench-sweeps report clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,6 +25,15 @@ sweep: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest
 
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	touch $(DOCS_STAMP)
+
+# NO_MKDOCS_2_WARNING silences the theme's banner about its future, which is not a warning
+# about these pages.
+docs: $(DOCS_STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
+
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_core.py
 
@@ -33,4 +44,4 @@ report: $(STAMP)
 	$(BIN)/snakemake -c$(CORES) --report report.html
 
 clean:
-	rm -rf results logs report.html .snakemake
+	rm -rf results logs report.html .snakemake site

@@ -1,0 +1,78 @@
+site_name: scallop
+site_description: >-
+  A two-link microscallop with inertia swimming in a shear-thinning (Carreau) fluid:
+  model, sweeps and accessibility.
+docs_dir: docs
+site_dir: site
+strict: true
+use_directory_urls: false
+
+# Every link and anchor must resolve: with strict, a dangling one fails the build.
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+
+theme:
+  name: material
+  font: false            # the theme's web fonts would be fetched at view time; system fonts
+  features:
+    - navigation.sections
+    - content.code.copy
+    - toc.follow
+
+nav:
+  - Home: index.md
+  - The model: model.md
+  - Decisions: decisions.md
+  - Validation: validation.md
+  - Workflow: workflow.md
+  - API reference:
+      - Overview: api/index.md
+      - Parameters and scenarios: api/params.md
+      - Model: api/model.md
+      - Analysis: api/analysis.md
+      - Files: api/io.md
+      - Pipeline: api/pipeline.md
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - def_list
+  - footnotes
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.arithmatex:
+      generic: true
+  - pymdownx.highlight
+  - pymdownx.superfences
+
+exclude_docs: |
+  hooks/
+
+hooks:
+  - docs/hooks/mathjax.py
+
+extra_javascript:
+  - javascripts/mathjax-config.js
+  - javascripts/mathjax/tex-svg.js
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: null
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: false
+            members_order: source
+            show_signature_annotations: true
+            separate_signature: true
+            filters: ["!^_"]
+            heading_level: 2
