@@ -67,6 +67,8 @@ plugins:
         python:
           paths: [.]
           options:
+            extensions:
+              - griffe_sphinx   # the code documents attributes with trailing '#:' comments
             docstring_style: null
             show_source: false
             show_root_heading: true
