@@ -24,7 +24,7 @@ theme:
 
 nav:
   - Home: index.md
-  - The model: model.md
+  - The model: physics.md
   - Decisions: decisions.md
   - Validation: validation.md
   - Workflow: workflow.md
@@ -78,3 +78,6 @@ plugins:
             separate_signature: true
             filters: ["!^_"]
             heading_level: 2
+
+extra:
+  generator: false       # no "Made with" footer link: the pages link nothing outside the site

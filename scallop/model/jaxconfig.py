@@ -1,7 +1,7 @@
 """JAX set-up shared by every module: float64 everywhere, and an opt-in persistent cache.
 
 JAX's precision flag is process-global; the model needs float64 (tolerances of 1e-8 and
-third derivatives for the accessibility analysis), so importing scallop turns it on.
+third derivatives for the accessibility analysis), so importing scallop's model turns it on.
 """
 
 from __future__ import annotations
