@@ -4,3 +4,5 @@ Importing any module of this package turns on JAX's float64 mode for the whole p
 (``jax_enable_x64``): the model needs it for tolerances of 1e-8 and the third derivatives of
 the accessibility analysis. See ``scallop.model.jaxconfig``.
 """
+
+from . import jaxconfig  # noqa: F401  (float64 before any model array is made)
