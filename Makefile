@@ -9,7 +9,7 @@ CORES  ?= 2
 STAMP  := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 
-.PHONY: venv sweep test docs bench bench-sweeps report clean
+.PHONY: venv sweep test docs bench bench-quadrature bench-sweeps report clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -35,7 +35,11 @@ docs: $(DOCS_STAMP)
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 bench: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
 	$(BIN)/python benchmarks/bench_core.py
+
+bench-quadrature: $(STAMP)
+	$(BIN)/python benchmarks/bench_quadrature.py
 
 bench-sweeps: $(STAMP)
 	$(BIN)/python benchmarks/bench_sweeps.py

@@ -1,10 +1,15 @@
-"""Speed of the physics core, as ratios against baselines run in the same session.
+"""Speed of the physics core, as ratios against peers run in the same session.
 
-    python benchmarks/bench_core.py        (or: make bench)
+    python benchmarks/bench_core.py        (or: make bench, which installs the bench extra)
 
-1. A warm 100 s asymmetric run of the package against a plain scipy ``solve_ivp`` run of the
-   same equations (LSODA, same tolerances, NumPy right-hand side vectorised over the
-   quadrature nodes, stroke by stroke, same 20 Hz output). Target: at least 20x faster.
+1. A warm 100 s asymmetric run (rtol 1e-8, the balanced closing torque, 20 Hz output) of
+   - a plain scipy ``solve_ivp`` (LSODA, NumPy right-hand side vectorised over the quadrature
+     nodes, stroke by stroke): the package's target is at least 20x faster than this;
+   - the package (diffrax, compiled with JAX);
+   - a numba peer (allocation-free right-hand side, Dormand-Prince 5(4) with PI control,
+     the strokes stepped onto exactly): how far the package is from a hand-written loop.
+   Printed as a markdown table with steps and times per step and per field evaluation, then
+   the numba peer's displacement checked against the package's at rtol 1e-8 and 1e-10.
 2. The balanced closing-torque root solve, in units of one warm run. Target: about 2 or less.
 3. Whole ``scallop simulate --scenario asymmetric`` processes: with an empty compilation
    cache, then with the cache it filled. Target: under 4 s with the cache.
@@ -24,10 +29,19 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from benchmarks.numba_model import hinge_displacement_m, simulate_numba  # noqa: E402
 from benchmarks.numpy_model import simulate_numpy  # noqa: E402
 from scallop.analysis.metrics import run_metrics  # noqa: E402
 from scallop.scenarios import scenario_params  # noqa: E402
 from scallop.model.simulation import output_times, resolve_tau_close, simulate  # noqa: E402
+
+#: Field evaluations per step of the package's explicit methods (stages, less the first
+#: one, which reuses the last of the previous step).
+EVALUATIONS_PER_STEP = {"dopri8": 13, "tsit5": 6}
+#: rtol -> the largest relative difference of the numba peer's displacement from the
+#: package's that passes: ten times rtol, for two different methods each within their
+#: tolerance (the global error of a 100 s run is a few times the local tolerance).
+AGREEMENT = {1e-8: 1e-7, 1e-10: 1e-9}
 
 
 def best_of(fn, repeat):
@@ -45,25 +59,74 @@ def timed_process(args, env):
     return time.perf_counter() - start
 
 
+def markdown_table(header: list[str], rows: list[list[str]]) -> str:
+    lines = [header, ["---"] * len(header), *rows]
+    return "\n".join("| " + " | ".join(cells) + " |" for cells in lines)
+
+
+def speed_row(name, seconds, steps, evaluations, displacement_m, reference_m):
+    return [name, f"{seconds * 1e3:.1f}", f"{steps}", f"{evaluations}",
+            f"{seconds / steps * 1e6:.1f}", f"{seconds / evaluations * 1e6:.2f}",
+            f"{displacement_m * 1e6:.7f}", f"{abs(displacement_m - reference_m) / reference_m:.1e}"]
+
+
+def agreement(params, tau_close_N_m) -> list[list[str]]:
+    """Rows of the numba peer's displacement against the package's at each rtol of
+    AGREEMENT, the same closing torque for both; SystemExit if one exceeds its bound."""
+    rows = []
+    for rtol, bound in AGREEMENT.items():
+        tight = params.with_overrides({"solver.rtol": rtol})
+        ours = run_metrics(simulate(tight, tau_close_N_m))["displacement_m"]
+        peer = hinge_displacement_m(simulate_numba(tight, tau_close_N_m))
+        diff = abs(peer - ours) / ours
+        rows.append([f"{rtol:.0e}", f"{ours * 1e6:.9f}", f"{peer * 1e6:.9f}", f"{diff:.1e}",
+                     f"{bound:.0e}", "ok" if diff <= bound else "FAIL"])
+    if any(row[-1] != "ok" for row in rows):
+        print(markdown_table(["rtol", "scallop [um]", "numba [um]", "relative difference",
+                              "bound", ""], rows))
+        raise SystemExit("the numba peer disagrees with the package beyond its bound")
+    return rows
+
+
 def main() -> None:
     params = scenario_params("asymmetric")
     tau_close, _ = resolve_tau_close(params)  # also compiles
+    t_eval = output_times(params.solver)
     simulate(params, tau_close)
+    simulate_numba(params, tau_close, t_eval=t_eval)  # compiles (or loads numba's cache)
 
     warm, traj = best_of(lambda: simulate(params, tau_close), 5)
     ours = run_metrics(traj)["displacement_m"]
-    t_eval = output_times(params.solver)
-    base, (_, states) = best_of(lambda: simulate_numpy(params, tau_close, t_eval=t_eval), 3)
-    theirs = float(np.hypot(states[-1, 0] - states[0, 0], states[-1, 1] - states[0, 1]))
-    print(f"warm 100 s asymmetric run   scallop {warm * 1e3:8.1f} ms   "
-          f"displacement {ours * 1e6:.6f} um")
-    print(f"scipy LSODA, NumPy RHS      baseline {base * 1e3:7.1f} ms   "
-          f"displacement {theirs * 1e6:.6f} um")
-    print(f"  speed-up {base / warm:.1f}x (target >= 20x); displacements differ by "
-          f"{abs(ours - theirs) / theirs:.1e} relative")
+    peer_time, peer = best_of(lambda: simulate_numba(params, tau_close, t_eval=t_eval), 5)
+    base, _ = best_of(lambda: simulate_numpy(params, tau_close, t_eval=t_eval), 3)
+    counts: dict = {}
+    _, final = simulate_numpy(params, tau_close, counts=counts)  # steps: untimed, no t_eval
+
+    per_step = EVALUATIONS_PER_STEP.get(params.solver.method)
+    rows = [
+        speed_row("scipy LSODA, NumPy right-hand side", base, counts["steps"],
+                  counts["evaluations"], float(np.hypot(*(final[-1, :2] - final[0, :2]))), ours),
+        speed_row(f"scallop (diffrax {params.solver.method}, JAX)", warm, traj.steps,
+                  traj.steps * per_step if per_step else traj.steps, ours, ours),
+        speed_row("numba (DP5(4), PI control)", peer_time, peer.accepted + peer.rejected,
+                  peer.evaluations, hinge_displacement_m(peer), ours),
+    ]
+    print(f"Warm 100 s asymmetric run, rtol {params.solver.rtol:g}, "
+          f"{params.solver.quadrature_nodes} nodes per link, tau_close {tau_close:.6e} N m "
+          f"(balanced), {t_eval.size} saved rows; best of 5 (LSODA: 3).\n")
+    print(markdown_table(["implementation", "warm run [ms]", "steps", "field evaluations",
+                          "per step [us]", "per evaluation [us]", "displacement [um]",
+                          "vs scallop"], rows))
+    print(f"\nscallop / numba time: {warm / peer_time:.2f}; "
+          f"LSODA / scallop: {base / warm:.1f}x (target >= 20x)"
+          + ("" if per_step else "; scallop's evaluations are its steps (implicit method)"))
+
+    print("\nAgreement of the displacement (same closing torque):\n")
+    print(markdown_table(["rtol", "scallop [um]", "numba [um]", "relative difference",
+                          "bound", ""], agreement(params, tau_close)))
 
     balance, _ = best_of(lambda: resolve_tau_close(params), 3)
-    print(f"balanced root solve         {balance * 1e3:8.1f} ms = {balance / warm:.2f} warm runs "
+    print(f"\nbalanced root solve: {balance * 1e3:.1f} ms = {balance / warm:.2f} warm runs "
           "(target <= about 2)")
 
     exe = [sys.executable, "-m", "scallop.cli", "simulate", "--scenario", "asymmetric"]
@@ -72,7 +135,7 @@ def main() -> None:
         out = ["--out", str(Path(tmp) / "a.parquet")]
         empty = timed_process(exe + out, env)
         filled = min(timed_process(exe + out, env) for _ in range(3))
-    print(f"`scallop simulate` process  empty cache {empty:5.2f} s; with cache {filled:5.2f} s "
+    print(f"`scallop simulate` process: empty cache {empty:5.2f} s; with cache {filled:5.2f} s "
           "(target < 4 s)")
 
 

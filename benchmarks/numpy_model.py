@@ -109,11 +109,14 @@ def strokes(period_s, opening_fraction, tau_open, tau_close, t_end_s):
     return out
 
 
-def simulate_numpy(params, tau_close_N_m, method="LSODA", rtol=None, atol=None, t_eval=None):
+def simulate_numpy(params, tau_close_N_m, method="LSODA", rtol=None, atol=None, t_eval=None,
+                   counts: dict | None = None):
     """Integrate stroke by stroke with ``solve_ivp``; returns (times, states (N, 8)).
 
     Tolerances default to the run's, with the absolute one scaled as scallop scales its state
-    (link length for positions, 1 rad for angles)."""
+    (link length for positions, 1 rad for angles). ``counts``, if given, receives the
+    right-hand side evaluations and, without ``t_eval`` (then ``solve_ivp`` returns every
+    step, and the steps do not depend on ``t_eval``), the steps."""
     model = NumpyScallop(params)
     solver, drive, ini = params.solver, params.drive, params.initial
     rtol = solver.rtol if rtol is None else rtol
@@ -129,6 +132,10 @@ def simulate_numpy(params, tau_close_N_m, method="LSODA", rtol=None, atol=None, 
                         args=(torque,), t_eval=inside)
         if not sol.success:
             raise RuntimeError(sol.message)
+        if counts is not None:
+            counts["evaluations"] = counts.get("evaluations", 0) + sol.nfev
+            if t_eval is None:
+                counts["steps"] = counts.get("steps", 0) + sol.t.size - 1
         z = sol.y[:, -1]
         if t_eval is None:
             times.append(t1)
