@@ -8,8 +8,9 @@ BIN    := $(VENV)/bin
 CORES  ?= 2
 STAMP  := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
+BENCH_STAMP := $(VENV)/.installed-bench
 
-.PHONY: venv sweep test docs bench bench-quadrature bench-sweeps report clean
+.PHONY: venv sweep test docs bench bench-quadrature bench-profile bench-sweeps report clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -34,12 +35,19 @@ $(DOCS_STAMP): $(STAMP)
 docs: $(DOCS_STAMP)
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
-bench: $(STAMP)
+# The benchmarks' extra: numba, for the compiled peer of bench_core and bench_profile.
+$(BENCH_STAMP): $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[test,bench]'
+	touch $(BENCH_STAMP)
+
+bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/bench_core.py
 
 bench-quadrature: $(STAMP)
 	$(BIN)/python benchmarks/bench_quadrature.py
+
+bench-profile: $(BENCH_STAMP)
+	$(BIN)/python benchmarks/bench_profile.py
 
 bench-sweeps: $(STAMP)
 	$(BIN)/python benchmarks/bench_sweeps.py

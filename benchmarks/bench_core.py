@@ -29,6 +29,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from benchmarks.markdown import markdown_table  # noqa: E402
 from benchmarks.numba_model import hinge_displacement_m, simulate_numba  # noqa: E402
 from benchmarks.numpy_model import simulate_numpy  # noqa: E402
 from scallop.analysis.metrics import run_metrics  # noqa: E402
@@ -57,11 +58,6 @@ def timed_process(args, env):
     start = time.perf_counter()
     subprocess.run(args, check=True, env=env, capture_output=True)
     return time.perf_counter() - start
-
-
-def markdown_table(header: list[str], rows: list[list[str]]) -> str:
-    lines = [header, ["---"] * len(header), *rows]
-    return "\n".join("| " + " | ".join(cells) + " |" for cells in lines)
 
 
 def speed_row(name, seconds, steps, evaluations, displacement_m, reference_m):

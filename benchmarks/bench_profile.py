@@ -1,0 +1,172 @@
+"""Where a step of the package's run goes: the vector field against diffrax's own work.
+
+    python benchmarks/bench_profile.py      (or: make bench-profile)
+
+For the warm 100 s asymmetric run (rtol 1e-8, balanced closing torque) it times
+1. the run, per step, with the 20 Hz output and with only the final state saved;
+2. the compiled vector field alone, per evaluation: N evaluations chained inside one
+   compiled loop (each feeding the next, so none is elided), and one call from Python;
+3. diffrax's per-step machinery with a free field: the same method at constant steps of the
+   run's mean size, on the vector field and on y' = -y;
+4. the numba peer's right-hand side alone, per evaluation, for comparison.
+Then splits the run's time per step into field evaluations and the rest.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import jax  # noqa: E402
+import jax.numpy as jnp  # noqa: E402
+from numba import njit  # noqa: E402
+
+from benchmarks.bench_core import EVALUATIONS_PER_STEP, best_of  # noqa: E402
+from benchmarks.markdown import markdown_table  # noqa: E402
+from benchmarks.numba_model import DIM, constants, rhs  # noqa: E402
+from scallop.drive import switch_times  # noqa: E402
+from scallop.motion import Model, state_scale, vector_field  # noqa: E402
+from scallop.scenarios import scenario_params  # noqa: E402
+from scallop.simulation import (  # noqa: E402
+    Layout,
+    drive_arrays,
+    initial_state,
+    resolve_tau_close,
+    simulate,
+)
+
+EVALUATIONS = 20_000  #: about one run's worth
+
+
+def field_arguments(params, tau_close_N_m):
+    """(field, args, scaled initial state) as the compiled integrator sees them."""
+    layout = Layout.for_params(params)
+    drive = params.drive
+    jump_ts = switch_times(drive.period_s, drive.opening_fraction, params.solver.t_end_s,
+                           layout.n_jump)
+    model = Model.from_params(params)
+    scale = state_scale(model)
+    args = (model, drive_arrays(params, tau_close_N_m, jump_ts), scale)
+    return vector_field(drive.kind), args, jnp.asarray(initial_state(params)) / scale
+
+
+def chained_evaluations(field, args, y0, count):
+    """Seconds per evaluation of ``count`` evaluations, each on the state the last one moved
+    by 1e-9 s (so the compiler cannot hoist or merge them), in one compiled loop."""
+
+    @jax.jit
+    def chain(y, t):
+        def body(_, carry):
+            y, t = carry
+            return y + 1e-9 * field(t, y, args), t + 1e-9
+        return jax.lax.fori_loop(0, count, body, (y, t))
+
+    # Start inside the first opening stroke, moving: the rest state is a special case of
+    # no interest, and t > 0 reads the square wave as in a run.
+    y = y0.at[7].set(0.05)
+    jax.block_until_ready(chain(y, 0.1))
+    seconds, _ = best_of(lambda: jax.block_until_ready(chain(y, 0.1)), 3)
+    return seconds / count
+
+
+def python_call(field, args, y0):
+    """Seconds per evaluation of the jitted field called from Python (dispatch included)."""
+    single = jax.jit(field)
+    jax.block_until_ready(single(0.1, y0, args))
+    seconds, _ = best_of(lambda: [jax.block_until_ready(single(0.1, y0, args))
+                                  for _ in range(200)], 3)
+    return seconds / 200
+
+
+def constant_steps(term_field, args, y0, steps, t_end, method):
+    """Seconds per step of diffrax's ``method`` at ``steps`` constant steps to t_end."""
+    import diffrax
+
+    solver = {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5}[method]()
+
+    @jax.jit
+    def solve(y):
+        return diffrax.diffeqsolve(diffrax.ODETerm(term_field), solver, 0.0, t_end,
+                                   t_end / steps, y, args=args, max_steps=steps + 1,
+                                   saveat=diffrax.SaveAt(t1=True)).ys
+
+    jax.block_until_ready(solve(y0))
+    seconds, _ = best_of(lambda: jax.block_until_ready(solve(y0)), 3)
+    return seconds / steps
+
+
+@njit(cache=True)
+def _numba_chain(y, torque, c, count):
+    dy = np.empty(DIM)
+    for _ in range(count):
+        rhs(y, torque, c, dy)
+        for i in range(DIM):
+            y[i] += 1e-9 * dy[i]
+    return y
+
+
+def numba_per_evaluation(params, tau_open_N_m, count):
+    y = initial_state(params)
+    y[7] = 0.05  # moving, as in the package's chained timing
+    c = constants(params)
+    _numba_chain(y.copy(), tau_open_N_m, c, 10)
+    seconds, _ = best_of(lambda: _numba_chain(y.copy(), tau_open_N_m, c, count), 3)
+    return seconds / count
+
+
+def main() -> None:
+    params = scenario_params("asymmetric")
+    method = params.solver.method
+    tau_close, _ = resolve_tau_close(params)
+    simulate(params, tau_close)
+    run, traj = best_of(lambda: simulate(params, tau_close), 5)
+    bare_params = replace(params, solver=replace(params.solver, output_rate_Hz=0.01))
+    simulate(bare_params, tau_close)
+    bare, bare_traj = best_of(lambda: simulate(bare_params, tau_close), 5)
+    steps = traj.steps
+
+    field, args, y0 = field_arguments(params, tau_close)
+    per_eval = chained_evaluations(field, args, y0, EVALUATIONS)
+    per_call = python_call(field, args, y0)
+    t_end = params.solver.t_end_s
+    on_field = constant_steps(field, args, y0, steps, t_end, method)
+    on_free = constant_steps(lambda t, y, a: -y, None, y0, steps, t_end, method)
+    peer = numba_per_evaluation(params, params.drive.tau_open_N_m, EVALUATIONS)
+
+    per_step = EVALUATIONS_PER_STEP[method]
+    us = 1e6
+    rows = [
+        ["run, 20 Hz output (per step)", f"{run / steps * us:.1f}",
+         f"{steps} steps, {run * 1e3:.1f} ms"],
+        ["run, final state only (per step)", f"{bare / bare_traj.steps * us:.1f}",
+         f"{bare_traj.steps} steps, {bare * 1e3:.1f} ms"],
+        ["vector field, chained in one compiled loop (per evaluation)", f"{per_eval * us:.2f}",
+         f"{EVALUATIONS} evaluations"],
+        ["vector field, one jitted call from Python (per evaluation)", f"{per_call * us:.1f}",
+         "dispatch included"],
+        [f"{per_step} field evaluations (one {method} step's worth)",
+         f"{per_step * per_eval * us:.1f}", "chained cost times the stages"],
+        [f"diffrax {method}, constant steps, vector field (per step)", f"{on_field * us:.1f}",
+         f"{steps} steps of {t_end / steps * 1e3:.1f} ms, final state only"],
+        [f"diffrax {method}, constant steps, y' = -y (per step)", f"{on_free * us:.1f}",
+         "the integrator's own work"],
+        ["numba right-hand side (per evaluation)", f"{peer * us:.2f}", "for comparison"],
+    ]
+    print("Per-step profile of the warm 100 s asymmetric run (best of 3-5).\n")
+    print(markdown_table(["what", "time [us]", "note"], rows))
+    fields = per_step * per_eval / (bare / bare_traj.steps)
+    print(f"\nField evaluations are {fields:.0%} of the adaptive run's time per step "
+          f"(final state only); the rest, {(bare / bare_traj.steps - per_step * per_eval) * us:.1f}"
+          f" us per step, is diffrax's (stages' linear combinations, error norm, controller, "
+          f"jump clipping, event, loop); the 20 Hz output adds "
+          f"{(run - bare) / steps * us:.1f} us per step.")
+
+
+if __name__ == "__main__":
+    main()
