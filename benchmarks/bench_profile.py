@@ -9,7 +9,8 @@ For the warm 100 s asymmetric run (rtol 1e-8, balanced closing torque) it times
 3. diffrax's per-step machinery with a free field: the same method at constant steps of the
    run's mean size, on the vector field and on y' = -y;
 4. the numba peer's right-hand side alone, per evaluation, for comparison.
-Then splits the run's time per step into field evaluations and the rest.
+Then splits the run's time per step into the field evaluations, the method's own work, the
+adaptive control (with the stroke switches and the collision event) and the output.
 """
 
 from __future__ import annotations
@@ -30,16 +31,16 @@ from numba import njit  # noqa: E402
 from benchmarks.bench_core import EVALUATIONS_PER_STEP, best_of  # noqa: E402
 from benchmarks.markdown import markdown_table  # noqa: E402
 from benchmarks.numba_model import DIM, constants, rhs  # noqa: E402
-from scallop.drive import switch_times  # noqa: E402
-from scallop.motion import Model, state_scale, vector_field  # noqa: E402
-from scallop.scenarios import scenario_params  # noqa: E402
-from scallop.simulation import (  # noqa: E402
+from scallop.model.drive import switch_times  # noqa: E402
+from scallop.model.motion import Model, state_scale, vector_field  # noqa: E402
+from scallop.model.simulation import (  # noqa: E402
     Layout,
     drive_arrays,
     initial_state,
     resolve_tau_close,
     simulate,
 )
+from scallop.scenarios import scenario_params  # noqa: E402
 
 EVALUATIONS = 20_000  #: about one run's worth
 
@@ -160,12 +161,19 @@ def main() -> None:
     ]
     print("Per-step profile of the warm 100 s asymmetric run (best of 3-5).\n")
     print(markdown_table(["what", "time [us]", "note"], rows))
-    fields = per_step * per_eval / (bare / bare_traj.steps)
-    print(f"\nField evaluations are {fields:.0%} of the adaptive run's time per step "
-          f"(final state only); the rest, {(bare / bare_traj.steps - per_step * per_eval) * us:.1f}"
-          f" us per step, is diffrax's (stages' linear combinations, error norm, controller, "
-          f"jump clipping, event, loop); the 20 Hz output adds "
-          f"{(run - bare) / steps * us:.1f} us per step.")
+    bare_step = bare / bare_traj.steps
+    split = [
+        [f"{per_step} field evaluations inside the step", f"{(on_field - on_free) * us:.1f}",
+         f"{(on_field - on_free) / per_step * us:.2f} us each, chained alone {per_eval * us:.2f}"],
+        ["the method's own work (stages combined, loop)", f"{on_free * us:.1f}",
+         "constant steps on y' = -y"],
+        ["adaptive control, jump clipping, collision event", f"{(bare_step - on_field) * us:.1f}",
+         "adaptive run less constant steps, same count"],
+        ["20 Hz output (interpolation, diagnostics)", f"{(run - bare) / steps * us:.1f}",
+         "run with output less run without"],
+    ]
+    print(f"\nSplit of the run's {run / steps * us:.1f} us per step:\n")
+    print(markdown_table(["part", "per step [us]", "how measured"], split))
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@ which every larger count tried keeps the axial displacement within 1e-8 relative
 64-node reference. Every run uses rtol 1e-10, so that the solver's error (about 1e-10
 relative here) does not mask the quadrature's, and the reference's balanced closing torque,
 so that only the quadrature differs. All runs share one array layout: one compilation per
-node count. It only reports; the default stays as set in the parameters.
+node count. A run whose links collide is compared at its collision. It only reports; the
+default stays as set in the parameters.
 """
 
 from __future__ import annotations
@@ -21,10 +22,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from benchmarks.markdown import markdown_table  # noqa: E402
-from scallop.metrics import run_metrics  # noqa: E402
+from scallop.analysis.metrics import run_metrics  # noqa: E402
+from scallop.model.simulation import Layout, resolve_tau_close, simulate  # noqa: E402
 from scallop.params import RunParams  # noqa: E402
 from scallop.scenarios import SCENARIOS, scenario_params  # noqa: E402
-from scallop.simulation import Layout, resolve_tau_close, simulate  # noqa: E402
 
 REFERENCE_NODES = 64
 RTOL = 1e-10
@@ -80,14 +81,16 @@ def main() -> None:
     for nodes in CANDIDATES:  # outer loop: one compiled program per node count
         for (_, params), (tau, _, ref, _), errs in zip(runs, references, errors):
             errs[nodes] = abs(axial_m(params, nodes, tau, layout)[0] - ref) / abs(ref)
-    rows = [[label, f"{tau:.6e} ({rule})", status, f"{ref * 1e6:.6f}", fewest(errs),
+    # The rule's first word: a run that cannot be balanced says why at length.
+    rows = [[label, f"{tau:.6e} ({rule.split()[0]})", status, f"{ref * 1e6:.6f}", fewest(errs),
              *(f"{errs[k]:.1e}" for k in SHOWN)]
             for (label, _), (tau, rule, ref, status), errs in zip(runs, references, errors)]
     print(f"Fewest Gauss-Legendre nodes per link keeping the 100 s axial displacement within "
           f"{TOLERANCE:g} relative of {REFERENCE_NODES} nodes (rtol {RTOL:g}; counts tried: "
           f"{', '.join(map(str, CANDIDATES))}).\n")
-    print(markdown_table(["case", "tau_close [N m]", "status", f"axial at {REFERENCE_NODES} nodes [um]",
-                          "fewest nodes", *(f"error at {k}" for k in SHOWN)], rows))
+    print(markdown_table(["case", "tau_close [N m]", "status",
+                          f"axial at {REFERENCE_NODES} nodes [um]", "fewest nodes",
+                          *(f"error at {k}" for k in SHOWN)], rows))
     print(f"\n{time.perf_counter() - start:.0f} s")
 
 
