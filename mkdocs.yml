@@ -31,7 +31,7 @@ nav:
   - API reference:
       - Overview: api/index.md
       - Parameters and scenarios: api/params.md
-      - Model: api/jax-model.md
+      - Model: api/model-layer.md
       - Analysis: api/analysis.md
       - Files: api/io.md
       - Pipeline: api/pipeline.md
