@@ -13,9 +13,16 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Mapping
 
-import yaml
-
 TWO_PI = 2.0 * math.pi
+
+#: Limits on what one run may ask for, so that a typo fails at once instead of after minutes
+#: or with an out-of-memory error. A 100 s run of the paper has 25 periods and 2001 rows.
+MAX_PERIODS = 10_000  #: periods per run: 2 stroke switches and a saved state each
+MAX_OUTPUT_ROWS = 1_000_000  #: output rows per run (17 float64 columns: about 140 MB)
+MAX_STEPS_LIMIT = 1_000_000_000  #: solver.max_steps above this is a typo (days of computing)
+#: Carreau power index range: n < 1 thins, n = 1 is Newtonian, 1 < n <= 2 thickens (the
+#: viscosity then grows like (lambda g)^(n - 1), at most linearly in the shear rate).
+N_MAX = 2.0
 
 
 class ParameterError(ValueError):
@@ -118,13 +125,14 @@ class Fluid(_Section):
 
     SECTION: ClassVar[str] = "fluid"
     mu0_Pa_s: float = 0.377  #: zero-shear viscosity [Pa s]
-    n: float = 0.3  #: Carreau power index [dimensionless]; n < 1 shear-thinning, n = 1 Newtonian
+    n: float = 0.3  #: power index [dimensionless], in (0, 2]: < 1 thinning, 1 Newtonian, > 1 thickening
     lambda_s: float = 0.512  #: relaxation time [s]; 0 gives the Newtonian fluid
     mu_inf_Pa_s: float = 0.0  #: infinite-shear viscosity [Pa s], in [0, mu0)
 
     def _check(self) -> None:
         self._require("mu0_Pa_s", self.mu0_Pa_s > 0, "must be > 0")
-        self._require("n", self.n > 0, "must be > 0")
+        self._require("n", 0 < self.n <= N_MAX, f"must lie in (0, {N_MAX:g}] (< 1 shear-thinning, "
+                      "1 Newtonian, > 1 shear-thickening)")
         self._require("lambda_s", self.lambda_s >= 0, "must be >= 0")
         self._require(
             "mu_inf_Pa_s",
@@ -241,7 +249,9 @@ class Solver(_Section):
     quadrature_nodes: int = 16  #: Gauss-Legendre nodes along each link
     method: str = "dopri8"  #: 'dopri8' or 'tsit5' (explicit), 'kvaerno5' (implicit: tiny masses)
     max_steps: int = 1_000_000  #: step budget; exceeding it is an error, not a silent stop
-    settle_cycles: int = 2  #: cycles discarded as transient before per-cycle metrics
+    #: periods discarded as transient before per-cycle metrics; none if the run has no more
+    #: whole periods than this (the metrics record how many were dropped: transient_cycles)
+    settle_cycles: int = 2
 
     def _check(self) -> None:
         self._require("t_end_s", self.t_end_s > 0, "must be > 0")
@@ -250,12 +260,14 @@ class Solver(_Section):
         self._require("atol", self.atol > 0, "must be > 0")
         self._require("quadrature_nodes", 2 <= self.quadrature_nodes <= 256, "must lie in [2, 256]")
         self._require("method", self.method in METHODS, f"must be one of {METHODS}")
-        self._require("max_steps", self.max_steps > 0, "must be > 0")
+        self._require("max_steps", 0 < self.max_steps <= MAX_STEPS_LIMIT,
+                      f"must lie in [1, {MAX_STEPS_LIMIT:.0e}]")
         self._require("settle_cycles", self.settle_cycles >= 0, "must be >= 0")
+        rows = self.t_end_s * self.output_rate_Hz
         self._require(
-            "output_rate_Hz",
-            self.t_end_s * self.output_rate_Hz <= 10_000_000,
-            "gives more than 1e7 output rows; lower it or t_end_s",
+            "output_rate_Hz", rows <= MAX_OUTPUT_ROWS,
+            f"gives {rows:.3g} output rows over solver.t_end_s = {self.t_end_s} s; at most "
+            f"{MAX_OUTPUT_ROWS:.0e} (lower the rate or t_end_s)",
         )
 
 
@@ -270,6 +282,17 @@ class RunParams:
     solver: Solver = field(default_factory=Solver)
 
     SECTIONS: ClassVar[tuple[str, ...]] = ("geometry", "fluid", "drive", "initial", "solver")
+
+    def __post_init__(self) -> None:
+        # Each period costs two stroke switches the solver must step onto, a saved state and
+        # the samples of the metrics: bound their count before any array is sized by it.
+        periods = self.solver.t_end_s / self.drive.period_s
+        if periods > MAX_PERIODS:
+            raise ParameterError(
+                "drive.period_s", self.drive.period_s,
+                f"gives {periods:.3g} periods (2 stroke switches each) in solver.t_end_s = "
+                f"{self.solver.t_end_s} s; at most {MAX_PERIODS} (raise the period or shorten "
+                "t_end_s)")
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None) -> "RunParams":
@@ -296,9 +319,13 @@ class RunParams:
 
     @classmethod
     def from_yaml(cls, text: str) -> "RunParams":
-        return cls.from_dict(yaml.safe_load(text))
+        from .yamlio import load_yaml
+
+        return cls.from_dict(load_yaml(text))
 
     def to_yaml(self) -> str:
+        import yaml
+
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
 
     def with_overrides(self, overrides: Mapping[str, Any]) -> "RunParams":

@@ -45,7 +45,7 @@ properties:
         default: {}
         properties:
           mu0_Pa_s: {$ref: "#/$defs/positive", default: 0.377, description: "Zero-shear viscosity [Pa s]."}
-          n: {$ref: "#/$defs/positive", default: 0.3, description: "Carreau power index [dimensionless]; 1 is Newtonian."}
+          n: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.3, description: "Carreau power index [dimensionless], in (0, 2]: below 1 shear-thinning, 1 Newtonian, above 1 shear-thickening."}
           lambda_s: {type: number, minimum: 0, default: 0.512, description: "Relaxation time [s]; 0 is Newtonian."}
           mu_inf_Pa_s: {type: number, minimum: 0, default: 0.0, description: "Infinite-shear viscosity [Pa s], below mu0_Pa_s."}
       drive:
@@ -88,7 +88,7 @@ properties:
           atol: {$ref: "#/$defs/positive", default: 1.0e-10, description: "Absolute tolerance on the scaled state (L, 1 rad, drag energy)."}
           quadrature_nodes: {type: integer, minimum: 2, maximum: 256, default: 16, description: "Gauss-Legendre nodes along each link."}
           method: {type: string, enum: [dopri8, tsit5, kvaerno5], default: dopri8, description: "Integrator; kvaerno5 (implicit) for very light links."}
-          max_steps: {type: integer, minimum: 1, default: 1000000, description: "Step budget; exceeding it fails the run."}
+          max_steps: {type: integer, minimum: 1, maximum: 1000000000, default: 1000000, description: "Step budget, at most 1e9; exceeding it fails the run."}
           settle_cycles: {type: integer, minimum: 0, default: 2, description: "Cycles discarded as transient before per-cycle metrics."}
   scenarios:
     description: "Named changes to the base; each is run once. The paper's five are required."
