@@ -9,11 +9,26 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import tempfile
 from pathlib import Path
 
 from .params import ParameterError, RunParams, apply_overrides, parse_assignment
 
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
+
+#: Bounds on an accessibility --state, in SI (x, y, theta, alpha, then their rates): far
+#: beyond a scallop of 0.8 mm swimming at microns per second (1 m is 1250 link lengths), and
+#: small enough that the fields stay finite in float64.
+STATE_LIMITS = (1.0, 1.0, 1e3, None, 1.0, 1.0, 1e3, 1e3)
+STATE_UNITS = ("m", "m", "rad", "rad", "m/s", "m/s", "rad/s", "rad/s")
+STATE_NAMES = ("x", "y", "theta", "alpha", "xdot", "ydot", "thetadot", "alphadot")
+#: What the accessibility fields are built from: the links, the fluid and the quadrature.
+#: The default cases also read the initial angles, and their moving state comes from a run of
+#: the torque-driven asymmetric scenario, so the torque drive and the solver's accuracy count.
+ACCESSIBILITY_KEYS = ("geometry.", "fluid.", "solver.quadrature_nodes")
+DEFAULT_CASE_KEYS = ("initial.theta_rad", "initial.alpha_rad", "drive.period_s",
+                     "drive.opening_fraction", "drive.tau_open_N_m", "drive.tau_close_N_m",
+                     "solver.rtol", "solver.atol", "solver.method", "solver.max_steps")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -79,13 +94,9 @@ def _load_params(args) -> RunParams:
     overrides = dict(parse_assignment(a) for a in args.assignments)
     params = scenario_params(args.scenario)
     if args.config is not None:
-        import yaml
+        from .yamlio import load_yaml
 
-        try:
-            text = args.config.read_text()
-        except OSError as err:
-            raise ParameterError("--config", str(args.config), f"cannot be read ({err.strerror})")
-        data = yaml.safe_load(text) or {}
+        data = load_yaml(args.config, "--config") or {}
         if not isinstance(data, dict):
             raise ParameterError("--config", str(args.config), "must hold a mapping of sections")
         merged = params.to_dict()
@@ -98,9 +109,31 @@ def _load_params(args) -> RunParams:
     return params.with_overrides(overrides)
 
 
+def check_output_path(option: str, path: Path, suffix: str) -> None:
+    """Reject, before any work, an output path that could not be written: wrong suffix, an
+    existing directory, a folder that is missing, is a file or is not writable."""
+    if path.suffix != suffix:
+        raise ParameterError(option, str(path), f"must end in {suffix}")
+    if path.is_dir():
+        raise ParameterError(option, str(path), "is a directory; name a file in it")
+    folder = path.absolute().parent
+    if not folder.is_dir():
+        above = next((p for p in (folder, *folder.parents) if p.exists()), None)
+        if above is not None and not above.is_dir():
+            raise ParameterError(option, str(path), f"lies under {above}, which is a file")
+        raise ParameterError(option, str(path), f"folder {folder} does not exist")
+    try:  # the one reliable test (os.access says yes to root even on read-only mounts)
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as err:
+        raise ParameterError(option, str(path),
+                             f"folder {folder} is not writable ({err.strerror})") from None
+
+
 def _simulate(args) -> int:
-    if args.out.suffix != ".parquet":
-        raise ParameterError("--out", str(args.out), "must end in .parquet")
+    check_output_path("--out", args.out, ".parquet")
+    if args.rrd is not None:
+        check_output_path("--rrd", args.rrd, ".rrd")
     params = _load_params(args)
     # Heavy imports only once the input is known to be good.
     from .model.jaxconfig import enable_compilation_cache
@@ -126,18 +159,36 @@ def _parse_state(text: str) -> tuple[float, ...]:
         values = tuple(float(p) for p in parts)
     except ValueError:
         raise ParameterError("--state", text, "must be 8 comma-separated numbers") from None
-    if not all(math.isfinite(v) for v in values):
-        raise ParameterError("--state", text, "must be finite")
     if len(values) != 8:
         raise ParameterError("--state", text, f"needs 8 comma-separated numbers, got {len(values)}"
                              " (x, y, theta, alpha, xdot, ydot, thetadot, alphadot; SI)")
+    for name, unit, limit, value in zip(STATE_NAMES, STATE_UNITS, STATE_LIMITS, values):
+        if not math.isfinite(value):
+            raise ParameterError("--state", text, f"{name} = {value} must be finite")
+        if limit is not None and abs(value) > limit:
+            raise ParameterError("--state", text, f"{name} = {value:g} {unit} lies outside "
+                                 f"[-{limit:g}, {limit:g}] {unit}")
+    if not 0 < values[3] < 2 * math.pi:
+        raise ParameterError("--state", text, "alpha (4th value) must lie in (0, 2 pi)")
     return values
+
+
+def _accessibility_overrides(args) -> dict:
+    """The --set overrides, each checked to be one the brackets depend on."""
+    overrides = dict(parse_assignment(a) for a in args.assignments)
+    allowed = ACCESSIBILITY_KEYS + (() if args.state is not None else DEFAULT_CASE_KEYS)
+    for key, value in overrides.items():
+        if not any(key == k or (k.endswith(".") and key.startswith(k)) for k in allowed):
+            where = "with --state" if args.state is not None else "here"
+            raise ParameterError(key, value, f"is not used by accessibility {where}; it reads "
+                                 f"{', '.join(k + '*' if k.endswith('.') else k for k in allowed)}")
+    return overrides
 
 
 def _accessibility(args) -> int:
     from .analysis.accessibility import FLUIDS, MAX_DEPTH, RTOL, Case, default_cases
 
-    base = RunParams().with_overrides(dict(parse_assignment(a) for a in args.assignments))
+    base = RunParams().with_overrides(_accessibility_overrides(args))
     if not 1 <= args.depth <= MAX_DEPTH:
         raise ParameterError("--depth", args.depth, f"must lie in [1, {MAX_DEPTH}]")
     rtol = RTOL if args.rtol is None else args.rtol
@@ -147,8 +198,6 @@ def _accessibility(args) -> int:
     cases = None
     if args.state is not None:
         state = _parse_state(args.state)
-        if not 0 < state[3] < 2 * math.pi:
-            raise ParameterError("--state", args.state, "alpha (4th value) must lie in (0, 2 pi)")
         cases = [Case("given", fluid, state, base.with_overrides(FLUIDS[fluid]))
                  for fluid in fluids]
     from .model.jaxconfig import enable_compilation_cache

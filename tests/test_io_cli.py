@@ -1,8 +1,9 @@
 """Trajectory files, Rerun recordings and the command line."""
 
-import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -13,6 +14,7 @@ from scallop.io.trajectory import UNITS, read_record, write_trajectory
 from scallop.io.atomic import atomic_path
 from scallop.analysis.metrics import run_metrics
 from scallop.io.recording import ENTITIES, recording_ids, sample_counts, write_recording
+from scallop.cli import main
 
 
 def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
@@ -93,3 +95,136 @@ def test_cli_scenarios_and_help():
     helptext = scallop("simulate", "--help").stdout
     for option in ("--scenario", "--set", "--out", "--config", "--rrd"):
         assert option in helptext
+
+
+# --- bad input: one line naming the key or value, exit code 2, earlier results untouched ---
+
+def _bad_paths(tmp_path):
+    """Output paths that cannot be written, by kind."""
+    a_file = tmp_path / "a_file"
+    a_file.write_text("not a folder")
+    (tmp_path / "a_dir.parquet").mkdir()
+    (tmp_path / "a_dir.rrd").mkdir()
+    if os.geteuid() == 0:  # root writes through any mode bits, not into sysfs
+        locked = Path("/sys")
+    else:
+        locked = tmp_path / "locked"
+        locked.mkdir()
+        locked.chmod(0o500)
+    return {
+        "missing folder": (tmp_path / "nowhere", "does not exist"),
+        "under a file": (a_file, "which is a file"),
+        "unwritable folder": (locked, "is not writable"),
+    }
+
+
+@pytest.mark.parametrize("kind", ["missing folder", "under a file", "unwritable folder"])
+@pytest.mark.parametrize("option, suffix", [("--out", ".parquet"), ("--rrd", ".rrd")])
+def test_cli_unwritable_output_is_rejected_before_computing(tmp_path, capsys, kind, option, suffix):
+    folder, needle = _bad_paths(tmp_path)[kind]
+    out = tmp_path / "earlier.parquet"
+    out.write_bytes(b"earlier result")
+    target = folder / f"run{suffix}"
+    paths = {"--out": out, "--rrd": None, option: target}
+    argv = ["simulate", "--out", str(paths["--out"])]
+    if paths["--rrd"] is not None:
+        argv += ["--rrd", str(paths["--rrd"])]
+    assert main(argv) == 2
+    assert_one_line(capsys, option, needle)
+    assert out.read_bytes() == b"earlier result"
+
+
+@pytest.mark.parametrize("option, path, needle", [
+    ("--out", "a_dir.parquet", "is a directory"),
+    ("--rrd", "a_dir.rrd", "is a directory"),
+    ("--out", "run.csv", "must end in .parquet"),
+    ("--rrd", "run.rerun", "must end in .rrd"),
+])
+def test_cli_output_path_kind_is_checked(tmp_path, capsys, option, path, needle):
+    _bad_paths(tmp_path)
+    out = tmp_path / "earlier.parquet"
+    out.write_bytes(b"earlier result")
+    argv = {"--out": str(out), "--rrd": None, option: str(tmp_path / path)}
+    args = ["simulate", "--out", argv["--out"]] + (["--rrd", argv["--rrd"]] if argv["--rrd"] else [])
+    assert main(args) == 2
+    assert_one_line(capsys, option, needle)
+    assert out.read_bytes() == b"earlier result"
+
+
+def assert_one_line(capsys, *needles):
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    for needle in needles:
+        assert needle in lines[0], err
+
+
+CONFIGS = {
+    "syntax error": (b"fluid: {n: 0.2\n", "line 2, column 1"),
+    "bad indentation": (b"fluid:\n  n: 0.2\n mu0_Pa_s: 1\n", "line 3, column 2"),
+    "not UTF-8": (b"fluid:\n  n: 0.2  # caf\xe9\n", "not UTF-8"),
+    "section twice": (b"fluid: {n: 0.2}\nfluid: {mu0_Pa_s: 1.0}\n", "found key 'fluid' twice"),
+    "key twice": (b"solver:\n  rtol: 1e-9\n  rtol: 1e-8\n", "found key 'rtol' twice"),
+    "not a mapping": (b"- 1\n- 2\n", "must hold a mapping"),
+    "unknown section": (b"fluids: {n: 0.2}\n", "fluids"),
+    "n out of range": (b"fluid: {n: 5}\n", "fluid.n"),
+}
+
+
+@pytest.mark.parametrize("kind", list(CONFIGS))
+def test_cli_bad_config_file(tmp_path, capsys, kind):
+    data, needle = CONFIGS[kind]
+    config = tmp_path / "p.yaml"
+    config.write_bytes(data)
+    out = tmp_path / "run.parquet"
+    assert main(["simulate", "--config", str(config), "--out", str(out)]) == 2
+    assert_one_line(capsys, needle)
+    assert not out.exists()
+
+
+def test_cli_missing_config_file(tmp_path, capsys):
+    assert main(["simulate", "--config", str(tmp_path / "no.yaml"),
+                 "--out", str(tmp_path / "r.parquet")]) == 2
+    assert_one_line(capsys, "no.yaml", "cannot be read")
+
+
+@pytest.mark.parametrize("assignment, needle", [
+    ("solver.max_steps=1e30", "solver.max_steps"),
+    ("drive.period_s=1e-6", "at most 10000"),            # 1e8 periods in 100 s
+    ("solver.output_rate_Hz=1e5", "at most 1e+06"),      # 1e7 output rows
+    ("fluid.n=5", "fluid.n"),
+    ("fluid.n=nan", "fluid.n"),
+])
+def test_cli_runs_that_cannot_be_carried_out_are_rejected(tmp_path, capsys, assignment, needle):
+    out = tmp_path / "run.parquet"
+    assert main(["simulate", "--set", assignment, "--out", str(out)]) == 2
+    assert_one_line(capsys, needle)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("state, needle", [
+    ("0,0,0.5,nan,0,0,0,0", "alpha = nan must be finite"),
+    ("0,0,0.5,1,inf,0,0,0", "xdot = inf must be finite"),
+    ("0,0,0.5,1,0,0,0,1e999", "must be finite"),
+    ("1e300,0,0.5,1,0,0,0,0", "x = 1e+300 m lies outside"),
+    ("0,0,0.5,1,1e200,0,0,0", "xdot = 1e+200 m/s lies outside"),
+    ("0,0,0.5,1,0,0,1e6,0", "thetadot"),
+    ("0,0,0.5,7,0,0,0,0", "alpha"),
+    ("0,0,0.5,1,0,0,0", "needs 8"),
+    ("0,0,x,1,0,0,0,0", "8 comma-separated numbers"),
+])
+def test_cli_accessibility_bad_state(capsys, state, needle):
+    assert main(["accessibility", "--state", state]) == 2
+    assert_one_line(capsys, "--state", needle)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--set", "drive.kind=prescribed"], "drive.kind"),
+    (["--set", "solver.output_rate_Hz=5"], "solver.output_rate_Hz"),
+    (["--set", "solver.t_end_s=5"], "solver.t_end_s"),
+    (["--state", "0,0,0.5,1,0,0,0,0", "--set", "initial.theta_rad=1"], "initial.theta_rad"),
+    (["--state", "0,0,0.5,1,0,0,0,0", "--set", "drive.period_s=6"], "drive.period_s"),
+])
+def test_cli_accessibility_rejects_keys_it_ignores(capsys, args, needle):
+    assert main(["accessibility", *args]) == 2
+    assert_one_line(capsys, needle, "is not used by accessibility")
