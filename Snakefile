@@ -6,6 +6,22 @@
 # Rules are thin: each calls a script in workflow/scripts/, which calls the scallop package.
 
 
+# Read strictly before Snakemake loads it: a syntax error then names its line and column,
+# and a key given twice is an error instead of the last one silently winning.
+import os
+
+from snakemake.exceptions import WorkflowError
+
+from scallop.params import ParameterError
+from scallop.pipeline.config import check_config_file
+
+try:
+    if os.path.exists("config/config.yaml"):
+        check_config_file("config/config.yaml")
+except ParameterError as err:
+    raise WorkflowError(f"invalid config: {err}") from None
+
+
 configfile: "config/config.yaml"
 
 

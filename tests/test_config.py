@@ -2,12 +2,15 @@
 
 import dataclasses
 
+import pytest
 import yaml
 
-from scallop.params import Fluid, Geometry, Initial, PrescribedDrive, Solver, TorqueDrive
+from scallop.params import (Fluid, Geometry, Initial, ParameterError, PrescribedDrive, Solver,
+                            TorqueDrive)
+from scallop.pipeline.config import check_config
 from scallop.scenarios import SCENARIOS
 from scallop.pipeline.sweeps import DEFAULT_CHUNK_SIZE, build_plan
-from workflow_runs import ROOT, snakemake
+from workflow_runs import ROOT, load_config, snakemake
 
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
 CONFIG = yaml.safe_load((ROOT / "config/config.yaml").read_text())
@@ -55,3 +58,76 @@ def test_config_holds_the_paper_scenarios_and_the_three_tables():
 def test_workflow_lints_clean(tmp_path):
     proc = snakemake(ROOT, "--lint")
     assert "Congratulations, your workflow is in a good condition!" in proc.stdout + proc.stderr
+
+
+# --- the pipeline config: strings typed as the schema asks, one line for each problem ---
+
+TINY = load_config("tiny_config.yaml")
+
+
+def test_strings_are_typed_where_the_schema_expects_numbers_bools_or_mappings():
+    config = {**TINY, "recordings": "false", "chunk_size": "4",
+              "accessibility": "{depth: 5}",
+              "base": {"solver": {"t_end_s": "8e0", "rtol": "1e-9", "method": "dopri8"}},
+              "scenarios": {**TINY["scenarios"], "tiny_torque": {"drive.tau_open_N_m": "1e-14",
+                                                                 "drive.tau_close_N_m": "balanced"}},
+              "sweeps": {"n": {"scenario": "asymmetric", "grid": {"fluid.n": ["2e-1", "1e0"]}}}}
+    checked = check_config(config, SCHEMA)
+    assert checked["recordings"] is False and checked["chunk_size"] == 4
+    assert checked["accessibility"] == {"depth": 5}
+    assert checked["base"]["solver"] == {"t_end_s": 8.0, "rtol": 1e-9, "method": "dopri8"}
+    assert checked["scenarios"]["tiny_torque"] == {"drive.tau_open_N_m": 1e-14,
+                                                   "drive.tau_close_N_m": "balanced"}
+    assert checked["sweeps"]["n"]["grid"]["fluid.n"] == [0.2, 1.0]
+    build_plan(checked)
+
+
+@pytest.mark.parametrize("change, needle", [
+    ({"sweps": {}}, "sweps = {}: unknown key; known keys here: accessibility, base,"),
+    ({"base": {"fluids": {}}}, "base.fluids"),
+    ({"base": {"fluid": {"viscosity": 1.0}}}, "base.fluid.viscosity"),
+    ({"recordings": "maybe"}, "recordings = 'maybe'"),
+    ({"chunk_size": "abc"}, "chunk_size = 'abc'"),
+    ({"accessibility": {"depth": "9"}}, "accessibility.depth = 9"),
+    ({"base": {"fluid": {"n": 5}}}, "base.fluid.n = 5"),
+    ({"base": {"solver": {"max_steps": 1e30}}}, "base.solver.max_steps"),
+])
+def test_bad_pipeline_config_is_one_short_line(change, needle):
+    with pytest.raises(ParameterError) as err:
+        check_config({**TINY, **change}, SCHEMA)
+    message = str(err.value)
+    assert needle in message and "\n" not in message and len(message) < 300, message
+
+
+def _dry_run(tmp_path, text: bytes, *args):
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config/config.yaml").write_bytes(text)
+    return snakemake(tmp_path, "-n", *args, check=False)
+
+
+TINY_TEXT = (ROOT / "tests/data/tiny_config.yaml").read_bytes()
+
+
+@pytest.mark.parametrize("text, needle", [
+    (TINY_TEXT + b"chunk_size: 4\n", "found key 'chunk_size' twice"),
+    (TINY_TEXT + b"sweeps: {}\n", "found key 'sweeps' twice"),
+    (TINY_TEXT.replace(b"t_end_s: 8.0", b"t_end_s: [8.0"), "invalid YAML at line 5, column"),
+    (TINY_TEXT + b"# caf\xe9\n", "is not UTF-8 text"),
+    (TINY_TEXT + b"sweps: {}\n", "sweps = {}: unknown key; known keys here"),
+])
+def test_workflow_bad_config_file_names_line_or_key(tmp_path, text, needle):
+    proc = _dry_run(tmp_path, text)
+    assert proc.returncode != 0
+    message = proc.stdout + proc.stderr
+    assert needle in message, message[-2000:]
+    assert len(message.splitlines()) < 10, message  # no schema dump, no traceback
+
+
+@pytest.mark.parametrize("override", ["recordings=false", "accessibility={depth: 3}",
+                                      "chunk_size=2"])
+def test_workflow_documented_overrides_work(tmp_path, override):
+    proc = _dry_run(tmp_path, TINY_TEXT.replace(b"t_end_s: 8.0", b"t_end_s: 8e0"),
+                    "--config", override)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    if override == "recordings=false":
+        assert ".rrd" not in proc.stdout

@@ -1,8 +1,10 @@
 # Config validation first, then the plan of runs and the small input functions.
+from pathlib import Path
+
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
 from scallop.params import ParameterError
+from scallop.pipeline.config import check_config, check_config_file, load_schema
 from scallop.pipeline.provenance import code_digest
 from scallop.scenarios import SCENARIOS as PAPER_SCENARIOS
 from scallop.pipeline.sweeps import (
@@ -15,9 +17,15 @@ from scallop.pipeline.sweeps import (
 )
 
 # Defaults live in the package and the schema documents them; the schema does not insert
-# them, because the drive's keys depend on its kind.
-validate(config, schema="../schemas/config.schema.yaml", set_default=False)
+# them, because the drive's keys depend on its kind. Strings that Snakemake's YAML 1.1 and
+# its --config parsing leave where the schema wants a number, a bool or a mapping are read
+# again as YAML 1.2 (1e-3, false, {depth: 5}); any problem is one line naming the key.
 try:
+    for extra_file in workflow.overwrite_configfiles:  # --configfile: repeated keys
+        check_config_file(extra_file)
+    checked = check_config(config, load_schema(Path(workflow.basedir) / "workflow/schemas/config.schema.yaml"))
+    config.clear()
+    config.update(checked)
     PLAN = build_plan(config)
 except ParameterError as err:
     raise WorkflowError(f"invalid config: {err}") from None
