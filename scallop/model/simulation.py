@@ -39,6 +39,10 @@ class Trajectory:
     columns: dict[str, np.ndarray]  #: one array per output column, units in the names
     cycle_times_s: np.ndarray  #: (c,) starts of the periods reached, 0 included [s]
     cycle_states: np.ndarray  #: (c, 10) state, input work and dissipation at those instants
+    #: the metric grid: SAMPLES_PER_PERIOD instants per period from 0, then the final
+    #: instant; same keys as ``columns``. Metrics read it, never the output rows, so they do
+    #: not depend on solver.output_rate_Hz.
+    samples: dict[str, np.ndarray]
     status: str  #: 'ok' or 'collided'
     t_final_s: float  #: t_end, or the collision time [s]
     steps: int  #: solver steps, accepted and rejected
@@ -82,12 +86,20 @@ def output_times(solver) -> np.ndarray:
     return ts
 
 
+#: Instants per period of the metric grid (cycle starts included). The alpha and theta
+#: extremes are found on it by cubic Hermite interpolation of the angle and its rate: on the
+#: paper's asymmetric run that is 2e-6 rad off the extreme of 2048 rows per second (64
+#: instants: 1.2e-4 rad; plain maxima of 128 instants: 2.7e-4 rad), whatever the output rate.
+SAMPLES_PER_PERIOD = 128
+
+
 class Layout(NamedTuple):
     """Array sizes of a compiled program: runs of equal layout share one compilation."""
 
     n_out: int  #: output rows
     n_cycle: int  #: padded count of cycle starts
     n_jump: int  #: padded count of stroke switches
+    per_period: int = SAMPLES_PER_PERIOD  #: metric-grid instants per period (1: starts only)
 
     @classmethod
     def for_params(cls, params: RunParams) -> "Layout":
@@ -103,11 +115,16 @@ class Layout(NamedTuple):
             raise ValueError("runs with different output row counts cannot share a layout")
         return cls(*(max(values) for values in zip(*layouts)))
 
+    @property
+    def n_grid(self) -> int:
+        """Saved instants of the metric grid, padded."""
+        return self.n_cycle * self.per_period
+
 
 #: The two-period runs of the balanced root solve save only the cycle starts 0, T and 2 T, so
 #: one small program serves them all, whatever the period or the main run's output size: it
 #: runs more than twice as fast as the main program over the same two periods.
-BALANCE_LAYOUT = Layout(n_out=1, n_cycle=8, n_jump=8)
+BALANCE_LAYOUT = Layout(n_out=1, n_cycle=8, n_jump=8, per_period=1)
 
 
 def _pad(values: np.ndarray, size: int, fill: float) -> np.ndarray:
@@ -128,7 +145,7 @@ class _Call(NamedTuple):
     args: tuple
     order: np.ndarray  #: sorting permutation of the save instants
     n_out: int  #: output rows actually wanted
-    n_cycles: int  #: cycle starts actually wanted
+    n_grid: int  #: metric-grid instants actually wanted (every per_period-th a cycle start)
     layout: Layout
     t_end_s: float
     max_steps: int
@@ -139,11 +156,12 @@ def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, lay
     period = drive.period_s
     jump_ts = switch_times(period, drive.opening_fraction, t_end_s, layout.n_jump)
     out_ts = output_times(replace(solver, t_end_s=t_end_s))[: layout.n_out]
-    n_cycles = int(np.floor(t_end_s / period + 1e-12)) + 1
-    cycle_ts = period * np.arange(n_cycles)
+    # k / per_period in periods, so that every per_period-th instant is exactly k T.
+    n_grid = min(int(np.floor(t_end_s / period * layout.per_period + 1e-9)) + 1, layout.n_grid)
+    grid_ts = np.minimum(period * (np.arange(n_grid) / layout.per_period), t_end_s)
     # One sorted list of save times; `order` splits the saved states back afterwards.
     save_ts = np.concatenate([_pad(out_ts, layout.n_out, t_end_s),
-                              _pad(cycle_ts, layout.n_cycle, t_end_s)])
+                              _pad(grid_ts, layout.n_grid, t_end_s)])
     order = np.argsort(save_ts, kind="stable")
     key = ProgramKey(drive.kind, solver.method, solver.max_steps, solver.quadrature_nodes,
                      save_ts.size, layout.n_jump)
@@ -153,7 +171,7 @@ def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, lay
         jnp.asarray(save_ts[order]), jnp.asarray(jump_ts),
         jnp.asarray(solver.rtol), jnp.asarray(solver.atol),
     )
-    return _Call(key, args, order, out_ts.size, n_cycles, layout, t_end_s, solver.max_steps)
+    return _Call(key, args, order, out_ts.size, n_grid, layout, t_end_s, solver.max_steps)
 
 
 def _collect(call: _Call, raw: dict[str, np.ndarray]) -> dict:
@@ -180,8 +198,9 @@ def _collect(call: _Call, raw: dict[str, np.ndarray]) -> dict:
     start = call.layout.n_out
     return dict(
         out={k: v[: call.n_out] for k, v in saved.items()},
-        cycles={k: v[start: start + call.n_cycles] for k, v in saved.items()},
+        grid={k: v[start: start + call.n_grid] for k, v in saved.items()},
         final=final,
+        per_period=call.layout.per_period,
         collided=bool(raw["collided"]),
         steps=int(raw["steps"]),
     )
@@ -219,7 +238,7 @@ def _balance_residuals(runs: list[RunParams], batch: int,
             first_stroke = p.drive.opening_fraction * p.drive.period_s
             opens_through[i] = opened and raw["final"]["ts"] <= first_stroke
         else:
-            alpha = raw["cycles"]["ys"][:, 3]
+            alpha = raw["grid"]["ys"][:, 3]
             residual[i] = alpha[2] - alpha[1]
     return residual.reshape(np.shape(tau_close_N_m)), opens_through
 
@@ -304,11 +323,10 @@ def simulate_many(runs: list[RunParams], tau_close_N_m: list[float | None] | Non
             for p, (tau, rule), raw in zip(runs, rules, _run_calls(calls, batch))]
 
 
-def _trajectory(params: RunParams, tau_close_N_m, rule: str, raw) -> Trajectory:
-    out, final = raw["out"], raw["final"]
-    t_final = float(final["ts"])
-    keep = np.isfinite(out["ts"]) & (out["ts"] <= t_final)
-    rows = {k: v[keep] for k, v in out.items()}
+def _up_to_final(saved: dict[str, np.ndarray], final: dict, t_final: float) -> dict:
+    """The saved instants reached, then the final one if it is later; as named columns."""
+    keep = np.isfinite(saved["ts"]) & (saved["ts"] <= t_final)
+    rows = {k: v[keep] for k, v in saved.items()}
     if not rows["ts"].size or t_final > rows["ts"][-1]:
         rows = {k: np.concatenate([v, np.asarray(final[k])[None]]) for k, v in rows.items()}
     states = rows.pop("ys")
@@ -317,15 +335,23 @@ def _trajectory(params: RunParams, tau_close_N_m, rule: str, raw) -> Trajectory:
     columns.update(rows)
     columns["work_in_J"] = states[:, WORK]
     columns["dissipated_J"] = states[:, DISSIPATED]
-    cycles = raw["cycles"]
-    reached = np.isfinite(cycles["ts"]) & (cycles["ts"] <= t_final)
+    return columns
+
+
+def _trajectory(params: RunParams, tau_close_N_m, rule: str, raw) -> Trajectory:
+    final = raw["final"]
+    t_final = float(final["ts"])
+    grid = raw["grid"]
+    starts = {k: v[:: raw["per_period"]] for k, v in grid.items()}
+    reached = np.isfinite(starts["ts"]) & (starts["ts"] <= t_final)
     return Trajectory(
         params=params,
         tau_close_N_m=tau_close_N_m,
         closing_rule=rule,
-        columns=columns,
-        cycle_times_s=cycles["ts"][reached],
-        cycle_states=cycles["ys"][reached],
+        columns=_up_to_final(raw["out"], final, t_final),
+        cycle_times_s=starts["ts"][reached],
+        cycle_states=starts["ys"][reached],
+        samples=_up_to_final(grid, final, t_final),
         status="collided" if raw["collided"] else "ok",
         t_final_s=t_final,
         steps=raw["steps"],
