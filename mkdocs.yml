@@ -28,6 +28,7 @@ nav:
   - Decisions: decisions.md
   - Validation: validation.md
   - Workflow: workflow.md
+  - Inputs and limits: inputs.md
   - API reference:
       - Overview: api/index.md
       - Parameters and scenarios: api/params.md

@@ -131,3 +131,11 @@ def test_workflow_documented_overrides_work(tmp_path, override):
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     if override == "recordings=false":
         assert ".rrd" not in proc.stdout
+
+
+def test_workflow_repeated_key_in_a_configfile_is_an_error(tmp_path):
+    extra = tmp_path / "extra.yaml"
+    extra.write_text("chunk_size: 2\nchunk_size: 3\n")
+    proc = _dry_run(tmp_path, TINY_TEXT, "--configfile", str(extra))
+    assert proc.returncode != 0
+    assert "found key 'chunk_size' twice (first on line 1)" in proc.stdout + proc.stderr
