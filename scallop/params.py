@@ -23,6 +23,10 @@ MAX_STEPS_LIMIT = 1_000_000_000  #: solver.max_steps above this is a typo (days 
 #: Carreau power index range: n < 1 thins, n = 1 is Newtonian, 1 < n <= 2 thickens (the
 #: viscosity then grows like (lambda g)^(n - 1), at most linearly in the shear rate).
 N_MAX = 2.0
+#: Largest initial |x|, |y| [m] and |theta| [rad]: 1 m is 1250 link lengths. Far out, the
+#: swimmer's micron-sized displacement drowns in the rounding of its position (x_m = 1e300
+#: ran to a wrong result without any error).
+POSITION_MAX_M, ANGLE_MAX_RAD = 1.0, 1e3
 
 
 class ParameterError(ValueError):
@@ -225,6 +229,11 @@ class Initial(_Section):
     alpha_rad: float = 0.5618  #: opening angle [rad], in (0, 2 pi); prescribed drives use alpha_min
 
     def _check(self) -> None:
+        for name in ("x_m", "y_m"):
+            self._require(name, abs(getattr(self, name)) <= POSITION_MAX_M,
+                          f"must lie in [-{POSITION_MAX_M:g}, {POSITION_MAX_M:g}] m")
+        self._require("theta_rad", abs(self.theta_rad) <= ANGLE_MAX_RAD,
+                      f"must lie in [-{ANGLE_MAX_RAD:g}, {ANGLE_MAX_RAD:g}] rad")
         self._require("alpha_rad", 0 < self.alpha_rad < TWO_PI, "must lie in (0, 2 pi)")
 
 

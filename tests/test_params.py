@@ -29,6 +29,8 @@ INVALID = [
     ("fluid.n", 5.0), ("fluid.n", 2.000001),
     ("solver.max_steps", 1e30), ("solver.max_steps", 10**10),
     ("drive.period_s", 1e-6), ("solver.output_rate_Hz", 1e5),
+    # Far from the origin the displacement is lost in the position's rounding.
+    ("initial.x_m", 1e300), ("initial.y_m", -2.0), ("initial.theta_rad", 1e4),
 ]
 
 

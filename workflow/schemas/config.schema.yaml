@@ -72,9 +72,9 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          x_m: {type: number, default: 0.0, description: "Hinge x [m]."}
-          y_m: {type: number, default: 0.0, description: "Hinge y [m]."}
-          theta_rad: {type: number, default: 0.523, description: "Body axis against the lab x axis [rad]."}
+          x_m: {type: number, minimum: -1, maximum: 1, default: 0.0, description: "Hinge x [m], within 1 m of the origin."}
+          y_m: {type: number, minimum: -1, maximum: 1, default: 0.0, description: "Hinge y [m], within 1 m of the origin."}
+          theta_rad: {type: number, minimum: -1000, maximum: 1000, default: 0.523, description: "Body axis against the lab x axis [rad], |theta| <= 1000."}
           alpha_rad: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 6.283185307179586, default: 0.5618, description: "Opening angle [rad], in (0, 2 pi)."}
       solver:
         description: "Integration and output settings."
