@@ -12,14 +12,15 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .params import ParameterError, RunParams, apply_overrides, parse_assignment
+from .params import (ANGLE_MAX_RAD, POSITION_MAX_M, ParameterError, RunParams, apply_overrides,
+                     parse_assignment)
 
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
 #: Bounds on an accessibility --state, in SI (x, y, theta, alpha, then their rates): far
 #: beyond a scallop of 0.8 mm swimming at microns per second (1 m is 1250 link lengths), and
-#: small enough that the fields stay finite in float64.
-STATE_LIMITS = (1.0, 1.0, 1e3, None, 1.0, 1.0, 1e3, 1e3)
+#: small enough that the fields stay finite in float64. Positions and angle as for a run.
+STATE_LIMITS = (POSITION_MAX_M, POSITION_MAX_M, ANGLE_MAX_RAD, None, 1.0, 1.0, 1e3, 1e3)
 STATE_UNITS = ("m", "m", "rad", "rad", "m/s", "m/s", "rad/s", "rad/s")
 STATE_NAMES = ("x", "y", "theta", "alpha", "xdot", "ydot", "thetadot", "alphadot")
 #: What the accessibility fields are built from: the links, the fluid and the quadrature.
