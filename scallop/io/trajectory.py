@@ -33,11 +33,11 @@ UNITS = {
 def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> dict:
     """The JSON stored with a run; ``point`` says where it sits in a sweep."""
     from .. import __version__
-    from ..pipeline.provenance import code_digest
+    from ..pipeline.provenance import simulation_digest
 
     record = {
         "scallop_version": __version__,
-        "scallop_code": code_digest(),
+        "scallop_code": simulation_digest(),  # the code that computes and writes a run
         "status": traj.status,
         "params": traj.params.to_dict(),
         "metrics": metrics,

@@ -1,21 +1,160 @@
-"""Which code made a result: the package version and a digest of its source files."""
+"""Which code made a result: a digest per layer, over the modules a job actually imports.
+
+A workflow job's digest covers the package modules its script imports, followed through
+every import inside the package (lazy ones in function bodies included) and the packages'
+``__init__`` files that Python runs on the way. So editing the figures re-runs only figure
+jobs, editing the command line or the documentation re-runs nothing, and editing the physics
+re-runs everything that imports it.
+
+Each module is hashed as its syntax tree with docstrings removed (``ast.dump``): comments,
+docstrings and formatting do not re-run anything; any change to what the code does does.
+Pure standard library, so that the workflow can compute digests while it plans.
+"""
 
 from __future__ import annotations
 
+import ast
 import hashlib
+import os
 from functools import lru_cache
 from pathlib import Path
 
+#: The package's root folder: the installed (or ``PYTHONPATH``) copy that jobs will import.
+PACKAGE_ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = PACKAGE_ROOT.name
 
-@lru_cache(maxsize=1)
-def code_digest() -> str:
-    """SHA-256 (first 16 hex digits) of every .py file of the package, in path order.
 
-    The workflow passes it to every job as a parameter, so a change to the physics re-runs
-    the results it affects; a version number alone would miss unreleased edits."""
-    root = Path(__file__).resolve().parent
-    digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(path.relative_to(root).as_posix().encode())
-        digest.update(path.read_bytes())
-    return digest.hexdigest()[:16]
+def _strip_docstrings(tree: ast.Module) -> ast.Module:
+    """``tree`` without the docstrings of the module, its classes and functions."""
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
+                    and isinstance(body[0].value.value, str):
+                node.body = body[1:] or [ast.Pass()]
+    return tree
+
+
+@lru_cache(maxsize=None)
+def _parsed(path: Path) -> tuple[str, tuple[str, ...]]:
+    """(hash of the docstring-free syntax tree, dotted names this file imports)."""
+    tree = ast.parse(path.read_bytes(), filename=str(path))
+    imports = _imports(tree, _module_name(path) if _inside(path) else None, path.name)
+    dump = ast.dump(_strip_docstrings(tree), annotate_fields=False, include_attributes=False)
+    return hashlib.sha256(dump.encode()).hexdigest(), imports
+
+
+def _inside(path: Path) -> bool:
+    return path.is_relative_to(PACKAGE_ROOT)
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE_ROOT.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(tree: ast.Module, module: str | None, filename: str) -> tuple[str, ...]:
+    """Dotted names (candidates: a module, or a name inside one) imported anywhere in
+    ``tree``, relative imports resolved against ``module``."""
+    package = None
+    if module is not None:
+        package = module if filename == "__init__.py" else module.rpartition(".")[0]
+    names = []
+    for node in _runtime_nodes(tree):
+        if isinstance(node, ast.Import):
+            names += [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                if package is None:
+                    continue
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                stem = ".".join(base + ([node.module] if node.module else []))
+            else:
+                stem = node.module or ""
+            names.append(stem)
+            names += [f"{stem}.{alias.name}" for alias in node.names]
+    return tuple(n for n in names if n == PACKAGE or n.startswith(PACKAGE + "."))
+
+
+def _runtime_nodes(tree: ast.AST):
+    """Every node of ``tree`` except those under ``if TYPE_CHECKING:`` (never run)."""
+    for node in ast.iter_child_nodes(tree):
+        test = node.test if isinstance(node, ast.If) else None
+        if test is not None and (getattr(test, "id", None) == "TYPE_CHECKING"
+                                 or getattr(test, "attr", None) == "TYPE_CHECKING"):
+            yield from (n for child in node.orelse for n in [child, *_runtime_nodes(child)])
+            continue
+        yield node
+        yield from _runtime_nodes(node)
+
+
+def _module_file(dotted: str) -> Path | None:
+    """The file of package module ``dotted``, or None if it names no module."""
+    relative = Path(*dotted.split("."))
+    for candidate in (PACKAGE_ROOT.parent / relative / "__init__.py",
+                      PACKAGE_ROOT.parent / relative.with_suffix(".py")):
+        if candidate.is_file():
+            return candidate
+    return None
+
+
+def closure(*roots: str | os.PathLike) -> tuple[Path, ...]:
+    """Every package file that importing ``roots`` (files, inside the package or not, such
+    as a workflow script) may run: their package imports, followed transitively, and the
+    ``__init__.py`` of every package on the way. Sorted; the roots outside the package
+    themselves excluded."""
+    seen: set[Path] = set()
+    stack = [Path(root).resolve() for root in roots]
+    while stack:
+        path = stack.pop()
+        if path in seen:
+            continue
+        seen.add(path)
+        for dotted in _parsed(path)[1]:
+            parts = dotted.split(".")
+            for i in range(1, len(parts) + 1):  # the packages on the way, then the module
+                found = _module_file(".".join(parts[:i]))
+                if found is not None and found not in seen:
+                    stack.append(found)
+    return tuple(sorted(p for p in seen if _inside(p)))
+
+
+def digest(files: tuple[Path, ...]) -> str:
+    """SHA-256 (first 16 hex digits) over the files' package paths and docstring-free
+    syntax trees."""
+    h = hashlib.sha256()
+    for path in files:
+        h.update(path.relative_to(PACKAGE_ROOT).as_posix().encode())
+        h.update(_parsed(path)[0].encode())
+    return h.hexdigest()[:16]
+
+
+def code_digest(*roots: str | os.PathLike, within: str | None = None) -> str:
+    """Digest of the package code that importing ``roots`` runs; ``within`` (a subpackage
+    folder such as ``'model'``) keeps only the files under it.
+
+    The workflow gives each rule the digest of its script, so a job re-runs when code it
+    imports changes and only then."""
+    files = closure(*roots)
+    if within is not None:
+        files = tuple(p for p in files if p.is_relative_to(PACKAGE_ROOT / within))
+    return digest(files)
+
+
+def module_file(dotted: str) -> Path:
+    """The file of a package module, e.g. ``'scallop.pipeline.batch'``."""
+    path = _module_file(dotted)
+    if path is None:
+        raise ValueError(f"{dotted} is not a module of {PACKAGE}")
+    return path
+
+
+#: What a simulation job runs: the batch of runs, its writers (recordings included) and the
+#: metrics. Stored with every trajectory.
+SIMULATION_MODULES = ("scallop.pipeline.batch", "scallop.io.recording")
+
+
+def simulation_digest() -> str:
+    """Digest of the code that computes and writes a run (see ``SIMULATION_MODULES``)."""
+    return code_digest(*(module_file(m) for m in SIMULATION_MODULES))

@@ -31,8 +31,11 @@ except ParameterError as err:
     raise WorkflowError(f"invalid config: {err}") from None
 
 RECORDINGS = config.get("recordings", True)
-# Passed to every job as a parameter: editing the package re-runs what it computed.
-CODE = code_digest()
+# Each rule's parameter `code`: the digest of the package code its script imports
+# (scallop.pipeline.provenance), so editing the physics re-runs the runs and all that reads
+# them, editing a figure module only the figures, and the command line or the docs nothing.
+SCRIPTS = Path(workflow.main_snakefile).parent / "workflow/scripts"
+CODE = {script.stem: code_digest(script) for script in sorted(SCRIPTS.glob("*.py"))}
 ACCESSIBILITY_DEPTH = config.get("accessibility", {}).get("depth", 4)
 SWEEPS = [name for name in PLAN.sweeps if name != SCENARIO_SWEEP]
 SCENARIO_POINTS = {p.scenario: p for p in PLAN.sweeps[SCENARIO_SWEEP]}

@@ -11,7 +11,7 @@ rule scenario_figure:
     log:
         "logs/figures/scenario_{scenario}.log",
     params:
-        code=CODE,
+        code=CODE["scenario_figure"],
     resources:
         **job_resources(runtime=10, mem_mb=1000),
     conda:
@@ -36,7 +36,7 @@ rule sweep_figure:
     params:
         swept=lambda wildcards: sweep_columns(wildcards.sweep),
         mode=lambda wildcards: PLAN.modes[wildcards.sweep],
-        code=CODE,
+        code=CODE["sweep_figure"],
     resources:
         **job_resources(runtime=10, mem_mb=1000),
     conda:

@@ -1,5 +1,5 @@
 # One job per chunk of parameter points: a job's start-up (imports, loading the compiled
-# integrator) costs about 2 s and a run about 0.2 s, so each job simulates several points.
+# integrator) costs seconds and a warm 100 s run about 0.1 s, so each job simulates several.
 # Each chunk is its own rule because its outputs are the explicit files of its points.
 for _chunk in PLAN.chunks:
 
@@ -12,7 +12,7 @@ for _chunk in PLAN.chunks:
             f"logs/simulate/{_chunk.name}.log",
         params:
             jobs=chunk_jobs(_chunk),
-            code=CODE,
+            code=CODE["simulate_chunk"],
         resources:
             **job_resources(runtime=30, mem_mb=2000),
         conda:

@@ -1,0 +1,109 @@
+"""Provenance per layer: each workflow job depends on the package code its script imports,
+hashed without docstrings and comments; editing one layer re-runs only the jobs that use it."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+import yaml
+
+from scallop.model import integrate
+from scallop.pipeline.provenance import PACKAGE_ROOT, _parsed, closure
+from workflow_runs import ROOT, SNAKEMAKE, job_counts, load_config
+
+SCRIPTS = ROOT / "workflow/scripts"
+
+
+def relative(files) -> set[str]:
+    return {p.relative_to(PACKAGE_ROOT).as_posix() for p in files}
+
+
+def test_syntax_hash_ignores_docstrings_and_comments_only(tmp_path):
+    variants = {
+        "base": 'def f(x):\n    return x + 1\n',
+        "documented": '"""Module."""\n\n\ndef f(x):\n    """Add one."""\n    return x + 1  # why\n',
+        "changed": 'def f(x):\n    return x + 2\n',
+    }
+    hashes = {}
+    for name, text in variants.items():
+        path = tmp_path / f"{name}.py"
+        path.write_text(text)
+        hashes[name] = _parsed(path)[0]
+    assert hashes["base"] == hashes["documented"] != hashes["changed"]
+
+
+def test_each_job_depends_on_its_own_layer():
+    figures = relative(closure(SCRIPTS / "scenario_figure.py"))
+    tables = relative(closure(SCRIPTS / "sweep_table.py"))
+    simulation = relative(closure(SCRIPTS / "simulate_chunk.py"))
+    accessibility = relative(closure(SCRIPTS / "accessibility.py"))
+    assert "pipeline/figures.py" in figures and not any(p.startswith("model/") for p in figures)
+    assert "pipeline/tables.py" in tables and "analysis/claims.py" in tables
+    assert not any(p.startswith("model/") for p in tables)
+    assert {"params.py", "model/integrate.py", "model/fluid.py", "pipeline/batch.py",
+            "io/recording.py", "analysis/metrics.py"} <= simulation
+    assert {"analysis/lie.py", "analysis/accessibility.py", "model/dynamics.py"} <= accessibility
+    for layer in (figures, tables, simulation, accessibility):
+        assert "cli.py" not in layer
+    assert "pipeline/figures.py" not in simulation | tables | accessibility
+    assert "pipeline/tables.py" not in simulation | figures | accessibility
+
+
+def test_exported_programs_are_keyed_by_the_traced_model_only():
+    traced = closure(Path(integrate.__file__))
+    inside = relative(p for p in traced if p.is_relative_to(PACKAGE_ROOT / "model"))
+    assert {"model/integrate.py", "model/motion.py", "model/fluid.py"} <= inside
+    assert "model/simulation.py" not in inside  # it calls the program; it is not traced
+
+
+def _copy_repository(target: Path) -> Path:
+    for name in ("Snakefile", "workflow", "config", "scallop"):
+        source = ROOT / name
+        if source.is_dir():
+            shutil.copytree(source, target / name, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(source, target / name)
+    return target
+
+
+def _snakemake(repo: Path, workdir: Path, *args: str) -> str:
+    bin_dir = Path(SNAKEMAKE).parent
+    env = {**os.environ, "PYTHONPATH": str(repo),
+           "PATH": f"{bin_dir}{os.pathsep}{os.environ.get('PATH', '')}"}
+    proc = subprocess.run([SNAKEMAKE, "-s", str(repo / "Snakefile"), "-d", str(workdir), "-c2",
+                           *args], capture_output=True, text=True, cwd=workdir, env=env)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    return proc.stdout
+
+
+@pytest.mark.slow
+def test_editing_one_layer_reruns_only_its_jobs(tmp_path):
+    """A copy of the repository (its package run through PYTHONPATH) runs a tiny config;
+    then a label changed in the figure module re-runs figure jobs only, and a docstring in
+    the physics or an edit to the command line re-runs nothing."""
+    repo = _copy_repository(tmp_path / "repo")
+    workdir = tmp_path / "work"
+    (workdir / "config").mkdir(parents=True)
+    config = load_config("tiny_config.yaml")
+    config.update(recordings=False, sweeps={"n": config["sweeps"]["n"]},
+                  accessibility={"depth": 1})
+    (workdir / "config/config.yaml").write_text(yaml.safe_dump(config))
+    _snakemake(repo, workdir)
+    assert "Nothing to be done" in _snakemake(repo, workdir, "-n")
+
+    fluid = repo / "scallop/model/fluid.py"
+    fluid.write_text(fluid.read_text().replace('"""', '"""Edited docstring. ', 1))
+    cli = repo / "scallop/cli.py"
+    cli.write_text(cli.read_text() + "\n\ndef _unused() -> int:\n    return 1\n")
+    assert "Nothing to be done" in _snakemake(repo, workdir, "-n")
+
+    figures = repo / "scallop/pipeline/figures.py"
+    text = figures.read_text()
+    assert '"time [s]"' in text
+    figures.write_text(text.replace('"time [s]"', '"t [s]"'))
+    counts = job_counts(_snakemake(repo, workdir, "-n"))
+    assert counts == {"scenario_figure": len(config["scenarios"]), "sweep_figure": 1, "all": 1}
