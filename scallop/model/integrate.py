@@ -3,15 +3,14 @@
 
 All physical parameters enter as traced arrays, so one program serves every parameter value
 of a given array layout (output rows, padded cycle and switch counts, quadrature nodes).
-Programs are kept per process, and, when the compilation cache is on, exported to disk
-(``jax.export``) so that a new process neither traces nor compiles them again: tracing
-diffrax costs about a second, compiling it two to three.
+Programs are kept per process, and, after ``jaxconfig.enable_compilation_cache()``,
+exported to disk (``jax.export``) so that a new process neither traces nor compiles them
+again: tracing diffrax costs about a second, compiling it two to three.
 """
 
 from __future__ import annotations
 
 import hashlib
-import os
 from functools import lru_cache, partial
 from pathlib import Path
 from typing import Callable, NamedTuple
@@ -20,7 +19,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from . import jaxconfig  # noqa: F401  (float64, EQX_ON_ERROR)
+from . import jaxconfig
 from .drive import Gait, SquareWave
 from .fluid import Medium, Quadrature
 from .geometry import Links
@@ -30,7 +29,6 @@ from .motion import Model, alpha_margin, diagnose, state_scale, vector_field
 OUTPUTS = ("ts", "ys", "torque_N_m", "input_power_W", "dissipation_W", "kinetic_energy_J",
            "carreau_factor_min", "carreau_factor_max", "collided", "max_steps_reached",
            "failed", "steps")
-METHODS = ("dopri8", "tsit5", "kvaerno5")
 
 
 class ProgramKey(NamedTuple):
@@ -106,24 +104,47 @@ def example_arguments(key: ProgramKey):
     return (model, drive, f64(10), f64(), f64(key.n_save), f64(key.n_jump), f64(), f64())
 
 
-def _export_path(key: ProgramKey) -> Path | None:
-    """Where the exported program lives, or None if the compilation cache is off."""
-    cache = jax.config.jax_compilation_cache_dir
-    if not cache:
-        return None
+#: Libraries whose versions change the traced program.
+TRACED_LIBRARIES = ("jax", "jaxlib", "diffrax", "equinox", "optimistix")
+
+
+@lru_cache(maxsize=1)
+def traced_code_digest() -> str:
+    """Digest of the code traced into a program: this module and the ``scallop.model``
+    modules it imports, docstrings and comments left out (``pipeline.provenance``)."""
     from ..pipeline.provenance import code_digest
 
-    # Keyed by the package's source digest: an exported program is the traced model, so any
-    # edit to the physics must miss the old one.
-    ident = repr((code_digest(), jax.__version__, os.environ.get("EQX_ON_ERROR"), tuple(key)))
+    return code_digest(Path(__file__), within="model")
+
+
+@lru_cache(maxsize=1)
+def _library_versions() -> tuple[str, ...]:
+    from importlib.metadata import version
+
+    return tuple(version(lib) for lib in TRACED_LIBRARIES)
+
+
+def _export_path(key: ProgramKey) -> Path | None:
+    """Where the exported program lives, or None if programs are not exported."""
+    folder = jaxconfig.export_dir()
+    if folder is None:
+        return None
+    # An exported program is the traced model: keyed by the traced code, the libraries that
+    # trace it and equinox's error mode actually in force, so that any change misses it.
+    ident = repr((traced_code_digest(), _library_versions(),
+                  jaxconfig.equinox_error_mode(), tuple(key)))
     digest = hashlib.sha256(ident.encode()).hexdigest()[:20]
-    return Path(cache) / f"scallop-solve-{key.kind}-{digest}.jaxexport"
+    return folder / f"scallop-solve-{key.kind}-{digest}.jaxexport"
 
 
-@lru_cache(maxsize=32)
 def program(key: ProgramKey) -> Callable:
     """The compiled integrator for ``key``: call it with the arguments of
     ``example_arguments(key)`` (any values); it returns the arrays of OUTPUTS."""
+    return _program(key, _export_path(key))
+
+
+@lru_cache(maxsize=32)
+def _program(key: ProgramKey, path: Path | None) -> Callable:
     treedef = jax.tree.structure(example_arguments(key._replace(batch=0)))
 
     def one(*leaves):
@@ -131,25 +152,20 @@ def program(key: ProgramKey) -> Callable:
 
     flat = jax.vmap(one) if key.batch else one
 
-    path = _export_path(key)
     if path is None:
         run = jax.jit(flat)
         return lambda *args: run(*jax.tree.leaves(args))
     if path.exists():
         exported = jax.export.deserialize(bytearray(path.read_bytes()))
     else:
+        from ..io.atomic import write_bytes_atomic
+
         specs = [jax.ShapeDtypeStruct(leaf.shape, leaf.dtype)
                  for leaf in jax.tree.leaves(example_arguments(key))]
         exported = jax.export.export(jax.jit(flat))(*specs)
-        _write_atomic(path, exported.serialize())
+        write_bytes_atomic(path, exported.serialize())
     run = jax.jit(exported.call)
     return lambda *args: run(*jax.tree.leaves(args))
-
-
-def _write_atomic(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_bytes(data)
-    os.replace(tmp, path)
 
 
 def run_program(key: ProgramKey, *args) -> dict[str, np.ndarray]:

@@ -1,25 +1,49 @@
-"""JAX set-up shared by every module: float64 everywhere, and an opt-in persistent cache.
+"""JAX set-up for the model: float64, equinox's error mode, and the opt-in program cache.
 
-JAX's precision flag is process-global; the model needs float64 (tolerances of 1e-8 and
-third derivatives for the accessibility analysis), so importing scallop's model turns it on.
+Importing ``scallop.model`` (any of its modules) does two things to the process, once:
+
+- turns on ``jax_enable_x64``: the model needs float64 (tolerances of 1e-8, third
+  derivatives in the accessibility analysis), and JAX's flag is process-global;
+- sets ``EQX_ON_ERROR=nan`` in the environment unless it is already set and unless equinox
+  is already imported. Equinox reads that variable once, when it is first imported, and its
+  error checks consult the value at trace time. In mode ``nan`` a failed check returns NaN
+  instead of calling back to the host; scallop reads the solver's result code itself
+  (``throw=False``), and a program without host callbacks can be exported and cached.
+
+Nothing is written to disk unless ``enable_compilation_cache()`` is called (the command line
+and the workflow scripts do): that one call, and nothing else, switches on both JAX's
+persistent XLA cache and scallop's exported programs. Setting ``jax_compilation_cache_dir``
+yourself gives JAX's cache only.
 """
 
 from __future__ import annotations
 
 import os
+import sys
+import warnings
 from pathlib import Path
 
-# Equinox (under diffrax) reports runtime errors through host callbacks by default, and a
-# program with a host callback can be neither exported nor kept in the persistent cache.
-# scallop reads the solver's result code itself (throw=False), so a NaN result is enough.
-# This must be set before equinox is first imported.
-os.environ.setdefault("EQX_ON_ERROR", "nan")
+if "equinox" not in sys.modules:  # once equinox is imported the variable has no effect
+    os.environ.setdefault("EQX_ON_ERROR", "nan")
 
 import jax  # noqa: E402
 
 jax.config.update("jax_enable_x64", True)
 
 CACHE_ENV = "SCALLOP_JAX_CACHE"
+#: Equinox error modes that trace to no host callback, so that a program can be exported.
+EXPORTABLE_ERROR_MODES = ("nan", "off")
+
+#: The one piece of state: the folder given to ``enable_compilation_cache``, or None.
+_cache = {"dir": None}
+
+
+def equinox_error_mode() -> str:
+    """The error mode equinox actually uses (not the environment variable, which it read at
+    its import and which may have changed since)."""
+    from equinox import _errors  # equinox 0.13 binds the mode here; error_if reads it
+
+    return getattr(_errors, "EQX_ON_ERROR", os.environ.get("EQX_ON_ERROR", "raise"))
 
 
 def default_cache_dir() -> Path:
@@ -31,15 +55,37 @@ def default_cache_dir() -> Path:
 
 
 def enable_compilation_cache(path: str | os.PathLike | None = None) -> Path | None:
-    """Keep compiled XLA programs on disk so a new process skips compilation.
+    """Keep compiled programs on disk so that a new process skips tracing and compilation:
+    JAX's persistent XLA cache, and scallop's exported integrators (``jax.export``) in the
+    same folder. Returns the folder, or None if ``SCALLOP_JAX_CACHE=off`` disables it.
 
     Called by the command line and the workflow scripts, not on import: a library should not
-    write to a user's disk unasked. Setting ``SCALLOP_JAX_CACHE=off`` disables it."""
+    write to a user's disk unasked."""
     if os.environ.get(CACHE_ENV, "").lower() == "off":
+        _cache["dir"] = None
         return None
     cache = Path(path) if path is not None else default_cache_dir()
     cache.mkdir(parents=True, exist_ok=True)
     jax.config.update("jax_compilation_cache_dir", str(cache))
     jax.config.update("jax_persistent_cache_min_compile_time_secs", 0.0)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+    _cache["dir"] = cache
+    mode = equinox_error_mode()
+    if mode not in EXPORTABLE_ERROR_MODES:
+        warnings.warn(f"equinox's error mode is {mode!r} (EQX_ON_ERROR, or equinox was imported "
+                      "before scallop.model): integrators are compiled in each process, not "
+                      "exported", stacklevel=2)
     return cache
+
+
+def disable_compilation_cache() -> None:
+    """Stop exporting programs (JAX's own cache setting is left as it is)."""
+    _cache["dir"] = None
+
+
+def export_dir() -> Path | None:
+    """Where exported programs go: the folder of ``enable_compilation_cache``, if it was
+    called and equinox's error mode allows exporting; else None."""
+    if _cache["dir"] is None or equinox_error_mode() not in EXPORTABLE_ERROR_MODES:
+        return None
+    return _cache["dir"]
