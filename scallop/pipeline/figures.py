@@ -1,16 +1,18 @@
-"""Figures: the paper's panels for one run, and displacement against swept parameters."""
+"""Figures: the paper's panels for one run, and displacement against swept parameters.
+
+Built on ``matplotlib.figure.Figure`` directly, never pyplot: no backend is selected, no
+figure is registered with a GUI, so importing this module changes nothing in the process
+(a notebook keeps its inline plots); ``savefig`` renders PNG with Agg by itself.
+"""
 
 from __future__ import annotations
 
 import os
 
-import matplotlib
+import pandas as pd
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from ..io.trajectory import atomic_path  # noqa: E402
+from ..io.atomic import atomic_path
 
 PANELS = (("torque_N_m", "torque [N m]", 1.0), ("x_m", "x [um]", 1e6), ("y_m", "y [um]", 1e6),
           ("alpha_rad", "alpha [rad]", 1.0), ("theta_rad", "theta [rad]", 1.0))
@@ -19,12 +21,12 @@ PANELS = (("torque_N_m", "torque [N m]", 1.0), ("x_m", "x [um]", 1e6), ("y_m", "
 def _save(fig, path: str | os.PathLike) -> None:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110, metadata={"Software": None})
-    plt.close(fig)
 
 
 def scenario_figure(trajectory: pd.DataFrame, title: str, path: str | os.PathLike) -> None:
     """The paper's panels (its figs. 4-22): torque, x, y, alpha and theta against time."""
-    fig, axes = plt.subplots(len(PANELS), 1, figsize=(7, 9), sharex=True)
+    fig = Figure(figsize=(7, 9))
+    axes = fig.subplots(len(PANELS), 1, sharex=True)
     t = trajectory["time_s"]
     for ax, (column, label, factor) in zip(axes, PANELS):
         ax.plot(t, trajectory[column] * factor, lw=0.8)
@@ -47,7 +49,8 @@ def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, t
     parameter for a one-at-a-time sweep (the points that varied it); for a product, the first
     parameter on the axis and one line per value of the rest. Both in micrometres."""
     if mode == "product":
-        fig, axes = plt.subplots(2, 1, figsize=(6.5, 7), squeeze=False)
+        fig = Figure(figsize=(6.5, 7))
+        axes = fig.subplots(2, 1, squeeze=False)
         x, others = swept[0][0], [column for column, _ in swept[1:]]
         for ax, (metric, label) in zip(axes[:, 0], SWEEP_PANELS):
             groups = table.groupby(others, sort=True) if others else [((), table)]
@@ -64,7 +67,8 @@ def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, t
             if others:
                 ax.legend(fontsize=8)
     else:
-        fig, axes = plt.subplots(2, len(swept), figsize=(5 * len(swept), 7), squeeze=False)
+        fig = Figure(figsize=(5 * len(swept), 7))
+        axes = fig.subplots(2, len(swept), squeeze=False)
         for col, (column, dotted) in enumerate(swept):
             rows = table[table["varied"] == dotted].sort_values(column)
             good = rows[rows["status"] == "ok"]
@@ -77,6 +81,12 @@ def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, t
     fig.suptitle(title)
     fig.tight_layout()
     _save(fig, path)
+
+
+def runs_label(t_end_s) -> str:
+    """'8 s runs', or 'runs of 8-20 s' when the sweep varies t_end [s]."""
+    low, high = min(t_end_s), max(t_end_s)
+    return f"{low:g} s runs" if low == high else f"runs of {low:g}-{high:g} s"
 
 
 def _mark_collisions(ax, rows: pd.DataFrame, column: str, metric: str) -> None:
