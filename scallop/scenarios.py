@@ -26,9 +26,15 @@ SCENARIOS: dict[str, tuple[dict[str, Any], str]] = {
 
 
 def scenario_params(name: str, overrides: Mapping[str, Any] | None = None,
-                    base: RunParams | None = None) -> RunParams:
-    """The named scenario on ``base`` (default: the paper's base case), then ``overrides``."""
-    if name not in SCENARIOS:
-        raise ParameterError("scenario", name, f"unknown scenario; known: {sorted(SCENARIOS)}")
-    changes = {**SCENARIOS[name][0], **dict(overrides or {})}
+                    base: RunParams | None = None,
+                    scenarios: Mapping[str, Mapping[str, Any]] | None = None) -> RunParams:
+    """The named scenario on ``base`` (default: the paper's base case), then ``overrides``.
+
+    ``scenarios`` maps names to dotted overrides of the base, as a workflow config declares
+    them; by default the paper's five (``SCENARIOS``)."""
+    if scenarios is None:
+        scenarios = {key: changes for key, (changes, _) in SCENARIOS.items()}
+    if name not in scenarios:
+        raise ParameterError("scenario", name, f"unknown scenario; known: {sorted(scenarios)}")
+    changes = {**dict(scenarios[name] or {}), **dict(overrides or {})}
     return (base or RunParams()).with_overrides(changes)

@@ -1,11 +1,16 @@
-"""The five paper scenarios run, and the paper's qualitative claims hold (section V.A)."""
+"""The five paper scenarios run, and the paper's claims hold (section V.A), checked by the
+same claims, criteria and thresholds as the report's table (``scallop.analysis.claims``)."""
 
 import numpy as np
 import pytest
 
+from scallop.analysis.claims import CLAIMS
 from scallop.analysis.metrics import run_metrics
-from scallop.scenarios import SCENARIOS, scenario_params
 from scallop.model.simulation import simulate
+from scallop.pipeline.tables import paper_claims
+from scallop.scenarios import SCENARIOS, scenario_params
+
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
@@ -24,27 +29,18 @@ def test_every_scenario_runs_to_the_end(results):
         assert m["power_balance_residual"] < 1e-6, name
 
 
-def test_symmetric_displacement_is_negligible_next_to_asymmetric(results):
-    assert results["symmetric"]["displacement_m"] < 0.05 * results["asymmetric"]["displacement_m"]
+@pytest.mark.parametrize("claim", CLAIMS, ids=[f"{c.scenario}: {c.quantity}" for c in CLAIMS])
+def test_paper_claim_holds(results, claim):
+    value = claim.value(results)
+    assert claim.holds(value), f"{claim.paper_words}: {claim.quantity} = {value} {claim.unit}"
 
 
-def test_viscosity_and_shear_thinning_order(results):
-    d = {name: m["displacement_m"] for name, m in results.items()}
-    assert d["high_mu0"] < d["asymmetric"] < d["low_n"]
-
-
-def test_longer_period_swims_further(results):
-    assert results["long_period"]["displacement_m"] > results["asymmetric"]["displacement_m"]
-
-
-def test_theta_stays_constant(results):
-    for name, m in results.items():
-        assert m["theta_drift_rad"] < 1e-10, name
-
-
-def test_speed_is_micrometres_per_second(results):
-    # The paper's conclusion: about 1-2 um/s; we accept the decade around it.
-    assert 0.3e-6 < results["asymmetric"]["mean_speed_m_per_s"] < 10e-6
+def test_claims_table_is_the_claims(results):
+    table = paper_claims(results)
+    assert len(table) == len(CLAIMS)
+    assert table["holds"].all()
+    assert (table["t_end_s"] == 100.0).all()
+    assert list(table["criterion"]) == [c.criterion for c in CLAIMS]
 
 
 def test_balanced_gait_is_periodic(asymmetric_run):

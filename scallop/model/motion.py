@@ -7,7 +7,6 @@ work and fluid dissipation [J], which make the power balance checkable to solver
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import jax.numpy as jnp
@@ -17,12 +16,11 @@ from .drive import gait_motion, square_wave_torque
 from .dynamics import ACTUATION, accelerations, accelerations_with_alpha_imposed, kinetic_energy
 from .fluid import LinkLoads, Medium, Quadrature, drag_coefficients, generalized_force, link_loads
 from .geometry import Links
-from ..params import RunParams
+from ..params import TWO_PI, RunParams
 
 STATE_NAMES = ("x_m", "y_m", "theta_rad", "alpha_rad",
                "xdot_m_per_s", "ydot_m_per_s", "thetadot_rad_per_s", "alphadot_rad_per_s")
 WORK, DISSIPATED = 8, 9
-TWO_PI = 2.0 * math.pi
 
 
 class Model(NamedTuple):

@@ -17,8 +17,8 @@ import numpy as np
 
 from .drive import Gait, SquareWave, switch_times
 from .integrate import ProgramKey, run_program
-from .motion import DISSIPATED, STATE_NAMES, TWO_PI, WORK, Diagnostics, Model
-from ..params import PrescribedDrive, RunParams, TorqueDrive
+from .motion import DISSIPATED, STATE_NAMES, WORK, Diagnostics, Model
+from ..params import TWO_PI, PrescribedDrive, RunParams, TorqueDrive
 
 __all__ = ["Trajectory", "SimulationError", "simulate", "STATE_NAMES", "WORK", "DISSIPATED"]
 

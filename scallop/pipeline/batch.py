@@ -1,7 +1,7 @@
 """Many runs in one process: what a workflow job does with its chunk of points.
 
-Start-up (imports, loading the compiled integrator) costs seconds, a run tens of
-milliseconds, so a job simulates several points. Runs with the same number of output rows
+Start-up (imports, loading the compiled integrator) costs seconds, a warm 100 s run about
+0.1 s, so a job simulates several points. Runs with the same number of output rows
 share one array layout, hence one compiled program.
 """
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping
 
 from ..params import ParameterError, RunParams
+from ..scenarios import scenario_params
 
 MODES = ("one_at_a_time", "product")
 #: Defaults of the workflow config's top-level keys (workflow/schemas/config.schema.yaml).
@@ -105,12 +106,6 @@ def partition_name(dotted: str) -> str:
     return dotted.rsplit(".", 1)[-1]
 
 
-def scenario_params(base: RunParams, scenarios: Mapping[str, Mapping[str, Any]], name: str) -> RunParams:
-    if name not in scenarios:
-        raise ParameterError("scenario", name, f"unknown scenario; known: {sorted(scenarios)}")
-    return base.with_overrides(scenarios[name])
-
-
 def expand_grid(grid: Mapping[str, list], mode: str) -> list[dict[str, Any]]:
     """The override dicts of a sweep, in a fixed order (``build_plan`` drops duplicates)."""
     if mode == "product":
@@ -184,17 +179,19 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
         except ParameterError as err:
             raise ParameterError(f"{where}: {err.name}", err.value, str(err).split(": ", 1)[-1]) from None
 
+    def named(scenario: str) -> RunParams:
+        return scenario_params(scenario, base=base, scenarios=scenarios)
+
     modes = {SCENARIO_SWEEP: "one_at_a_time"}
     sweeps: dict[str, tuple[Point, ...]] = {
         SCENARIO_SWEEP: tuple(
-            point(SCENARIO_SWEEP, name, checked(f"scenarios.{name}",
-                                                lambda n=name: scenario_params(base, scenarios, n)))
+            point(SCENARIO_SWEEP, name, checked(f"scenarios.{name}", lambda n=name: named(n)))
             for name in scenarios
         )
     }
     for name, sweep in sweeps_cfg.items():
         scenario = sweep.get("scenario")
-        start = checked(f"sweeps.{name}.scenario", lambda: scenario_params(base, scenarios, scenario))
+        start = checked(f"sweeps.{name}.scenario", lambda: named(scenario))
         known = start.to_dict()
         for dotted in sweep.get("grid") or {}:
             section, _, key = dotted.partition(".")

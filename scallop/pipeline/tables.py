@@ -3,10 +3,11 @@ model's numbers."""
 
 from __future__ import annotations
 
-import math
 from typing import Any, Iterable, Mapping
 
 import pandas as pd
+
+from ..analysis.claims import CLAIMS
 
 #: Metrics copied into sweep tables, units in the names.
 SWEEP_METRICS = (
@@ -25,51 +26,27 @@ def sweep_table(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
         point = record["point"]
         row = dict(point["partition"])
         row["varied"] = ",".join(point["varied"])
+        row["t_end_s"] = record["params"]["solver"]["t_end_s"]
         row.update({name: record["metrics"][name] for name in SWEEP_METRICS})
         rows.append(row)
     return pd.DataFrame(rows)
 
 
-def _within_factor(value: float, target: float, factor: float) -> bool:
-    return target / factor <= value <= target * factor
-
-
-PAPER_FACTOR = 1.5  #: "around X" read off the paper's missing figures: within X/1.5 .. 1.5 X
-
-
 def paper_claims(metrics: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
-    """Each claim of the paper (section V.A) beside the model's number,
-    with the criterion used and whether it holds. ``metrics`` maps scenario name to metrics."""
-    d = {name: m["displacement_m"] * 1e6 for name, m in metrics.items()}  # um
-    v = {name: m["settled_speed_m_per_s"] for name, m in metrics.items()}
-    speed = metrics["asymmetric"]["mean_speed_m_per_s"] * 1e6
-    drift = max(m["theta_drift_rad"] for m in metrics.values())
-    rows = [
-        ("symmetric", "negligible net displacement", "symmetric / asymmetric displacement",
-         d["symmetric"] / d["asymmetric"], "1", math.nan, "< 0.05",
-         d["symmetric"] < 0.05 * d["asymmetric"]),
-        ("asymmetric", "net displacement", "displacement in 100 s", d["asymmetric"], "um",
-         math.nan, "> 10 x symmetric", d["asymmetric"] > 10 * d["symmetric"]),
-        ("high_mu0", "higher mu0 decreases the displacement", "high_mu0 / asymmetric displacement",
-         d["high_mu0"] / d["asymmetric"], "1", math.nan, "< 1", d["high_mu0"] < d["asymmetric"]),
-        ("high_mu0", "around 60 um in 100 s", "displacement in 100 s", d["high_mu0"], "um", 60.0,
-         f"within a factor {PAPER_FACTOR} of 60 um", _within_factor(d["high_mu0"], 60.0, PAPER_FACTOR)),
-        ("low_n", "lower n increases the displacement", "low_n / asymmetric displacement",
-         d["low_n"] / d["asymmetric"], "1", math.nan, "> 1", d["low_n"] > d["asymmetric"]),
-        ("low_n", "around 200 um in 100 s", "displacement in 100 s", d["low_n"], "um", 200.0,
-         f"within a factor {PAPER_FACTOR} of 200 um", _within_factor(d["low_n"], 200.0, PAPER_FACTOR)),
-        ("long_period", "greater displacement than T = 4 s", "long_period / asymmetric displacement",
-         d["long_period"] / d["asymmetric"], "1", math.nan, "> 1", d["long_period"] > d["asymmetric"]),
-        # The displacement at 100 s depends on where in its cycle each run ends (the stroke
-        # excursion is ~100 um); the settled swimming speed does not, so check it too.
-        ("long_period", "greater displacement than T = 4 s", "long_period / asymmetric settled speed",
-         v["long_period"] / v["asymmetric"], "1", math.nan, "> 1", v["long_period"] > v["asymmetric"]),
-        ("all five", "theta stays constant (straight-line motion)", "largest |theta - theta0|",
-         drift, "rad", math.nan, "< 1e-6 rad", drift < 1e-6),
-        ("asymmetric", "speed about 1-2 um/s", "mean speed", speed, "um/s", math.nan,
-         "between 1 and 2 um/s", 1.0 <= speed <= 2.0),
-    ]
-    table = pd.DataFrame(rows, columns=["scenario", "paper_claim", "quantity", "model_value",
-                                        "unit", "paper_value", "criterion", "holds"])
+    """Each claim of the paper (``scallop.analysis.claims``) beside the model's number, with
+    the criterion and whether it holds; ``t_end_s`` is the simulated time of the runs it
+    reads. ``metrics`` maps scenario name to run metrics."""
+    rows = []
+    for claim in CLAIMS:
+        value = claim.value(metrics)
+        runs = metrics.values() if claim.scenario not in metrics else [metrics[claim.scenario]]
+        rows.append({
+            "scenario": claim.scenario, "paper_claim": claim.paper_words,
+            "quantity": claim.quantity, "model_value": value, "unit": claim.unit,
+            "paper_value": claim.paper_value, "criterion": claim.criterion,
+            "holds": bool(claim.holds(value)),
+            "t_end_s": min(run["t_final_s"] for run in runs),
+        })
+    table = pd.DataFrame(rows)
     table["relative_difference"] = (table["model_value"] - table["paper_value"]) / table["paper_value"]
     return table

@@ -1,8 +1,9 @@
 rule accessibility:
     output:
         parquet="results/accessibility/brackets.parquet",
-        csv=report(
-            "results/accessibility/brackets.csv",
+        csv="results/accessibility/brackets.csv",
+        html=report(
+            "results/accessibility/brackets.html",
             caption="../report/accessibility.rst",
             category="Accessibility",
             labels={"type": "rank table"},
@@ -11,7 +12,7 @@ rule accessibility:
         "logs/accessibility.log",
     params:
         depth=ACCESSIBILITY_DEPTH,
-        code=CODE,
+        code=CODE["accessibility"],
     resources:
         **job_resources(runtime=20, mem_mb=4000),
     conda:

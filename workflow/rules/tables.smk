@@ -3,8 +3,9 @@ rule sweep_table:
         sweep_trajectories,
     output:
         parquet="results/tables/{sweep}.parquet",
-        csv=report(
-            "results/tables/{sweep}.csv",
+        csv="results/tables/{sweep}.csv",
+        html=report(
+            "results/tables/{sweep}.html",
             caption="../report/sweep_table.rst",
             category="Sweeps",
             subcategory="{sweep}",
@@ -13,7 +14,7 @@ rule sweep_table:
     log:
         "logs/tables/{sweep}.log",
     params:
-        code=CODE,
+        code=CODE["sweep_table"],
     resources:
         **job_resources(runtime=10, mem_mb=1000),
     conda:
@@ -27,8 +28,9 @@ rule paper_scenarios:
         **{name: trajectory_file(SCENARIO_POINTS[name]) for name in PAPER_SCENARIOS},
     output:
         parquet="results/tables/paper_scenarios.parquet",
-        csv=report(
-            "results/tables/paper_scenarios.csv",
+        csv="results/tables/paper_scenarios.csv",
+        html=report(
+            "results/tables/paper_scenarios.html",
             caption="../report/paper_scenarios.rst",
             category="Paper scenarios",
             labels={"scenario": "all", "type": "claims table"},
@@ -36,7 +38,7 @@ rule paper_scenarios:
     log:
         "logs/tables/paper_scenarios.log",
     params:
-        code=CODE,
+        code=CODE["paper_scenarios"],
     resources:
         **job_resources(runtime=10, mem_mb=1000),
     conda:

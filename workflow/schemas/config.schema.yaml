@@ -124,7 +124,7 @@ properties:
             uniqueItems: true
             items: {type: [number, string]}
   chunk_size:
-    description: "Parameter points simulated by one job (start-up costs about 2 s, a run about 0.2 s)."
+    description: "Parameter points simulated by one job (a job starts in a few seconds; a warm 100 s run takes about 0.1 s)."
     type: integer
     minimum: 1
     default: 8

@@ -3,17 +3,15 @@
 import sys
 
 
-def main(trajectories, parquet_path, csv_path):
-    from scallop.io.atomic import atomic_path
+def main(trajectories, parquet_path, csv_path, html_path):
+    from scallop.io.atomic import write_table
     from scallop.io.trajectory import read_record
     from scallop.pipeline.tables import paper_claims
 
     table = paper_claims({name: read_record(path)["metrics"] for name, path in trajectories.items()})
-    with atomic_path(parquet_path) as tmp:
-        table.to_parquet(tmp, index=False)
-    with atomic_path(csv_path) as tmp:
-        table.to_csv(tmp, index=False)
+    write_table(table, parquet_path, csv_path, html_path)
 
 
 sys.stderr = open(snakemake.log[0], "w")
-main(dict(snakemake.input.items()), snakemake.output.parquet, snakemake.output.csv)
+main(dict(snakemake.input.items()), snakemake.output.parquet, snakemake.output.csv,
+     snakemake.output.html)

@@ -6,10 +6,11 @@ import sys
 def main(table, swept, mode, sweep, png):
     import pandas as pd
 
-    from scallop.pipeline.figures import sweep_figure
+    from scallop.pipeline.figures import runs_label, sweep_figure
 
-    sweep_figure(pd.read_parquet(table), [tuple(pair) for pair in swept], mode,
-                 f"sweep {sweep} (100 s runs)", png)
+    table = pd.read_parquet(table)
+    sweep_figure(table, [tuple(pair) for pair in swept], mode,
+                 f"sweep {sweep} ({runs_label(table['t_end_s'])})", png)
 
 
 sys.stderr = open(snakemake.log[0], "w")

@@ -3,17 +3,15 @@
 import sys
 
 
-def main(trajectories, parquet_path, csv_path):
-    from scallop.io.atomic import atomic_path
+def main(trajectories, parquet_path, csv_path, html_path):
+    from scallop.io.atomic import write_table
     from scallop.io.trajectory import read_record
     from scallop.pipeline.tables import sweep_table
 
     table = sweep_table(read_record(path) for path in trajectories)
-    with atomic_path(parquet_path) as tmp:
-        table.to_parquet(tmp, index=False)
-    with atomic_path(csv_path) as tmp:
-        table.to_csv(tmp, index=False)
+    write_table(table, parquet_path, csv_path, html_path)
 
 
 sys.stderr = open(snakemake.log[0], "w")
-main(list(snakemake.input), snakemake.output.parquet, snakemake.output.csv)
+main(list(snakemake.input), snakemake.output.parquet, snakemake.output.csv,
+     snakemake.output.html)
