@@ -76,8 +76,14 @@ def test_complete_run_writes_every_output(complete):
     assert (results / "tables/paper_scenarios.parquet").is_file()
     assert (results / "accessibility/brackets.parquet").is_file()
     report = (complete / "report.html").read_text(errors="replace")
-    for name in ("sweep_n.png", "scenario_asymmetric.png", "paper_scenarios.csv", "brackets.csv"):
+    for name in ("sweep_n.png", "scenario_asymmetric.png", "paper_scenarios.html", "brackets.html",
+                 "n_x_mu0.html"):
         assert name in report
+    # the report shows each table as a table: an HTML page holding every row of its CSV
+    for page in ("tables/paper_scenarios", "tables/n", "accessibility/brackets"):
+        html = (results / f"{page}.html").read_text()
+        rows = pd.read_csv(results / f"{page}.csv")
+        assert html.count("<tr") == len(rows) + 1  # a header row and one row per record
     # one log per job
     assert len(list((complete / "logs/simulate").glob("*.log"))) == len(plan.chunks)
     # no temporary files left anywhere

@@ -1,10 +1,17 @@
-"""Rerun recordings (``.rrd``) of a run: the two links moving in 2-D with the hinge's trail,
-and time series of x, y, theta, alpha, torque and the Carreau factor on a timeline in seconds.
+"""Rerun recordings (``.rrd``) of a run: the two links moving in the lab plane with the
+hinge's trail, and time series of position, velocity, angles, torque and the Carreau factor
+on a timeline in seconds.
 
-Everything time-varying is sent columnar (``send_columns``), once per entity. A default
-blueprint is stored in the file, so opening it shows the scene beside the plots. Recordings
-of one sweep share an application id, so the viewer opens them side by side.
-Note: Rerun's 2-D views draw y downwards; the values logged are the lab coordinates.
+The lab frame is drawn as the paper draws it, x to the right and y up: the scene is logged in
+3-D in the plane z = 0 with view coordinates ``RIGHT_HAND_Y_UP`` (x right, y up, z towards
+the viewer), and the stored blueprint's 3-D view looks down the -z axis from above the
+trajectory with y as the screen's up. (Rerun's 2-D views draw y downwards, which would show
+the swimmer mirrored.) Values are the lab coordinates, in readable units: um, um/s, rad,
+and torque in nN um (1e-15 N m, so the paper's 2.5e-14 N m reads 25); each unit is in the
+entity path, the series name and the view title.
+
+Everything time-varying is sent columnar (``send_columns``), once per entity. Recordings of
+one sweep share an application id, so the viewer opens them side by side.
 """
 
 from __future__ import annotations
@@ -12,11 +19,13 @@ from __future__ import annotations
 import os
 from collections import Counter
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
+
+from .atomic import atomic_path
 
 if TYPE_CHECKING:  # the model (and JAX) only for annotations
     from ..model.simulation import Trajectory
@@ -24,39 +33,87 @@ if TYPE_CHECKING:  # the model (and JAX) only for annotations
 
 TIMELINE = "time"  #: a duration timeline [s]
 UM_PER_M = 1e6
-SCENE = "swimmer_um"  #: 2-D scene in micrometres
+NN_UM_PER_N_M = 1e15  #: torque unit of the plots: 1 nN um = 1e-15 N m
+SCENE = "lab_um"  #: the lab plane (z = 0), in micrometres
 LINKS, HINGE, TRAIL = f"{SCENE}/links", f"{SCENE}/hinge", f"{SCENE}/trail"
-#: time-series entity -> trajectory column
+#: The scene's axes: x right, y up, z towards the viewer (the paper's figures).
+SCENE_AXES = rr.ViewCoordinates.RIGHT_HAND_Y_UP
+
+
+class Series(NamedTuple):
+    """A plotted time series: the trajectory column, the factor to the plotted unit, and
+    the series name with that unit."""
+
+    column: str
+    factor: float
+    name: str
+
+
+#: time-series entity (unit in the path) -> what it plots
 SERIES = {
-    "plots/hinge_position_m/x": "x_m",
-    "plots/hinge_position_m/y": "y_m",
-    "plots/angle_rad/theta": "theta_rad",
-    "plots/angle_rad/alpha": "alpha_rad",
-    "plots/torque_N_m": "torque_N_m",
-    "plots/carreau_factor/min": "carreau_factor_min",
-    "plots/carreau_factor/max": "carreau_factor_max",
+    "plots/hinge_position_um/x": Series("x_m", UM_PER_M, "x [um]"),
+    "plots/hinge_position_um/y": Series("y_m", UM_PER_M, "y [um]"),
+    "plots/hinge_velocity_um_per_s/x": Series("xdot_m_per_s", UM_PER_M, "dx/dt [um/s]"),
+    "plots/hinge_velocity_um_per_s/y": Series("ydot_m_per_s", UM_PER_M, "dy/dt [um/s]"),
+    "plots/angle_rad/theta": Series("theta_rad", 1.0, "theta [rad]"),
+    "plots/angle_rad/alpha": Series("alpha_rad", 1.0, "alpha [rad]"),
+    "plots/torque_nN_um": Series("torque_N_m", NN_UM_PER_N_M, "torque [nN um]"),
+    "plots/carreau_factor/min": Series("carreau_factor_min", 1.0, "min [1]"),
+    "plots/carreau_factor/max": Series("carreau_factor_max", 1.0, "max [1]"),
 }
+#: (view title, origin) of the plots
+PLOTS = (
+    ("Hinge position [um]", "plots/hinge_position_um"),
+    ("Hinge velocity [um/s]", "plots/hinge_velocity_um_per_s"),
+    ("Angles [rad]", "plots/angle_rad"),
+    ("Torque [nN um = 1e-15 N m]", "plots/torque_nN_um"),
+    ("Carreau factor [1]", "plots/carreau_factor"),
+)
 ENTITIES = (LINKS, HINGE, TRAIL, *SERIES)
+#: The eye's height above the scene, in units of the scene's larger side: at Rerun's
+#: default vertical field of view (about 45 degrees) the whole trajectory stays in view.
+EYE_HEIGHT_PER_EXTENT = 1.6
 
 
-def blueprint() -> rrb.Blueprint:
-    """Scene on the left; position, angles, torque and Carreau factor on the right."""
+class Eye(NamedTuple):
+    """A camera of the 3-D view [um]: where it is, what it looks at, its up direction."""
+
+    position: tuple[float, float, float]
+    look_target: tuple[float, float, float]
+    eye_up: tuple[float, float, float]
+
+
+def top_view(strips_um: np.ndarray) -> Eye:
+    """Looking down -z at the centre of everything drawn (``(..., 2)`` points [um]), from
+    high enough to see all of it, with the lab's +y as the screen's up (so +x is right)."""
+    points = strips_um.reshape(-1, 2)
+    low, high = points.min(axis=0), points.max(axis=0)
+    cx, cy = (low + high) / 2
+    extent = max(float(np.max(high - low)), 1.0)
+    return Eye((float(cx), float(cy), EYE_HEIGHT_PER_EXTENT * extent), (float(cx), float(cy), 0.0),
+               (0.0, 1.0, 0.0))
+
+
+def blueprint(eye: Eye) -> rrb.Blueprint:
+    """The lab plane seen from above (x right, y up) on the left; the plots on the right."""
     trail_so_far = rrb.VisibleTimeRanges(
         timeline=TIMELINE,
         start=rrb.TimeRangeBoundary.infinite(),
         end=rrb.TimeRangeBoundary.cursor_relative(),
     )
+    scene = rrb.Spatial3DView(
+        name="Lab frame, x right, y up [um]", origin=SCENE,
+        overrides={f"/{TRAIL}": trail_so_far},
+        eye_controls=rrb.EyeControls3D(position=eye.position, look_target=eye.look_target,
+                                       eye_up=eye.eye_up),
+        # a 100 um grid in the swimming plane
+        line_grid=rrb.LineGrid3D(visible=True, spacing=100.0, plane=rr.components.Plane3D.XY),
+    )
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial2DView(name="Swimmer [um]", origin=SCENE,
-                              overrides={f"/{TRAIL}": trail_so_far}),
-            rrb.Grid(
-                rrb.TimeSeriesView(name="Hinge position [m]", origin="plots/hinge_position_m"),
-                rrb.TimeSeriesView(name="Angles [rad]", origin="plots/angle_rad"),
-                rrb.TimeSeriesView(name="Torque [N m]", origin="plots/torque_N_m"),
-                rrb.TimeSeriesView(name="Carreau factor [-]", origin="plots/carreau_factor"),
-                grid_columns=2,
-            ),
+            scene,
+            rrb.Grid(*(rrb.TimeSeriesView(name=title, origin=origin) for title, origin in PLOTS),
+                     grid_columns=2),
             column_shares=[1, 1],
         ),
         collapse_panels=True,
@@ -79,7 +136,12 @@ def _link_strips_um(traj: Trajectory) -> np.ndarray:
     return np.stack(strips, axis=1) * UM_PER_M
 
 
-def _send(rec: rr.RecordingStream, traj: Trajectory) -> None:
+def _in_plane(points_um: np.ndarray) -> np.ndarray:
+    """(..., 2) lab points -> (..., 3) points of the plane z = 0."""
+    return np.concatenate([points_um, np.zeros(points_um.shape[:-1] + (1,))], axis=-1)
+
+
+def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None:
     c = traj.columns
     n = c["time_s"].size
     # Rounded nanoseconds: duration= with float seconds truncates (0.35 s -> 349999999 ns).
@@ -91,43 +153,41 @@ def _send(rec: rr.RecordingStream, traj: Trajectory) -> None:
     def style(entity, archetype):
         rec.log(entity, archetype, static=True, strict=True)
 
-    strips = _link_strips_um(traj)
-    style(LINKS, rr.LineStrips2D.from_fields(colors=[[230, 80, 50], [50, 120, 230]],
+    style(SCENE, SCENE_AXES)
+    style(LINKS, rr.LineStrips3D.from_fields(colors=[[230, 80, 50], [50, 120, 230]],
                                              labels=["link 1", "link 2"],
                                              radii=rr.Radius.ui_points(2.0)))
-    send(LINKS, rr.LineStrips2D.columns(strips=strips.reshape(2 * n, 2, 2)).partition(np.full(n, 2)))
-    hinge = strips[:, 0, 0, :]
-    style(HINGE, rr.Points2D.from_fields(colors=[0, 0, 0], radii=rr.Radius.ui_points(4.0)))
-    send(HINGE, rr.Points2D.columns(positions=hinge))
+    send(LINKS, rr.LineStrips3D.columns(strips=_in_plane(strips.reshape(2 * n, 2, 2)))
+         .partition(np.full(n, 2)))
+    hinge = _in_plane(strips[:, 0, 0, :])
+    style(HINGE, rr.Points3D.from_fields(colors=[0, 0, 0], radii=rr.Radius.ui_points(4.0)))
+    send(HINGE, rr.Points3D.columns(positions=hinge))
     # One segment per row, previous hinge to this one; the blueprint shows (-inf, cursor],
     # so the trail grows with the time cursor while storage stays linear in N.
     previous = np.vstack([hinge[:1], hinge[:-1]])
-    style(TRAIL, rr.LineStrips2D.from_fields(colors=[120, 120, 120], radii=rr.Radius.ui_points(1.0)))
-    send(TRAIL, rr.LineStrips2D.columns(strips=np.stack([previous, hinge], axis=1)))
-    for entity, column in SERIES.items():
-        style(entity, rr.SeriesLines(names=column))
-        send(entity, rr.Scalars.columns(scalars=c[column]))
+    style(TRAIL, rr.LineStrips3D.from_fields(colors=[120, 120, 120], radii=rr.Radius.ui_points(1.0)))
+    send(TRAIL, rr.LineStrips3D.columns(strips=np.stack([previous, hinge], axis=1)))
+    for entity, series in SERIES.items():
+        style(entity, rr.SeriesLines(names=series.name))
+        send(entity, rr.Scalars.columns(scalars=c[series.column] * series.factor))
 
 
 def write_recording(path: str | os.PathLike, traj: Trajectory, *, application_id: str,
                     recording_id: str) -> Path:
-    """Write ``traj`` to ``path`` through a temporary file and an atomic rename."""
+    """Write ``traj`` to ``path`` atomically (``io.atomic``), checking that the file is
+    complete (its footer) before it takes the final name."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     rec = rr.RecordingStream(application_id=application_id, recording_id=recording_id)
     if not rec.is_enabled():  # RERUN=off in the environment makes save() a silent no-op
         raise RuntimeError("Rerun logging is disabled (RERUN=off); no recording written")
-    try:
-        rec.save(tmp, default_blueprint=blueprint())
-        _send(rec, traj)
+    strips = _link_strips_um(traj)
+    with atomic_path(path) as tmp:
+        rec.save(tmp, default_blueprint=blueprint(top_view(strips)))
+        _send(rec, traj, strips)
         rec.flush()
         rec.disconnect()  # closes the file sink and writes the footer
         if not rr.bindings.check_for_rrd_footer(tmp):
             raise RuntimeError(f"{tmp}: the recording was not completely written")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
     return path
 
 
