@@ -61,10 +61,12 @@ def test_exported_programs_are_keyed_by_the_traced_model_only():
 
 
 def _copy_repository(target: Path) -> Path:
+    target.mkdir(parents=True)
     for name in ("Snakefile", "workflow", "config", "scallop"):
         source = ROOT / name
         if source.is_dir():
-            shutil.copytree(source, target / name, ignore=shutil.ignore_patterns("__pycache__"))
+            shutil.copytree(source, target / name, symlinks=True,
+                            ignore=shutil.ignore_patterns("__pycache__"))
         else:
             shutil.copy2(source, target / name)
     return target
