@@ -7,11 +7,14 @@ value, before any computation.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 import tempfile
+import textwrap
 from pathlib import Path
 
+from . import __version__
 from .params import (ANGLE_MAX_RAD, POSITION_MAX_M, ParameterError, RunParams, apply_overrides,
                      parse_assignment)
 
@@ -32,17 +35,39 @@ DEFAULT_CASE_KEYS = ("initial.theta_rad", "initial.alpha_rad", "drive.period_s",
                      "solver.rtol", "solver.atol", "solver.method", "solver.max_steps")
 
 
+def parameter_keys() -> str:
+    """The parameter keys of ``--set`` and ``--config``, by section with their defaults,
+    generated from the dataclasses of ``scallop.params``."""
+    from .params import DRIVES, Fluid, Geometry, Initial, Solver
+
+    sections = [("geometry", Geometry), ("fluid", Fluid),
+                *((f"drive (drive.kind={kind})", cls) for kind, cls in DRIVES.items()),
+                ("initial", Initial), ("solver", Solver)]
+    lines = [textwrap.fill("parameter keys, section.key=default (SI units, the unit in the "
+                           "name: _m, _s, _kg, _Pa_s, _N_m, _rad, _Hz, _per_m; n, rtol and atol "
+                           "are dimensionless):", width=88)]
+    for title, cls in sections:
+        keys = " ".join(f"{f.name}={f.default}" for f in dataclasses.fields(cls)
+                        if f.name != "kind")
+        lines.append(textwrap.fill(f"{title}: {keys}", width=88, initial_indent="  ",
+                                   subsequent_indent="      "))
+    lines.append("  drive.tau_close_N_m is a number or 'balanced' (periodic gait) or 'zero_mean'")
+    return "\n".join(lines)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="scallop",
         description="Two-link microscallop in a Carreau fluid: simulate the paper's scenarios.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     sim = sub.add_parser(
         "simulate", help="run one scenario and write its trajectory",
         description="Run a paper scenario (or a variation of it) and write the trajectory as "
         "Parquet. Prints: displacement [um], axial displacement [um], mean speed [um/s], status.",
+        epilog=parameter_keys(), formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sim.add_argument("--scenario", default="asymmetric",
                      help="paper scenario to start from (see `scallop scenarios`); "
@@ -186,6 +211,14 @@ def _accessibility_overrides(args) -> dict:
     return overrides
 
 
+def _progress_bar(description: str, unit: str):
+    """A wrapper that shows a progress bar on stderr while an iterable is consumed; silent
+    when stderr is not a terminal."""
+    from tqdm import tqdm
+
+    return lambda items: tqdm(items, desc=description, unit=unit, file=sys.stderr, disable=None)
+
+
 def _accessibility(args) -> int:
     from .analysis.accessibility import FLUIDS, MAX_DEPTH, RTOL, Case, default_cases
 
@@ -207,7 +240,8 @@ def _accessibility(args) -> int:
     enable_compilation_cache()
     if cases is None:
         cases = default_cases(base, fluids)
-    table = accessibility_table(cases, args.depth, rtol, dimensionless=not args.dimensional)
+    table = accessibility_table(cases, args.depth, rtol, dimensionless=not args.dimensional,
+                                progress=_progress_bar("brackets", "case"))
     print(format_table(table), end="")
     return 0
 

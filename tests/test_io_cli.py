@@ -159,6 +159,18 @@ def test_cli_scenarios_and_help():
     helptext = scallop("simulate", "--help").stdout
     for option in ("--scenario", "--set", "--out", "--config", "--rrd"):
         assert option in helptext
+    # every parameter key is listed, found from the dataclasses independently of the text
+    from scallop.params import DRIVES, RunParams
+
+    keys = {key for section in RunParams().to_dict().values() for key in section}
+    keys |= {key for cls in DRIVES.values() for key in cls().to_dict() if key != "kind"}
+    for key in keys:
+        assert f"{key}=" in helptext, key
+
+
+def test_cli_version():
+    proc = scallop("--version")
+    assert proc.returncode == 0 and proc.stdout.strip() == f"scallop {__version__}"
 
 
 # --- bad input: one line naming the key or value, exit code 2, earlier results untouched ---

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import partial
-from typing import NamedTuple, Sequence
+from typing import Callable, Iterable, NamedTuple, Sequence
 
 import jax.numpy as jnp
 import numpy as np
@@ -33,7 +33,7 @@ from .lie import (
     VectorField, Word, bracket_values, hall_basis, taylor_coefficients, word_length, word_name,
 )
 from ..model.motion import STATE_NAMES, Model
-from ..params import ParameterError, RunParams
+from ..params import TWO_PI, ParameterError, RunParams
 
 __all__ = [
     "PAPER_SET", "RTOL", "MAX_DEPTH", "FLUIDS", "Scales", "RankReport", "Case",
@@ -273,7 +273,7 @@ class Case:
                                  "x, y, theta, alpha, xdot, ydot, thetadot, alphadot (SI)")
         if not all(math.isfinite(v) for v in state):
             raise ParameterError("state", self.state, "must be finite")
-        if not 0 < state[3] < 2 * math.pi:
+        if not 0 < state[3] < TWO_PI:
             raise ParameterError("state", self.state, "alpha (4th value) must lie in (0, 2 pi)")
         object.__setattr__(self, "state", state)
 
@@ -326,21 +326,25 @@ def bracket_sets(depth: int) -> dict[str, tuple[Word, ...]]:
 
 
 def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
-                        rtol: float = RTOL, dimensionless: bool = True):
+                        rtol: float = RTOL, dimensionless: bool = True,
+                        progress: Callable[[Sequence[Case]], Iterable[Case]] = iter):
     """pandas.DataFrame, one row per case x bracket set ('paper', 'hall-<depth>').
 
     Columns: case, fluid, bracket_set, the state (x_m ... alphadot_rad_per_s), rank,
     dimension, spans, rank_by_depth (rank of the set's brackets of length <= 1, 2, ..., each
     with its own tolerance), singular_values, tolerance, rtol, gap, margin (smallest kept singular
     value / tolerance), spanning, n_brackets, brackets, missing (unit covectors annihilating
-    the span, in the coordinates of the matrix: Z, or z in SI), dimensionless."""
+    the span, in the coordinates of the matrix: Z, or z in SI), dimensionless.
+
+    ``progress`` wraps the list of cases (the command line passes a progress bar): each case
+    differentiates the fields to the depth's order, seconds each at depth 5 or 6."""
     import pandas as pd
 
     sets = bracket_sets(depth)
     cases = default_cases() if cases is None else list(cases)
     words = list(dict.fromkeys(w for ws in sets.values() for w in ws))
     rows = []
-    for case in cases:
+    for case in progress(cases):
         matrix = bracket_vectors(case.params, words, case.state, dimensionless=dimensionless)
         column = {w: j for j, w in enumerate(words)}
         for set_name, set_words in sets.items():
