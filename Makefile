@@ -1,6 +1,6 @@
 # Two commands set everything up on a fresh machine:
 #   make sweep   creates/updates .venv and runs the default sweep (snakemake -c2)
-#   make test    creates/updates .venv and runs the tests
+#   make test    creates/updates .venv, runs ruff and the tests (make test-fast: the fast tier)
 #   make docs    builds the documentation into site/, warnings as errors
 PYTHON ?= python3
 VENV   := .venv
@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 BENCH_STAMP := $(VENV)/.installed-bench
 
-.PHONY: venv sweep test docs bench bench-quadrature bench-profile bench-sweeps report clean
+.PHONY: venv sweep lint test test-fast docs bench bench-quadrature bench-profile bench-sweeps report clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -23,8 +23,14 @@ venv: $(STAMP)
 sweep: $(STAMP)
 	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/snakemake -c$(CORES)
 
-test: $(STAMP)
+lint: $(STAMP)
+	$(BIN)/ruff check scallop tests workflow/scripts benchmarks
+
+test: lint
 	$(BIN)/python -m pytest
+
+test-fast: lint
+	$(BIN)/python -m pytest -m "not slow"
 
 $(DOCS_STAMP): $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[docs]'

@@ -187,6 +187,7 @@ def _relative(a, b):
     return float(np.abs(np.asarray(a) - np.asarray(b)).max() / np.abs(np.asarray(b)).max())
 
 
+@pytest.mark.slow
 def test_antisymmetry_and_jacobi_on_the_model_fields(moving):
     f0, f1, f2 = dimensionless_fields(CARREAU)
     z = jnp.asarray(moving * scales(CARREAU).state)
@@ -200,6 +201,7 @@ def test_antisymmetry_and_jacobi_on_the_model_fields(moving):
     assert np.abs(np.asarray(sum(terms))).max() < 1e-12 * scale
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("params", [CARREAU, NEWTONIAN], ids=["carreau", "newtonian"])
 def test_jacobi_at_depth_four_on_the_model_fields(params, moving):
     # Triples whose brackets reach length 4, on the Taylor-coefficient path (any words).
@@ -218,6 +220,7 @@ def test_jacobi_at_depth_four_on_the_model_fields(params, moving):
     assert _relative(flipped[:, 0], -flipped[:, 1]) < 1e-14
 
 
+@pytest.mark.slow
 def test_taylor_path_equals_nested_closures_on_the_model_fields(moving):
     words = hall_basis(3, 3)
     fields = dimensionless_fields(CARREAU)

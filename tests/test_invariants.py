@@ -77,6 +77,7 @@ def _displacement(params):
     return run_metrics(simulate(params))["axial_displacement_m"]
 
 
+@pytest.mark.slow
 def test_quadrature_convergence():
     base = scenario_params("asymmetric", {**SHORT, "drive.tau_close_N_m": 6e-14})
     values = {k: _displacement(base.with_overrides({"solver.quadrature_nodes": k}))
@@ -122,6 +123,7 @@ def test_strong_closing_collides_and_keeps_the_data():
     assert run_metrics(traj)["status"] == "collided"
 
 
+@pytest.mark.slow
 def test_vmapped_batch_gives_the_loop_runs():
     runs = [scenario_params("asymmetric", {"solver.t_end_s": 8.0, "fluid.n": n, "drive.period_s": t})
             for n, t in ((0.3, 4.0), (0.6, 3.0), (0.2, 4.0))]

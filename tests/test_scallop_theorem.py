@@ -3,6 +3,7 @@ inertia a reciprocal gait gives no net motion, however unequal its opening and c
 times; the same gait in the Carreau fluid swims."""
 
 import numpy as np
+import pytest
 
 from scallop import RunParams
 from scallop.analysis.metrics import per_cycle_axial_displacement_m
@@ -27,6 +28,7 @@ def per_cycle(params):
     return per_cycle_axial_displacement_m(traj)[1:], excursion
 
 
+@pytest.mark.slow
 def test_reciprocal_gait_in_newtonian_overdamped_fluid_does_not_swim():
     newtonian, excursion = per_cycle(gait(1e-6, 1.0, "kvaerno5", rtol=1e-8, atol=1e-10))
     carreau, _ = per_cycle(gait(1e-6, 0.3, "kvaerno5", rtol=1e-8, atol=1e-10))

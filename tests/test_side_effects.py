@@ -15,7 +15,8 @@ from workflow_runs import ROOT
 
 def python(code: str, **env: str) -> subprocess.CompletedProcess:
     environment = {**os.environ, "PYTHONPATH": str(ROOT), **env}
-    environment.pop("EQX_ON_ERROR", None)
+    for name in ("EQX_ON_ERROR", "SCALLOP_JAX_CACHE"):  # the defaults, whatever the caller set
+        environment.pop(name, None)
     environment.update(env)
     proc = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True,
                           text=True, env=environment)
@@ -66,6 +67,7 @@ def test_setting_jax_cache_dir_alone_does_not_export(tmp_path):
     """)
 
 
+@pytest.mark.slow
 def test_export_is_keyed_by_the_error_mode_in_force(tmp_path):
     code = f"""
         {{first}}
