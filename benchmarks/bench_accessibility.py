@@ -25,7 +25,12 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 
 from scallop.analysis.accessibility import (  # noqa: E402
-    FLUIDS, PAPER_SET, bracket_vectors, dimensionless_fields, rank_report, scales,
+    FLUIDS,
+    PAPER_SET,
+    bracket_vectors,
+    dimensionless_fields,
+    rank_report,
+    scales,
 )
 from scallop.analysis.lie import hall_basis, word_field, word_name  # noqa: E402
 from scallop.params import RunParams  # noqa: E402

@@ -69,8 +69,9 @@ def baseline_per_point(table: pd.DataFrame, sample: int = 6) -> float:
                                                           sample).astype(int)]
     times = []
     for _, row in rows.iterrows():
-        params = scenario_params("asymmetric", {f"fluid.{k}" if k != "period_s" else f"drive.{k}": row[k]
-                                                for k in ("n", "mu0_Pa_s", "period_s") if k in row})
+        params = scenario_params("asymmetric", {
+            f"fluid.{k}" if k != "period_s" else f"drive.{k}": row[k]
+            for k in ("n", "mu0_Pa_s", "period_s") if k in row})
         start = time.perf_counter()
         simulate_numpy(params, row["tau_close_N_m"], t_eval=np.arange(2001) / 20.0)
         times.append(time.perf_counter() - start)

@@ -1,10 +1,10 @@
 """The microscallop written the straightforward way: NumPy and scipy ``solve_ivp``.
 
-This is an independent implementation of the model of docs/physics.md, sharing no code with the ``scallop``
-package: the mass matrix and velocity terms are the paper's eqs. 17-21 typed in, the fluid
-loads are eqs. 6-16 vectorised over the quadrature nodes, and the square-wave torque is
-handled by integrating each stroke separately. It serves as the speed baseline of the
-benchmarks and as the reference integrator of the tests.
+This is an independent implementation of the model of docs/physics.md, sharing no code with
+the ``scallop`` package: the mass matrix and velocity terms are the paper's eqs. 17-21 typed
+in, the fluid loads are eqs. 6-16 vectorised over the quadrature nodes, and the square-wave
+torque is handled by integrating each stroke separately. It serves as the speed baseline of
+the benchmarks and as the reference integrator of the tests.
 """
 
 from __future__ import annotations
@@ -76,7 +76,8 @@ class NumpyScallop:
         u_par = (qd[0] * c + qd[1] * s)[:, None]
         u_perp = (-qd[0] * s + qd[1] * c)[:, None] + self.s * phid[:, None]
         u_gamma_sq = u_perp**2 + 2 * (self.b_par / self.b_perp)[:, None] ** 2 * u_par**2
-        r_c = (1 + (self.lam * self.shear_per_speed[:, None]) ** 2 * u_gamma_sq) ** ((self.n - 1) / 2)
+        shear_sq = (self.lam * self.shear_per_speed[:, None]) ** 2 * u_gamma_sq
+        r_c = (1 + shear_sq) ** ((self.n - 1) / 2)
         r = self.beta + (1 - self.beta) * r_c
         F_par = -r * self.b_par[:, None] * u_par * self.k
         F_perp = -r * self.b_perp[:, None] * u_perp * self.k

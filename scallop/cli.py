@@ -15,8 +15,14 @@ import textwrap
 from pathlib import Path
 
 from . import __version__
-from .params import (ANGLE_MAX_RAD, POSITION_MAX_M, ParameterError, RunParams, apply_overrides,
-                     parse_assignment)
+from .params import (
+    ANGLE_MAX_RAD,
+    POSITION_MAX_M,
+    ParameterError,
+    RunParams,
+    apply_overrides,
+    parse_assignment,
+)
 
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
@@ -92,8 +98,9 @@ def _parser() -> argparse.ArgumentParser:
         "accessibility", help="Lie-bracket rank of the control system at chosen states",
         description="Rank of the paper's eight brackets and of the Philip Hall basis of "
         "f0, f1, f2 (drift, unit torque on link 1, on link 2) at rest and moving states, on "
-        "the dimensionless fields (docs/physics.md, accessibility). Prints, per state, fluid and bracket "
-        "set: rank, tolerance, gap, singular values, spanning brackets, missing directions.",
+        "the dimensionless fields (docs/physics.md, accessibility). Prints, per state, fluid "
+        "and bracket set: rank, tolerance, gap, singular values, spanning brackets, missing "
+        "directions.",
     )
     acc.add_argument("--depth", type=int, default=4, metavar="K",
                      help="longest bracket of the Hall basis, 1 to 6; default: 4")
@@ -162,9 +169,9 @@ def _simulate(args) -> int:
         check_output_path("--rrd", args.rrd, ".rrd")
     params = _load_params(args)
     # Heavy imports only once the input is known to be good.
-    from .model.jaxconfig import enable_compilation_cache
-    from .io.trajectory import write_trajectory
     from .analysis.metrics import run_metrics, summary_line
+    from .io.trajectory import write_trajectory
+    from .model.jaxconfig import enable_compilation_cache
     from .model.simulation import simulate
 
     enable_compilation_cache()
@@ -234,8 +241,8 @@ def _accessibility(args) -> int:
         state = _parse_state(args.state)
         cases = [Case("given", fluid, state, base.with_overrides(FLUIDS[fluid]))
                  for fluid in fluids]
-    from .model.jaxconfig import enable_compilation_cache
     from .analysis.accessibility import accessibility_table, format_table
+    from .model.jaxconfig import enable_compilation_cache
 
     enable_compilation_cache()
     if cases is None:

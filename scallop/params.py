@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, ClassVar, Mapping
+from typing import Any, ClassVar
 
 TWO_PI = 2.0 * math.pi
 
@@ -129,7 +130,8 @@ class Fluid(_Section):
 
     SECTION: ClassVar[str] = "fluid"
     mu0_Pa_s: float = 0.377  #: zero-shear viscosity [Pa s]
-    n: float = 0.3  #: power index [dimensionless], in (0, 2]: < 1 thinning, 1 Newtonian, > 1 thickening
+    #: power index [dimensionless], in (0, 2]: < 1 thinning, 1 Newtonian, > 1 thickening
+    n: float = 0.3
     lambda_s: float = 0.512  #: relaxation time [s]; 0 gives the Newtonian fluid
     mu_inf_Pa_s: float = 0.0  #: infinite-shear viscosity [Pa s], in [0, mu0)
 
@@ -170,9 +172,8 @@ class TorqueDrive(_Section):
         value = self.tau_close_N_m
         if isinstance(value, str):
             if value not in CLOSING_RULES:
-                raise ParameterError(
-                    "drive.tau_close_N_m", value, f"must be a number [N m] or one of {CLOSING_RULES}"
-                )
+                raise ParameterError("drive.tau_close_N_m", value,
+                                     f"must be a number [N m] or one of {CLOSING_RULES}")
         else:
             value = _number("drive", "tau_close_N_m", value)
             if value < 0:
@@ -304,11 +305,12 @@ class RunParams:
                 "t_end_s)")
 
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any] | None) -> "RunParams":
+    def from_dict(cls, data: Mapping[str, Any] | None) -> RunParams:
         data = dict(data or {})
         for key in data:
             if key not in cls.SECTIONS:
-                raise ParameterError(key, data[key], f"unknown section; known: {list(cls.SECTIONS)}")
+                raise ParameterError(key, data[key],
+                                     f"unknown section; known: {list(cls.SECTIONS)}")
             if data[key] is not None and not isinstance(data[key], Mapping):
                 raise ParameterError(key, data[key], "must be a mapping of parameters")
         drive = dict(data.get("drive") or {})
@@ -327,7 +329,7 @@ class RunParams:
         return {name: getattr(self, name).to_dict() for name in self.SECTIONS}
 
     @classmethod
-    def from_yaml(cls, text: str) -> "RunParams":
+    def from_yaml(cls, text: str) -> RunParams:
         from .yamlio import load_yaml
 
         return cls.from_dict(load_yaml(text))
@@ -337,7 +339,7 @@ class RunParams:
 
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
 
-    def with_overrides(self, overrides: Mapping[str, Any]) -> "RunParams":
+    def with_overrides(self, overrides: Mapping[str, Any]) -> RunParams:
         """A copy with dotted keys replaced, e.g. ``{"fluid.n": 0.2, "drive.period_s": 6}``.
 
         Changing ``drive.kind`` starts that drive from its own defaults, keeping only the keys

@@ -75,8 +75,8 @@ def load_yaml(source: str | os.PathLike, name: str | None = None) -> Any:
     """The data of a YAML file (a ``Path``) or of YAML text (a ``str``).
 
     ``name`` labels the source in errors (default: the path, or 'YAML'). Every error is a
-    YamlError (a ParameterError) with one line: unreadable file, non-UTF-8 bytes, syntax error or repeated
-    key, with the line and column where there is one."""
+    YamlError (a ParameterError) with one line: unreadable file, non-UTF-8 bytes, syntax error
+    or repeated key, with the line and column where there is one."""
     if isinstance(source, os.PathLike):
         path = Path(source)
         label = f"{name} {path}" if name else str(path)

@@ -11,8 +11,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from scallop.scenarios import scenario_params  # noqa: E402
 from scallop.model.simulation import simulate  # noqa: E402
+from scallop.scenarios import scenario_params  # noqa: E402
 
 
 @pytest.fixture(scope="session")

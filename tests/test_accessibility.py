@@ -12,16 +12,31 @@ import pandas as pd
 import pytest
 
 from scallop.analysis.accessibility import (
-    FLUIDS, PAPER_SET, Case, accessibility_table, bracket_vectors, control_fields,
-    default_cases, dimensionless_fields, moving_state, rank_report, scales,
+    FLUIDS,
+    PAPER_SET,
+    Case,
+    accessibility_table,
+    bracket_vectors,
+    control_fields,
+    default_cases,
+    dimensionless_fields,
+    moving_state,
+    rank_report,
+    scales,
+)
+from scallop.analysis.lie import (
+    bracket_values,
+    hall_basis,
+    lie_bracket,
+    taylor_coefficients,
+    witt_dimension,
+    word_field,
+    word_length,
+    word_name,
 )
 from scallop.cli import main
 from scallop.model.dynamics import LINK_TORQUES, mass_matrix, velocity_terms
 from scallop.model.fluid import generalized_force, link_loads
-from scallop.analysis.lie import (
-    bracket_values, hall_basis, lie_bracket, taylor_coefficients, witt_dimension, word_field,
-    word_length, word_name,
-)
 from scallop.model.motion import STATE_NAMES, Model
 from scallop.params import ParameterError, RunParams
 
@@ -99,7 +114,7 @@ def test_brackets_of_linear_fields_are_matrix_commutators():
     rng = np.random.default_rng(3)
     mats = [rng.normal(size=(5, 5)) for _ in range(3)]
     z = rng.normal(size=5)
-    fields = [lambda z, a=jnp.asarray(a): a @ z for a in mats]
+    fields = [(lambda a: lambda z: a @ z)(jnp.asarray(m)) for m in mats]
     f, g = fields[0], fields[1]
     np.testing.assert_allclose(lie_bracket(f, g)(z), (mats[1] @ mats[0] - mats[0] @ mats[1]) @ z,
                                rtol=1e-12)

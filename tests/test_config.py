@@ -4,13 +4,20 @@ import dataclasses
 
 import pytest
 import yaml
-
-from scallop.params import (Fluid, Geometry, Initial, ParameterError, PrescribedDrive, Solver,
-                            TorqueDrive)
-from scallop.pipeline.config import check_config
-from scallop.scenarios import SCENARIOS
-from scallop.pipeline.sweeps import DEFAULT_CHUNK_SIZE, build_plan
 from workflow_runs import ROOT, load_config, snakemake
+
+from scallop.params import (
+    Fluid,
+    Geometry,
+    Initial,
+    ParameterError,
+    PrescribedDrive,
+    Solver,
+    TorqueDrive,
+)
+from scallop.pipeline.config import check_config
+from scallop.pipeline.sweeps import DEFAULT_CHUNK_SIZE, build_plan
+from scallop.scenarios import SCENARIOS
 
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
 CONFIG = yaml.safe_load((ROOT / "config/config.yaml").read_text())
@@ -69,8 +76,9 @@ def test_strings_are_typed_where_the_schema_expects_numbers_bools_or_mappings():
     config = {**TINY, "recordings": "false", "chunk_size": "4",
               "accessibility": "{depth: 5}",
               "base": {"solver": {"t_end_s": "8e0", "rtol": "1e-9", "method": "dopri8"}},
-              "scenarios": {**TINY["scenarios"], "tiny_torque": {"drive.tau_open_N_m": "1e-14",
-                                                                 "drive.tau_close_N_m": "balanced"}},
+              "scenarios": {**TINY["scenarios"],
+                            "tiny_torque": {"drive.tau_open_N_m": "1e-14",
+                                            "drive.tau_close_N_m": "balanced"}},
               "sweeps": {"n": {"scenario": "asymmetric", "grid": {"fluid.n": ["2e-1", "1e0"]}}}}
     checked = check_config(config, SCHEMA)
     assert checked["recordings"] is False and checked["chunk_size"] == 4

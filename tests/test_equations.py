@@ -18,7 +18,7 @@ LINKS = Links.from_params(GEOMETRY)
 
 
 def kinetic_energy_of_plates(q, qdot):
-    """The kinetic energy of docs/physics.md, written from the plates' point velocities, not from M."""
+    """The kinetic energy of docs/physics.md, from the plates' point velocities, not from M."""
     total = 0.0
     for i, side in enumerate((1.0, -1.0)):
         m, L = LINKS.mass_kg[i], LINKS.length_m[i]

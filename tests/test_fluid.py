@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from benchmarks.numpy_model import NumpyScallop
-from scallop.model.fluid import (Medium, Quadrature, carreau_factor, generalized_force, link_loads)
+from scallop.model.fluid import Medium, Quadrature, carreau_factor, generalized_force, link_loads
 from scallop.model.geometry import Links, link_rates
 from scallop.params import Fluid, Geometry, RunParams
 
@@ -56,8 +56,10 @@ def test_rest_has_no_load_and_unit_factor():
 
 def test_loads_converge_with_quadrature_nodes():
     medium = Medium.from_params(Fluid(n=0.2))
-    forces = {k: np.asarray(generalized_force(link_loads(medium, LINKS, Quadrature.gauss_legendre(k), *STATE)))
+    forces = {k: np.asarray(generalized_force(
+                  link_loads(medium, LINKS, Quadrature.gauss_legendre(k), *STATE)))
               for k in (2, 4, 8, 16, 64)}
-    errors = [np.max(np.abs(forces[k] - forces[64])) / np.max(np.abs(forces[64])) for k in (2, 4, 8, 16)]
+    scale = np.max(np.abs(forces[64]))
+    errors = [np.max(np.abs(forces[k] - forces[64])) / scale for k in (2, 4, 8, 16)]
     assert errors[0] > errors[1] > errors[2] > errors[3]
     assert errors[3] < 1e-8

@@ -9,8 +9,8 @@ import pytest
 from benchmarks.numpy_model import simulate_numpy
 from scallop import RunParams
 from scallop.analysis.metrics import run_metrics
-from scallop.scenarios import scenario_params
 from scallop.model.simulation import simulate, simulate_many
+from scallop.scenarios import scenario_params
 
 SHORT = {"solver.t_end_s": 20.0}
 
@@ -32,7 +32,8 @@ def test_running_work_is_the_integral_of_the_power_columns():
     c = simulate(params).columns
     t = c["time_s"]
     np.testing.assert_allclose(np.trapezoid(c["input_power_W"], t), c["work_in_J"][-1], rtol=1e-3)
-    np.testing.assert_allclose(np.trapezoid(c["dissipation_W"], t), c["dissipated_J"][-1], rtol=1e-3)
+    np.testing.assert_allclose(np.trapezoid(c["dissipation_W"], t), c["dissipated_J"][-1],
+                               rtol=1e-3)
 
 
 def test_power_balance_with_a_prescribed_gait_and_unequal_links():
@@ -125,7 +126,8 @@ def test_strong_closing_collides_and_keeps_the_data():
 
 @pytest.mark.slow
 def test_vmapped_batch_gives_the_loop_runs():
-    runs = [scenario_params("asymmetric", {"solver.t_end_s": 8.0, "fluid.n": n, "drive.period_s": t})
+    runs = [scenario_params("asymmetric",
+                            {"solver.t_end_s": 8.0, "fluid.n": n, "drive.period_s": t})
             for n, t in ((0.3, 4.0), (0.6, 3.0), (0.2, 4.0))]
     loop = simulate_many(runs)
     batched = simulate_many(runs, batch=2)  # two calls, the second padded

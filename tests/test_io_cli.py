@@ -11,13 +11,19 @@ import pytest
 import rerun as rr
 
 from scallop import __version__
-from scallop.io.trajectory import UNITS, read_record, write_trajectory
-from scallop.io.atomic import atomic_path
 from scallop.analysis.metrics import run_metrics
-from scallop.io.recording import (
-    ENTITIES, HINGE, SCENE, SERIES, recording_ids, sample_counts, write_recording,
-)
 from scallop.cli import main
+from scallop.io.atomic import atomic_path
+from scallop.io.recording import (
+    ENTITIES,
+    HINGE,
+    SCENE,
+    SERIES,
+    recording_ids,
+    sample_counts,
+    write_recording,
+)
+from scallop.io.trajectory import UNITS, read_record, write_trajectory
 
 
 def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
@@ -121,7 +127,8 @@ def test_recording_plots_in_readable_units(tmp_path, asymmetric_run):
 
 
 def scallop(*args):
-    return subprocess.run([sys.executable, "-m", "scallop.cli", *args], capture_output=True, text=True)
+    return subprocess.run([sys.executable, "-m", "scallop.cli", *args], capture_output=True,
+                          text=True)
 
 
 def test_cli_simulate_prints_summary(tmp_path):
@@ -221,7 +228,8 @@ def test_cli_output_path_kind_is_checked(tmp_path, capsys, option, path, needle)
     out = tmp_path / "earlier.parquet"
     out.write_bytes(b"earlier result")
     argv = {"--out": str(out), "--rrd": None, option: str(tmp_path / path)}
-    args = ["simulate", "--out", argv["--out"]] + (["--rrd", argv["--rrd"]] if argv["--rrd"] else [])
+    rrd = ["--rrd", argv["--rrd"]] if argv["--rrd"] else []
+    args = ["simulate", "--out", argv["--out"], *rrd]
     assert main(args) == 2
     assert_one_line(capsys, option, needle)
     assert out.read_bytes() == b"earlier result"

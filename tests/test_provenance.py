@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 import yaml
+from workflow_runs import ROOT, SNAKEMAKE, job_counts, load_config
 
 from scallop.model import integrate
 from scallop.pipeline.provenance import PACKAGE_ROOT, _parsed, closure
-from workflow_runs import ROOT, SNAKEMAKE, job_counts, load_config
 
 SCRIPTS = ROOT / "workflow/scripts"
 

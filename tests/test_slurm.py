@@ -12,7 +12,6 @@ import shutil
 import subprocess
 
 import pytest
-
 from workflow_runs import ROOT, load_config, make_workdir, snakemake, tables
 
 pytestmark = pytest.mark.slurm
@@ -57,4 +56,5 @@ def test_sweep_on_slurm_gives_the_local_tables(cluster, tmp_path):
     output = proc.stdout + proc.stderr
     submitted = output.count("has been submitted with SLURM jobid")
     dry = snakemake(local, "-n", "--forceall", *TARGETS).stdout
-    assert submitted == sum(1 for line in dry.splitlines() if line.startswith("rule ")), output[-2000:]
+    jobs = sum(1 for line in dry.splitlines() if line.startswith("rule "))
+    assert submitted == jobs, output[-2000:]

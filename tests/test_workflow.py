@@ -18,16 +18,21 @@ import polars as pl
 import pyarrow.parquet as pq
 import pytest
 import yaml
+from workflow_runs import (
+    ROOT,
+    SNAKEMAKE,
+    checksums,
+    job_counts,
+    load_config,
+    make_workdir,
+    snakemake,
+    tables,
+)
 
 from scallop.io.dataset import partition_types, runs_dataset
-
-from scallop.io.trajectory import read_record
 from scallop.io.recording import ENTITIES, recording_ids, sample_counts
-from scallop.scenarios import SCENARIOS
 from scallop.pipeline.sweeps import build_plan
-from workflow_runs import (
-    ROOT, SNAKEMAKE, checksums, job_counts, load_config, make_workdir, snakemake, tables,
-)
+from scallop.scenarios import SCENARIOS
 
 TINY = load_config("tiny_config.yaml")
 pytestmark = pytest.mark.slow
@@ -111,7 +116,8 @@ def test_sweep_tables_hold_a_row_per_point(complete):
 def test_runs_tree_is_one_dataset_with_typed_partitions(complete):
     runs = complete / "results/runs"
     n_points = sum(len(p) for p in build_plan(TINY).sweeps.values())
-    rows_per_run = int(TINY["base"]["solver"]["t_end_s"] * TINY["base"]["solver"]["output_rate_Hz"]) + 1
+    solver = TINY["base"]["solver"]
+    rows_per_run = int(solver["t_end_s"] * solver["output_rate_Hz"]) + 1
     arrow = runs_dataset(runs).to_table()
     assert arrow.schema.field("n").type == "double"
     assert arrow.schema.field("mu0_Pa_s").type == "double"
@@ -133,7 +139,8 @@ def test_recordings_read_back(complete):
     for sweep, points in build_plan(TINY).sweeps.items():
         for point in points:
             rrd = complete / "results/recordings" / point.path / "trajectory.rrd"
-            rows = pq.read_metadata(complete / "results/runs" / point.path / "trajectory.parquet").num_rows
+            trajectory = complete / "results/runs" / point.path / "trajectory.parquet"
+            rows = pq.read_metadata(trajectory).num_rows
             counts = sample_counts(rrd)
             assert set(counts) == {f"/{e}" for e in ENTITIES}
             assert set(counts.values()) == {rows}

@@ -19,9 +19,10 @@ whose columns are the bracket vectors at one state, with the tolerance ``RTOL * 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from functools import partial
-from typing import Callable, Iterable, NamedTuple, Sequence
+from typing import NamedTuple
 
 import jax.numpy as jnp
 import numpy as np
@@ -29,11 +30,17 @@ from jax import Array
 
 from ..model.dynamics import LINK_TORQUES, accelerations, mass_matrix, solve_spd
 from ..model.fluid import drag_coefficients, generalized_force, link_loads
-from .lie import (
-    VectorField, Word, bracket_values, hall_basis, taylor_coefficients, word_length, word_name,
-)
 from ..model.motion import STATE_NAMES, Model
 from ..params import TWO_PI, ParameterError, RunParams
+from .lie import (
+    VectorField,
+    Word,
+    bracket_values,
+    hall_basis,
+    taylor_coefficients,
+    word_length,
+    word_name,
+)
 
 __all__ = [
     "PAPER_SET", "RTOL", "MAX_DEPTH", "FLUIDS", "Scales", "RankReport", "Case",
@@ -286,8 +293,8 @@ def moving_state(base: RunParams | None = None, time_s: float = MOVING_TIME_S,
                  run_s: float = MOVING_RUN_S) -> np.ndarray:
     """(8,) the state of the asymmetric scenario (on ``base``) at ``time_s``, from a run of
     ``run_s`` seconds (closing torque as the scenario sets it, 'balanced' by default)."""
-    from ..scenarios import scenario_params
     from ..model.simulation import simulate
+    from ..scenarios import scenario_params
 
     params = scenario_params("asymmetric", {"solver.t_end_s": run_s}, base=base)
     columns = simulate(params).columns

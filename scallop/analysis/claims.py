@@ -21,7 +21,8 @@ Thresholds, one per claim:
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Mapping, NamedTuple
+from collections.abc import Callable, Mapping
+from typing import Any, NamedTuple
 
 Metrics = Mapping[str, Mapping[str, Any]]  #: scenario name -> run metrics
 

@@ -10,24 +10,24 @@ Two ways to evaluate a bracket, which agree to rounding (a test checks it):
   brackets to depth 3 take ~15 s to compile, and depth 4 takes minutes.
 - ``taylor_coefficients`` differentiates the generators once, to order k - 1, at one state
   (nested ``jax.jacfwd``, one compiled program); ``bracket_values`` then forms every bracket of
-  length <= k from those Taylor coefficients by the Leibniz rule, in NumPy. A bracket of length k at z depends on the
-  generators only through their derivatives of order < k, so this is exact, and it shares all
-  the differentiation between the brackets of a basis.
+  length <= k from those Taylor coefficients by the Leibniz rule, in NumPy. A bracket of
+  length k at z depends on the generators only through their derivatives of order < k, so
+  this is exact, and it shares all the differentiation between the brackets of a basis.
 
 A bracket word is a generator index ``i`` (the field ``f_i``) or a pair ``(u, v)`` for ``[u, v]``.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from functools import partial
-from typing import Callable, Sequence, Union
 
 import jax
 import numpy as np
 from jax import Array
 
 VectorField = Callable[[Array], Array]
-Word = Union[int, tuple["Word", "Word"]]
+Word = int | tuple["Word", "Word"]
 
 __all__ = [
     "VectorField", "Word", "lie_bracket", "word_field", "word_length", "word_name",

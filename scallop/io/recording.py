@@ -145,7 +145,8 @@ def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None
     c = traj.columns
     n = c["time_s"].size
     # Rounded nanoseconds: duration= with float seconds truncates (0.35 s -> 349999999 ns).
-    times = [rr.TimeColumn(TIMELINE, duration=np.round(c["time_s"] * 1e9).astype("timedelta64[ns]"))]
+    nanoseconds = np.round(c["time_s"] * 1e9).astype("timedelta64[ns]")
+    times = [rr.TimeColumn(TIMELINE, duration=nanoseconds)]
 
     def send(entity, columns):
         rr.send_columns(entity, indexes=times, columns=columns, recording=rec, strict=True)
@@ -165,7 +166,8 @@ def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None
     # One segment per row, previous hinge to this one; the blueprint shows (-inf, cursor],
     # so the trail grows with the time cursor while storage stays linear in N.
     previous = np.vstack([hinge[:1], hinge[:-1]])
-    style(TRAIL, rr.LineStrips3D.from_fields(colors=[120, 120, 120], radii=rr.Radius.ui_points(1.0)))
+    style(TRAIL, rr.LineStrips3D.from_fields(colors=[120, 120, 120],
+                                             radii=rr.Radius.ui_points(1.0)))
     send(TRAIL, rr.LineStrips3D.columns(strips=np.stack([previous, hinge], axis=1)))
     for entity, series in SERIES.items():
         style(entity, rr.SeriesLines(names=series.name))

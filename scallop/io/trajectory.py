@@ -66,5 +66,6 @@ def read_record(path: str | os.PathLike) -> dict:
     """The JSON record (params, metrics, status, version) of a trajectory file."""
     metadata = pq.read_schema(path).metadata or {}
     if METADATA_KEY not in metadata:
-        raise ValueError(f"{path} is not a scallop trajectory (no '{METADATA_KEY.decode()}' metadata)")
+        raise ValueError(f"{path} is not a scallop trajectory "
+                         f"(no '{METADATA_KEY.decode()}' metadata)")
     return json.loads(metadata[METADATA_KEY])

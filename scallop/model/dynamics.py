@@ -32,7 +32,8 @@ def mass_matrix(links: Links, q: Array) -> Array:
     total = jnp.sum(m)
     x_th, x_al = a[0] + a[1], (a[0] - a[1]) / 2
     y_th, y_al = b[0] + b[1], (b[0] - b[1]) / 2
-    th_th, th_al, al_al = second[0] + second[1], (second[0] - second[1]) / 2, (second[0] + second[1]) / 4
+    th_th, th_al = second[0] + second[1], (second[0] - second[1]) / 2
+    al_al = (second[0] + second[1]) / 4
     zero = jnp.zeros(())
     return jnp.array([
         [total, zero, x_th, x_al],

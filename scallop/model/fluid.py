@@ -14,8 +14,8 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .geometry import Links, link_angles, link_frames, point_velocities
 from ..params import Fluid
+from .geometry import Links, link_angles, link_frames, point_velocities
 
 
 class Medium(NamedTuple):
@@ -27,7 +27,7 @@ class Medium(NamedTuple):
     mu_inf_Pa_s: Array
 
     @classmethod
-    def from_params(cls, f: Fluid) -> "Medium":
+    def from_params(cls, f: Fluid) -> Medium:
         return cls(*(jnp.asarray(v) for v in (f.mu0_Pa_s, f.n, f.lambda_s, f.mu_inf_Pa_s)))
 
 
@@ -38,7 +38,7 @@ class Quadrature(NamedTuple):
     weights: Array  #: (k,), summing to 1
 
     @classmethod
-    def gauss_legendre(cls, k: int) -> "Quadrature":
+    def gauss_legendre(cls, k: int) -> Quadrature:
         x, w = np.polynomial.legendre.leggauss(k)
         return cls(jnp.asarray((x + 1) / 2), jnp.asarray(w / 2))
 

@@ -27,7 +27,7 @@ class Links(NamedTuple):
     wave_number_per_m: Array  #: () RFT sheet wave number k [1/m]
 
     @classmethod
-    def from_params(cls, g: Geometry) -> "Links":
+    def from_params(cls, g: Geometry) -> Links:
         return cls(
             length_m=jnp.array([g.length_1_m, g.length_2_m]),
             thickness_m=jnp.array([g.thickness_1_m, g.thickness_2_m]),

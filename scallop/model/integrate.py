@@ -11,9 +11,10 @@ again: tracing diffrax costs about a second, compiling it two to three.
 from __future__ import annotations
 
 import hashlib
+from collections.abc import Callable
 from functools import lru_cache, partial
 from pathlib import Path
-from typing import Callable, NamedTuple
+from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
@@ -96,7 +97,8 @@ def example_arguments(key: ProgramKey):
     lead = (key.batch,) if key.batch else ()
     f64 = lambda *shape: jnp.zeros(lead + shape)  # noqa: E731
     links = Links(f64(2), f64(2), f64(2), f64())
-    model = Model(links, Medium(f64(), f64(), f64(), f64()), Quadrature(f64(key.nodes), f64(key.nodes)))
+    model = Model(links, Medium(f64(), f64(), f64(), f64()),
+                  Quadrature(f64(key.nodes), f64(key.nodes)))
     if key.kind == "torque":
         drive = SquareWave(f64(key.n_jump), f64(), f64())
     else:

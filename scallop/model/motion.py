@@ -12,11 +12,11 @@ from typing import NamedTuple
 import jax.numpy as jnp
 from jax import Array
 
+from ..params import TWO_PI, RunParams
 from .drive import gait_motion, square_wave_torque
 from .dynamics import ACTUATION, accelerations, accelerations_with_alpha_imposed, kinetic_energy
 from .fluid import LinkLoads, Medium, Quadrature, drag_coefficients, generalized_force, link_loads
 from .geometry import Links
-from ..params import TWO_PI, RunParams
 
 STATE_NAMES = ("x_m", "y_m", "theta_rad", "alpha_rad",
                "xdot_m_per_s", "ydot_m_per_s", "thetadot_rad_per_s", "alphadot_rad_per_s")
@@ -31,7 +31,7 @@ class Model(NamedTuple):
     quad: Quadrature
 
     @classmethod
-    def from_params(cls, params: RunParams) -> "Model":
+    def from_params(cls, params: RunParams) -> Model:
         return cls(
             Links.from_params(params.geometry),
             Medium.from_params(params.fluid),

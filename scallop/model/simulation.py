@@ -15,10 +15,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..params import TWO_PI, PrescribedDrive, RunParams, TorqueDrive
 from .drive import Gait, SquareWave, switch_times
 from .integrate import ProgramKey, run_program
 from .motion import DISSIPATED, STATE_NAMES, WORK, Diagnostics, Model
-from ..params import TWO_PI, PrescribedDrive, RunParams, TorqueDrive
 
 __all__ = ["Trajectory", "SimulationError", "simulate", "STATE_NAMES", "WORK", "DISSIPATED"]
 
@@ -102,12 +102,12 @@ class Layout(NamedTuple):
     per_period: int = SAMPLES_PER_PERIOD  #: metric-grid instants per period (1: starts only)
 
     @classmethod
-    def for_params(cls, params: RunParams) -> "Layout":
+    def for_params(cls, params: RunParams) -> Layout:
         cycles = int(np.floor(params.solver.t_end_s / params.drive.period_s + 1e-12)) + 1
         return cls(len(output_times(params.solver)), _pad_size(cycles), _pad_size(2 * cycles))
 
     @classmethod
-    def covering(cls, runs: list[RunParams]) -> "Layout":
+    def covering(cls, runs: list[RunParams]) -> Layout:
         """One layout large enough for every run with the same output rows (e.g. a period
         sweep), so that they all use one compiled program."""
         layouts = {cls.for_params(p) for p in runs}
@@ -151,7 +151,8 @@ class _Call(NamedTuple):
     max_steps: int
 
 
-def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layout: Layout) -> _Call:
+def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float,
+             layout: Layout) -> _Call:
     drive, solver = params.drive, params.solver
     period = drive.period_s
     jump_ts = switch_times(period, drive.opening_fraction, t_end_s, layout.n_jump)

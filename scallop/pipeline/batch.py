@@ -8,15 +8,15 @@ share one array layout, hence one compiled program.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
 
-from ..io.trajectory import write_trajectory
 from ..analysis.metrics import run_metrics
-from ..params import RunParams
+from ..io.trajectory import write_trajectory
 from ..model.simulation import Layout, simulate
+from ..params import RunParams
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import os
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 #: The package's root folder: the installed (or ``PYTHONPATH``) copy that jobs will import.
@@ -35,7 +35,7 @@ def _strip_docstrings(tree: ast.Module) -> ast.Module:
     return tree
 
 
-@lru_cache(maxsize=None)
+@cache
 def _parsed(path: Path) -> tuple[str, tuple[str, ...]]:
     """(hash of the docstring-free syntax tree, dotted names this file imports)."""
     tree = ast.parse(path.read_bytes(), filename=str(path))

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 from ..params import ParameterError, RunParams
 from ..scenarios import scenario_params
@@ -177,7 +178,8 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
         try:
             return make()
         except ParameterError as err:
-            raise ParameterError(f"{where}: {err.name}", err.value, str(err).split(": ", 1)[-1]) from None
+            reason = str(err).split(": ", 1)[-1]
+            raise ParameterError(f"{where}: {err.name}", err.value, reason) from None
 
     def named(scenario: str) -> RunParams:
         return scenario_params(scenario, base=base, scenarios=scenarios)
@@ -191,7 +193,7 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
     }
     for name, sweep in sweeps_cfg.items():
         scenario = sweep.get("scenario")
-        start = checked(f"sweeps.{name}.scenario", lambda: named(scenario))
+        start = checked(f"sweeps.{name}.scenario", lambda s=scenario: named(s))
         known = start.to_dict()
         for dotted in sweep.get("grid") or {}:
             section, _, key = dotted.partition(".")
@@ -206,7 +208,8 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
         points = []
         for overrides in expand_grid(sweep.get("grid") or {}, mode):
             label = ", ".join(f"{k}={v!r}" for k, v in overrides.items())
-            params = checked(f"sweeps.{name} ({label})", lambda o=overrides: start.with_overrides(o))
+            params = checked(f"sweeps.{name} ({label})",
+                             lambda o=overrides, s=start: s.with_overrides(o))
             points.append(point(name, scenario, params, overrides))
         sweeps[name] = tuple(_dedupe(points))
 

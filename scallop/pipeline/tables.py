@@ -3,7 +3,8 @@ model's numbers."""
 
 from __future__ import annotations
 
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import pandas as pd
 
@@ -12,8 +13,8 @@ from ..analysis.claims import CLAIMS
 #: Metrics copied into sweep tables, units in the names.
 SWEEP_METRICS = (
     "status", "t_final_s", "displacement_m", "axial_displacement_m", "mean_speed_m_per_s",
-    "axial_displacement_per_cycle_m", "settled_speed_m_per_s", "settled_cycles", "alpha_min_rad", "alpha_max_rad",
-    "alpha_range_rad", "energy_per_cycle_J", "tau_close_N_m", "theta_drift_rad",
+    "axial_displacement_per_cycle_m", "settled_speed_m_per_s", "settled_cycles", "alpha_min_rad",
+    "alpha_max_rad", "alpha_range_rad", "energy_per_cycle_J", "tau_close_N_m", "theta_drift_rad",
     "power_balance_residual",
 )
 
@@ -48,5 +49,6 @@ def paper_claims(metrics: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
             "t_end_s": min(run["t_final_s"] for run in runs),
         })
     table = pd.DataFrame(rows)
-    table["relative_difference"] = (table["model_value"] - table["paper_value"]) / table["paper_value"]
+    paper = table["paper_value"]
+    table["relative_difference"] = (table["model_value"] - paper) / paper
     return table

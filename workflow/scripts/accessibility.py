@@ -4,9 +4,9 @@ import sys
 
 
 def main(depth, parquet_path, csv_path, html_path):
-    from scallop.model.jaxconfig import enable_compilation_cache
     from scallop.analysis.accessibility import accessibility_table, default_cases
     from scallop.io.atomic import write_table
+    from scallop.model.jaxconfig import enable_compilation_cache
 
     enable_compilation_cache()
     table = accessibility_table(default_cases(), depth)

@@ -8,7 +8,8 @@ def main(trajectories, parquet_path, csv_path, html_path):
     from scallop.io.trajectory import read_record
     from scallop.pipeline.tables import paper_claims
 
-    table = paper_claims({name: read_record(path)["metrics"] for name, path in trajectories.items()})
+    metrics = {name: read_record(path)["metrics"] for name, path in trajectories.items()}
+    table = paper_claims(metrics)
     write_table(table, parquet_path, csv_path, html_path)
 
 

@@ -6,8 +6,8 @@ from pathlib import Path
 
 def main(jobs, log):
     from scallop.model.jaxconfig import enable_compilation_cache
-    from scallop.pipeline.batch import RunJob, run_jobs
     from scallop.params import RunParams
+    from scallop.pipeline.batch import RunJob, run_jobs
 
     enable_compilation_cache()
     run_jobs(
