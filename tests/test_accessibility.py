@@ -255,6 +255,7 @@ def _controls(word):
     return int(word != 0) if isinstance(word, int) else _controls(word[0]) + _controls(word[1])
 
 
+@pytest.mark.slow
 def test_dimensionless_brackets_are_the_dimensional_ones_rescaled(moving):
     # Z = S z, F0 = t S f0, F_i = t u S f_i: a word w rescales by t^len(w) u^(#controls) S.
     s = scales(CARREAU)
@@ -318,6 +319,7 @@ def test_paper_set_at_rest_misses_exactly_the_planar_translations(alpha):
     np.testing.assert_allclose(cosines, 1.0, atol=1e-10)
 
 
+@pytest.mark.slow
 def test_in_newtonian_fluid_f1_f0_f1_stays_in_the_span_of_the_controls(moving):
     # Linear drag has no second velocity derivative and inertia conserves planar momentum,
     # so [f1,[f0,f1]] lies in span(f1, f2) at every state: the paper's set has rank <= 6.
