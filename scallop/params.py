@@ -130,8 +130,7 @@ class Fluid(_Section):
 
     SECTION: ClassVar[str] = "fluid"
     mu0_Pa_s: float = 0.377  #: zero-shear viscosity [Pa s]
-    #: power index [dimensionless], in (0, 2]: < 1 thinning, 1 Newtonian, > 1 thickening
-    n: float = 0.3
+    n: float = 0.3  #: power index [dimensionless], in (0, 2]: < 1 thins, 1 Newtonian, > 1 thickens
     lambda_s: float = 0.512  #: relaxation time [s]; 0 gives the Newtonian fluid
     mu_inf_Pa_s: float = 0.0  #: infinite-shear viscosity [Pa s], in [0, mu0)
 
