@@ -183,6 +183,9 @@ def _simulate(args) -> int:
 
         write_recording(args.rrd, traj, application_id="scallop", recording_id=args.scenario)
     print(summary_line(args.scenario, metrics))
+    if traj.failure is not None:  # the file says so too (status failed); the exit code agrees
+        print(f"scallop: simulation failed: {traj.failure}", file=sys.stderr)
+        return EXIT_FAILED
     return 0
 
 

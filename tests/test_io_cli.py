@@ -312,3 +312,15 @@ def test_cli_accessibility_bad_state(capsys, state, needle):
 def test_cli_accessibility_rejects_keys_it_ignores(capsys, args, needle):
     assert main(["accessibility", *args]) == 2
     assert_one_line(capsys, needle, "is not used by accessibility")
+
+
+def test_cli_failed_run_writes_its_file_and_exits_1(tmp_path):
+    out = tmp_path / "run.parquet"
+    proc = scallop("simulate", "--scenario", "asymmetric", "--set", "solver.t_end_s=8",
+                   "--set", "solver.max_steps=10", "--out", str(out))
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "balanced-torque solve" in lines[0], proc.stderr
+    record = read_record(out)
+    assert record["status"] == "failed" and record["metrics"]["status"] == "failed"
+    assert "balanced-torque solve" in record["failure"] and "max_steps = 10" in record["failure"]

@@ -39,6 +39,7 @@ def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> di
         "scallop_version": __version__,
         "scallop_code": simulation_digest(),  # the code that computes and writes a run
         "status": traj.status,
+        "failure": traj.failure,
         "params": traj.params.to_dict(),
         "metrics": metrics,
     }

@@ -2,7 +2,11 @@
 
 Turns RunParams into the arrays of the compiled integrator (``integrate``), resolves the
 closing torque (the 'balanced' root solve), and assembles the saved
-rows, the states at cycle starts and the status (``ok`` or ``collided``).
+rows, the states at cycle starts and the status (``ok``, ``collided`` or ``failed``).
+
+A run the solver cannot finish is a result, not an exception: status ``failed``, the reason
+(naming the stage: the balanced-torque solve or the main integration) in
+``Trajectory.failure``, and the rows saved up to the last instant the solver reached.
 """
 
 from __future__ import annotations
@@ -43,9 +47,16 @@ class Trajectory:
     #: instant; same keys as ``columns``. Metrics read it, never the output rows, so they do
     #: not depend on solver.output_rate_Hz.
     samples: dict[str, np.ndarray]
-    status: str  #: 'ok' or 'collided'
-    t_final_s: float  #: t_end, or the collision time [s]
+    status: str  #: 'ok', 'collided' or 'failed'
+    t_final_s: float  #: t_end, the collision time, or the last instant reached [s]
     steps: int  #: solver steps, accepted and rejected
+    failure: str | None = None  #: why a 'failed' run stopped, naming the stage
+
+    def raise_for_status(self) -> "Trajectory":
+        """The trajectory itself, or SimulationError with the reason if the run failed."""
+        if self.failure is not None:
+            raise SimulationError(self.failure)
+        return self
 
     @property
     def time_s(self) -> np.ndarray:
@@ -149,10 +160,14 @@ class _Call(NamedTuple):
     layout: Layout
     t_end_s: float
     max_steps: int
+    stage: str  #: named in a failure: which integration of the run this is
 
 
-def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float,
-             layout: Layout) -> _Call:
+MAIN_STAGE = "main integration"
+
+
+def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layout: Layout,
+             stage: str = MAIN_STAGE) -> _Call:
     drive, solver = params.drive, params.solver
     period = drive.period_s
     jump_ts = switch_times(period, drive.opening_fraction, t_end_s, layout.n_jump)
@@ -172,27 +187,35 @@ def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float,
         jnp.asarray(save_ts[order]), jnp.asarray(jump_ts),
         jnp.asarray(solver.rtol), jnp.asarray(solver.atol),
     )
-    return _Call(key, args, order, out_ts.size, n_grid, layout, t_end_s, solver.max_steps)
+    return _Call(key, args, order, out_ts.size, n_grid, layout, t_end_s, solver.max_steps,
+                 stage)
+
+
+def _failure(call: _Call, raw: dict[str, np.ndarray], reached_s: float,
+             diverged: bool) -> str | None:
+    """Why the solver stopped early, naming the stage and the instant reached; None if not."""
+    where = f"{call.stage}: the solver stopped at t = {reached_s:.6g} s of {call.t_end_s} s"
+    if bool(raw["max_steps_reached"]):
+        return (f"{where}, having reached solver.max_steps = {call.max_steps}; raise "
+                "solver.max_steps, or use solver.method = kvaerno5 if the links are very light")
+    if bool(raw["failed"]) or diverged:
+        return (f"{where} (step size collapsed or the implicit solve diverged); tighten or "
+                "loosen solver.rtol / solver.atol")
+    return None
 
 
 def _collect(call: _Call, raw: dict[str, np.ndarray]) -> dict:
-    """Check one run's outputs and split them into output rows, cycle starts and the end."""
-    if bool(raw["max_steps_reached"]):
-        raise SimulationError(
-            f"the solver reached solver.max_steps = {call.max_steps} before "
-            f"t = {call.t_end_s} s; raise solver.max_steps, or use solver.method = kvaerno5 "
-            "if the links are very light"
-        )
-    if bool(raw["failed"]) or not np.all(np.isfinite(raw["ys"][0])):
-        raise SimulationError(
-            f"the solver failed before t = {call.t_end_s} s (step size collapsed or the "
-            "implicit solve diverged); tighten or loosen solver.rtol / solver.atol"
-        )
+    """Split one run's outputs into output rows, cycle starts and the end, and say why the
+    solver stopped early, if it did (``failure``)."""
     unsort = np.empty_like(call.order)
     unsort[call.order] = np.arange(call.order.size)
-    # diffrax packs what it saved first, the final instant next, then +inf padding.
+    # diffrax packs what it saved first, the final instant next, then +inf padding. A
+    # failed solve saves up to its last accepted step; rows with a non-finite state are not
+    # results, so the run ends at the last finite one.
     rows = {name: raw[name] for name in ("ts", "ys", *DIAGNOSTICS)}
-    last = int(np.count_nonzero(np.isfinite(raw["ts"]))) - 1
+    reached = int(np.count_nonzero(np.isfinite(raw["ts"])))
+    finite = np.all(np.isfinite(raw["ys"][:reached]), axis=1)
+    last = reached - 1 if finite.all() else max(int(np.argmin(finite)) - 1, 0)
     final = {k: v[last] for k, v in rows.items()}
     saved = {k: np.where(_row_mask(v, last), v, np.inf if k == "ts" else np.nan)[:-1][unsort]
              for k, v in rows.items()}
@@ -204,6 +227,7 @@ def _collect(call: _Call, raw: dict[str, np.ndarray]) -> dict:
         per_period=call.layout.per_period,
         collided=bool(raw["collided"]),
         steps=int(raw["steps"]),
+        failure=_failure(call, raw, float(final["ts"]), diverged=not finite.all()),
     )
 
 
@@ -229,10 +253,13 @@ def _balance_residuals(runs: list[RunParams], batch: int,
 
     Positive means alpha creeps open. A run that collides within the two periods gives
     -2 pi (closed through) or +2 pi (opened through), keeping the sign right for bracketing."""
-    calls = [_prepare(p, float(tau), 2 * p.drive.period_s, BALANCE_LAYOUT)
+    calls = [_prepare(p, float(tau), 2 * p.drive.period_s, BALANCE_LAYOUT,
+                      stage=f"balanced-torque solve (two periods at tau_close = {tau:.6g} N m)")
              for p, tau in zip(runs, np.ravel(tau_close_N_m))]
     residual, opens_through = np.empty(len(runs)), np.zeros(len(runs), bool)
     for i, (p, raw) in enumerate(zip(runs, _run_calls(calls, batch))):
+        if raw["failure"] is not None:
+            raise SimulationError(raw["failure"])
         if raw["collided"]:
             opened = raw["final"]["ys"][3] > math.pi
             residual[i] = TWO_PI if opened else -TWO_PI
@@ -274,8 +301,8 @@ def balanced_tau_close(runs: list[RunParams], batch: int = 0,
     if not np.all(bracket.success):
         bad = runs[todo[np.flatnonzero(~bracket.success)[0]]]
         raise SimulationError(
-            f"no balanced closing torque found for {bad.drive}; set drive.tau_close_N_m to "
-            "a number or 'zero_mean'")
+            f"balanced-torque solve: no closing torque found for {bad.drive}; set "
+            "drive.tau_close_N_m to a number or 'zero_mean'")
     root = elementwise.find_root(residual, bracket.bracket, args=(index,),
                                  tolerances=dict(xrtol=xtol_rel, xatol=0.0, fatol=0.0, frtol=0.0))
     for i, tau in zip(todo, np.atleast_1d(root.x)):
@@ -315,13 +342,48 @@ def simulate_many(runs: list[RunParams], tau_close_N_m: list[float | None] | Non
     # The balanced ones are root-solved together (one vmapped call per step when batched).
     to_balance = [i for i, (rule, p) in enumerate(zip(rules, runs)) if rule is None
                   and isinstance(p.drive, TorqueDrive) and p.drive.tau_close_N_m == "balanced"]
+    failures: dict[int, str] = {}
     if to_balance:
-        for i, rule in zip(to_balance, balanced_tau_close([runs[i] for i in to_balance], batch)):
-            rules[i] = rule
-    rules = [rule or resolve_tau_close(p) for rule, p in zip(rules, runs)]
-    calls = [_prepare(p, tau, p.solver.t_end_s, layout) for p, (tau, _) in zip(runs, rules)]
-    return [_trajectory(p, tau, rule, raw)
-            for p, (tau, rule), raw in zip(runs, rules, _run_calls(calls, batch))]
+        solved = _balance_each([runs[i] for i in to_balance], batch)
+        for i, rule in zip(to_balance, solved):
+            if isinstance(rule, SimulationError):
+                failures[i] = str(rule)
+            else:
+                rules[i] = rule
+    rules = [(rule or resolve_tau_close(p)) if i not in failures else (None, "balanced (failed)")
+             for i, (rule, p) in enumerate(zip(rules, runs))]
+    todo = [i for i in range(len(runs)) if i not in failures]
+    calls = [_prepare(runs[i], rules[i][0], runs[i].solver.t_end_s, layout) for i in todo]
+    raws = dict(zip(todo, _run_calls(calls, batch)))
+    return [_trajectory(p, *rules[i], raws[i]) if i in raws else _not_started(p, failures[i])
+            for i, p in enumerate(runs)]
+
+
+def _balance_each(runs: list[RunParams], batch: int) -> list[tuple[float, str] | SimulationError]:
+    """The balanced closing torque of each run, or the error that stopped its solve: one
+    failing run is solved again alone so that it does not take the others down with it."""
+    try:
+        return balanced_tau_close(runs, batch)
+    except SimulationError as err:
+        if len(runs) == 1:
+            return [err]
+        return [_balance_each([p], 0)[0] for p in runs]
+
+
+def _not_started(params: RunParams, failure: str) -> Trajectory:
+    """A run that failed before its main integration: its initial state is all it has; the
+    diagnostics there (torque, power, Carreau factors) were never computed, so NaN."""
+    y0 = initial_state(params)
+    columns = {"time_s": np.zeros(1)}
+    columns.update({name: y0[i: i + 1] for i, name in enumerate(STATE_NAMES)})
+    columns.update({name: np.full(1, np.nan) for name in DIAGNOSTICS})
+    columns["kinetic_energy_J"] = np.zeros(1)  # it starts at rest
+    columns["work_in_J"] = y0[WORK: WORK + 1]
+    columns["dissipated_J"] = y0[DISSIPATED: DISSIPATED + 1]
+    return Trajectory(params=params, tau_close_N_m=None, closing_rule="balanced (failed)",
+                      columns=columns, cycle_times_s=np.zeros(1), cycle_states=y0[None],
+                      samples=columns, status="failed", t_final_s=0.0, steps=0,
+                      failure=failure)
 
 
 def _up_to_final(saved: dict[str, np.ndarray], final: dict, t_final: float) -> dict:
@@ -353,7 +415,8 @@ def _trajectory(params: RunParams, tau_close_N_m, rule: str, raw) -> Trajectory:
         cycle_times_s=starts["ts"][reached],
         cycle_states=starts["ys"][reached],
         samples=_up_to_final(grid, final, t_final),
-        status="collided" if raw["collided"] else "ok",
+        status="failed" if raw["failure"] else "collided" if raw["collided"] else "ok",
         t_final_s=t_final,
         steps=raw["steps"],
+        failure=raw["failure"],
     )

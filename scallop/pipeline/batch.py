@@ -55,7 +55,8 @@ def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print) -> list
 
     Files are written by one background thread while the next point integrates (JAX, Arrow
     and Rerun release the GIL), which hides most of the ~25 ms of writing per point. A run
-    that collides is a result like any other; a solver or writing failure raises."""
+    that collides or that the solver cannot finish (status ``failed``, its reason in the
+    file's metadata) is a result like any other; a writing failure raises."""
     results = []
     with ThreadPoolExecutor(max_workers=1) as writer:
         pending = []
@@ -65,7 +66,8 @@ def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print) -> list
             metrics = run_metrics(traj)
             pending.append(writer.submit(_write, job, traj, metrics))
             log(f"{job.recording_id}: {metrics['status']}, displacement "
-                f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s")
+                f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s"
+                + (f"; {traj.failure}" if traj.failure else ""))
             results.append(metrics)
         for future in pending:
             future.result()  # re-raises a failed write

@@ -29,6 +29,7 @@ def sweep_table(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
         row["varied"] = ",".join(point["varied"])
         row["t_end_s"] = record["params"]["solver"]["t_end_s"]
         row.update({name: record["metrics"][name] for name in SWEEP_METRICS})
+        row["failure"] = record.get("failure")  # why a 'failed' run stopped, else None
         rows.append(row)
     return pd.DataFrame(rows)
 
