@@ -2,6 +2,8 @@
 
 import sys
 
+from scallop.pipeline.lifetime import stop_with_parent
+
 
 def main(depth, parquet_path, csv_path, html_path):
     from scallop.analysis.accessibility import accessibility_table, default_cases
@@ -14,5 +16,6 @@ def main(depth, parquet_path, csv_path, html_path):
 
 
 sys.stderr = open(snakemake.log[0], "w")
+stop_with_parent()  # no orphan job if Snakemake is killed (kill -9)
 main(snakemake.params.depth, snakemake.output.parquet, snakemake.output.csv,
      snakemake.output.html)

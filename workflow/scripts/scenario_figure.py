@@ -2,6 +2,8 @@
 
 import sys
 
+from scallop.pipeline.lifetime import stop_with_parent
+
 
 def main(trajectory, scenario, png):
     import pandas as pd
@@ -12,4 +14,5 @@ def main(trajectory, scenario, png):
 
 
 sys.stderr = open(snakemake.log[0], "w")
+stop_with_parent()  # no orphan job if Snakemake is killed (kill -9)
 main(snakemake.input[0], snakemake.wildcards.scenario, snakemake.output[0])

@@ -2,6 +2,8 @@
 
 import sys
 
+from scallop.pipeline.lifetime import stop_with_parent
+
 
 def main(table, swept, mode, sweep, png):
     import pandas as pd
@@ -14,5 +16,6 @@ def main(table, swept, mode, sweep, png):
 
 
 sys.stderr = open(snakemake.log[0], "w")
+stop_with_parent()  # no orphan job if Snakemake is killed (kill -9)
 main(snakemake.input[0], snakemake.params.swept, snakemake.params.mode,
      snakemake.wildcards.sweep, snakemake.output[0])
