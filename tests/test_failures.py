@@ -41,7 +41,8 @@ def test_balance_failure_names_its_stage_and_spares_the_other_runs():
     assert runs[1].closing_rule == "balanced" and runs[1].failure is None
     assert runs[1].tau_close_N_m == simulate(good).tau_close_N_m
     # nothing ran past the initial state
-    assert runs[0].time_s.tolist() == [0.0] and runs[0].columns["alpha_rad"][0] == bad.initial.alpha_rad
+    assert runs[0].time_s.tolist() == [0.0]
+    assert runs[0].columns["alpha_rad"][0] == bad.initial.alpha_rad
     try:
         runs[0].raise_for_status()
     except SimulationError as err:

@@ -23,7 +23,7 @@ from scallop.io.recording import (
     sample_counts,
     write_recording,
 )
-from scallop.io.trajectory import UNITS, read_record, write_trajectory
+from scallop.io.trajectory import UNITS, parameter_fields, read_record, write_trajectory
 
 
 def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
@@ -31,10 +31,19 @@ def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
     metrics = run_metrics(asymmetric_run)
     write_trajectory(path, asymmetric_run, metrics)
     table = pq.read_table(path)
-    assert table.column_names == list(UNITS)
+    parameters = [f.name for f in parameter_fields()]
+    assert table.column_names == list(UNITS) + parameters
     assert table.num_rows == 2001  # 20 Hz over 100 s, both ends included
-    for field in table.schema:
-        assert field.metadata[b"unit"].decode() == UNITS[field.name]
+    for name in UNITS:
+        assert table.schema.field(name).metadata[b"unit"].decode() == UNITS[name]
+    # every parameter is a constant column, typed; a closing rule is null
+    params = asymmetric_run.params
+    assert set(table.column("fluid_n").to_pylist()) == {params.fluid.n}
+    assert set(table.column("solver_max_steps").to_pylist()) == {params.solver.max_steps}
+    assert table.schema.field("drive_tau_close_N_m").type == "double"
+    assert table.column("drive_tau_close_N_m").null_count == (
+        table.num_rows if isinstance(params.drive.tau_close_N_m, str) else 0)
+    assert table.column("drive_alpha_min_rad").null_count == table.num_rows  # torque drive
     record = read_record(path)
     assert record["scallop_version"] == __version__
     assert record["status"] == "ok"
@@ -324,3 +333,27 @@ def test_cli_failed_run_writes_its_file_and_exits_1(tmp_path):
     record = read_record(out)
     assert record["status"] == "failed" and record["metrics"]["status"] == "failed"
     assert "balanced-torque solve" in record["failure"] and "max_steps = 10" in record["failure"]
+
+
+def test_damaged_files_are_named_and_set_aside(tmp_path, asymmetric_run):
+    from scallop.pipeline.integrity import damage, set_aside_damaged
+
+    good, cut = tmp_path / "good.parquet", tmp_path / "cut.parquet"
+    metrics = run_metrics(asymmetric_run)
+    write_trajectory(good, asymmetric_run, metrics)
+    write_trajectory(cut, asymmetric_run, metrics)
+    rrd = write_recording(tmp_path / "cut.rrd", asymmetric_run, application_id="a",
+                          recording_id="b")
+    for path in (cut, rrd):
+        data = path.read_bytes()
+        path.write_bytes(data[: len(data) // 2])
+    plain = tmp_path / "plain.parquet"  # a Parquet file, but not a run
+    pq.write_table(pq.read_table(good).drop_columns(["x_m"]).replace_schema_metadata(), plain)
+    assert damage(good) is None and damage(tmp_path / "missing.parquet") is None
+    assert all(damage(p) is not None for p in (cut, rrd, plain))
+    lines = []
+    moved = set_aside_damaged([good, cut, rrd, plain, tmp_path / "missing.parquet"], log=lines.append)
+    assert len(lines) == 3 and all(len(line.splitlines()) == 1 for line in lines)
+    assert [p.name for p in moved] == [".cut.parquet.damaged", ".cut.rrd.damaged",
+                                       ".plain.parquet.damaged"]
+    assert good.is_file() and not cut.exists() and not rrd.exists()

@@ -15,6 +15,7 @@ from pathlib import Path
 import duckdb
 import pandas as pd
 import polars as pl
+import pyarrow.compute as pc
 import pyarrow.parquet as pq
 import pytest
 import yaml
@@ -29,10 +30,11 @@ from workflow_runs import (
     tables,
 )
 
-from scallop.io.dataset import partition_types, runs_dataset
-from scallop.io.recording import ENTITIES, recording_ids, sample_counts
-from scallop.pipeline.sweeps import build_plan
+from scallop.io.dataset import HIVE_TYPES, runs_dataset
+from scallop.io.trajectory import parameter_fields, read_record
+from scallop.io.recording import ENTITIES, damage, recording_ids, sample_counts
 from scallop.scenarios import SCENARIOS
+from scallop.pipeline.sweeps import build_plan
 
 TINY = load_config("tiny_config.yaml")
 pytestmark = pytest.mark.slow
@@ -59,7 +61,11 @@ def test_dry_run_lists_the_expected_jobs(tmp_path):
     plan = build_plan(TINY)
     expected_chunks = {f"simulate_{c.name}": 1 for c in plan.chunks}
     assert {k: v for k, v in counts.items() if k.startswith("simulate_")} == expected_chunks
-    assert counts["sweep_table"] == counts["sweep_figure"] == len(TINY["sweeps"])
+    expected_records = {f"record_{c.name}": 1 for c in plan.recording_chunks}
+    assert {k: v for k, v in counts.items() if k.startswith("record_")} == expected_records
+    assert counts["sweep_table"] == len(TINY["sweeps"]) + 1  # and the scenarios' table
+    assert counts["sweep_figure"] == len(TINY["sweeps"])
+    assert counts["runs_index"] == 1
     assert counts["scenario_figure"] == len(TINY["scenarios"])
     assert counts["paper_scenarios"] == counts["accessibility"] == counts["all"] == 1
     assert not (workdir / "results").exists()
@@ -72,6 +78,10 @@ def test_complete_run_writes_every_output(complete):
         for point in points:
             assert (results / "runs" / point.path / "trajectory.parquet").is_file()
             assert (results / "recordings" / point.path / "trajectory.rrd").is_file()
+    assert (results / "runs.parquet").is_file()
+    for sweep in ["scenarios", *TINY["sweeps"]]:
+        for suffix in (".parquet", ".csv"):
+            assert (results / "tables" / f"{sweep}{suffix}").is_file()
     for sweep in TINY["sweeps"]:
         for suffix in (".parquet", ".csv"):
             assert (results / "tables" / f"{sweep}{suffix}").is_file()
@@ -91,20 +101,27 @@ def test_complete_run_writes_every_output(complete):
         assert html.count("<tr") == len(rows) + 1  # a header row and one row per record
     # one log per job
     assert len(list((complete / "logs/simulate").glob("*.log"))) == len(plan.chunks)
+    assert len(list((complete / "logs/record").glob("*.log"))) == len(plan.recording_chunks)
     # no temporary files left anywhere
     assert not [p for p in results.rglob("*") if p.name.endswith(".tmp")]
 
 
 def test_sweep_tables_hold_a_row_per_point(complete):
     plan = build_plan(TINY)
-    for sweep in TINY["sweeps"]:
+    parameters = [f.name for f in parameter_fields()]
+    for sweep, points in plan.sweeps.items():
         table = pd.read_parquet(complete / f"results/tables/{sweep}.parquet")
-        assert len(table) == len(plan.sweeps[sweep])
-        for column in ("n", "mu0_Pa_s", "displacement_m", "axial_displacement_m",
+        assert table["point"].tolist() == [p.id for p in points]
+        assert set(table["sweep"]) == {sweep}
+        for column in ("fluid_n", "fluid_mu0_Pa_s", "displacement_m", "axial_displacement_m",
                        "mean_speed_m_per_s", "axial_displacement_per_cycle_m", "alpha_range_rad",
-                       "energy_per_cycle_J", "status"):
+                       "energy_per_cycle_J", "status", "failure", *parameters):
             assert column in table.columns
-        assert set(table["status"]) <= {"ok", "collided"}
+        assert table["fluid_n"].dtype == float and table["solver_max_steps"].dtype == "Int64"
+        assert table["fluid_n"].tolist() == [p.params.fluid.n for p in points]
+        assert set(table["status"]) <= {"ok", "collided"} and table["failure"].isna().all()
+    index = pd.read_parquet(complete / "results/runs.parquet")
+    assert len(index) == sum(len(p) for p in plan.sweeps.values())
     # the product grid holds the low-viscosity point that opens through: a result, not a crash
     product = pd.read_parquet(complete / "results/tables/n_x_mu0.parquet")
     assert "collided" in set(product["status"])
@@ -113,26 +130,43 @@ def test_sweep_tables_hold_a_row_per_point(complete):
     assert claims["holds"].dtype == bool
 
 
-def test_runs_tree_is_one_dataset_with_typed_partitions(complete):
-    runs = complete / "results/runs"
-    n_points = sum(len(p) for p in build_plan(TINY).sweeps.values())
+def reader_counts(results: Path) -> dict[str, int]:
+    """Rows of the runs tree as each recipe of the README reads it, after checking that the
+    parameter columns come typed (every file has them all)."""
+    runs = results / "runs"
+    frame = pd.read_parquet(runs)  # pandas
+    assert frame["fluid_n"].dtype == float and frame["geometry_length_1_m"].notna().all()
+    lazy = pl.scan_parquet(str(runs / "**/*.parquet"), hive_partitioning=True)  # polars
+    polars = lazy.collect()
+    assert polars.schema["fluid_n"] == pl.Float64 and polars.schema["point"] == pl.String
+    sql = duckdb.sql(f"SELECT sweep, point, fluid_n, count(*) AS rows FROM read_parquet("
+                     f"'{runs}/**/*.parquet', hive_partitioning = true, "
+                     f"hive_types = {HIVE_TYPES}) GROUP BY ALL").df()  # duckdb
+    assert sql["fluid_n"].dtype == float
+    arrow = runs_dataset(runs).to_table()  # pyarrow, the current points only
+    assert arrow.schema.field("fluid_n").type == "double"
+    assert arrow.schema.field("sweep").type == "string"
+    return {"pandas": len(frame), "polars": polars.height, "duckdb": int(sql["rows"].sum()),
+            "duckdb_points": len(sql), "pyarrow": arrow.num_rows,
+            "pyarrow_points": len(set(zip(arrow.column("sweep").to_pylist(),
+                                          arrow.column("point").to_pylist())))}
+
+
+def test_every_reader_recipe_reads_the_runs_tree(complete):
+    plan = build_plan(TINY)
+    n_points = sum(len(p) for p in plan.sweeps.values())
+    counts = reader_counts(complete / "results")
+    assert counts["duckdb_points"] == counts["pyarrow_points"] == n_points
+    assert len({counts[k] for k in ("pandas", "polars", "duckdb", "pyarrow")}) == 1
+    arrow = runs_dataset(complete / "results/runs").to_table()
+    assert set(arrow.column("sweep").to_pylist()) == {"scenarios", *TINY["sweeps"]}
     solver = TINY["base"]["solver"]
     rows_per_run = int(solver["t_end_s"] * solver["output_rate_Hz"]) + 1
-    arrow = runs_dataset(runs).to_table()
-    assert arrow.schema.field("n").type == "double"
-    assert arrow.schema.field("mu0_Pa_s").type == "double"
-    assert arrow.schema.field("sweep").type == "string"
-    assert set(arrow.column("sweep").to_pylist()) == {"scenarios", *TINY["sweeps"]}
-    complete_runs = arrow.num_rows
-    frame = pl.scan_parquet(str(runs / "**/*.parquet"), hive_partitioning=True).collect()
-    assert frame.schema["n"] == pl.Float64 and frame.schema["mu0_Pa_s"] == pl.Float64
-    assert frame.height == complete_runs
-    sql = duckdb.sql(f"SELECT sweep, scenario, n, mu0_Pa_s, count(*) AS rows FROM read_parquet("
-                     f"'{runs}/**/*.parquet', hive_partitioning = true, "
-                     f"hive_types = {partition_types(runs)}) GROUP BY ALL").df()
-    assert sql["n"].dtype == float and sql["rows"].sum() == complete_runs
-    assert len(sql) == n_points
-    assert sql["rows"].max() == rows_per_run  # collided runs stop early, the others are full
+    rows = arrow.group_by(["sweep", "point"]).aggregate([("time_s", "count")])
+    assert max(rows.column("time_s_count").to_pylist()) == rows_per_run  # collided runs stop early
+    # the scenario pseudo-sweep reads like any other
+    scenarios = arrow.filter(pc.equal(arrow.column("sweep"), "scenarios"))
+    assert set(scenarios.column("scenario").to_pylist()) == set(TINY["scenarios"])
 
 
 def test_recordings_read_back(complete):
@@ -157,7 +191,8 @@ def test_changing_one_value_reruns_only_what_it_affects(complete, tmp_path):
     config["sweeps"]["n"]["grid"]["fluid.n"] = [0.3, 0.9]
     make_workdir(workdir, config)
     counts = job_counts(snakemake(workdir, "-n").stdout)
-    assert counts == {"simulate_n_000": 1, "sweep_table": 1, "sweep_figure": 1, "all": 1}
+    assert counts == {"simulate_n_000": 1, "record_n_000": 1, "sweep_table": 1,
+                      "sweep_figure": 1, "runs_index": 1, "all": 1}
 
 
 @pytest.mark.parametrize("change, needle", [
@@ -192,20 +227,166 @@ def test_two_runs_give_identical_tables(complete, tmp_path):
     assert tables(again) == tables(complete)
 
 
-def test_interrupted_run_resumes_to_the_same_tables(complete, tmp_path):
+def session_jobs(session: int) -> list[str]:
+    """Command lines of the live processes of a session (zombies are dead)."""
+    jobs = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            cmdline = (stat.parent / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        if int(fields[3]) == session and fields[0] != "Z":
+            jobs.append(cmdline)
+    return jobs
+
+
+def test_snakemake_killed_hard_takes_its_jobs_along_and_resumes(complete, tmp_path):
     workdir = make_workdir(tmp_path / "interrupted", TINY)
     cmd = [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "-d", str(workdir), "-c1"]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             cwd=workdir, start_new_session=True)
     runs = workdir / "results/runs"
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and len(list(runs.rglob("*.parquet"))) < 2:
-        time.sleep(0.2)
-    os.killpg(proc.pid, signal.SIGKILL)  # a crash, not a polite stop
+    deadline = time.monotonic() + 180
+    # wait for a simulation job to start once some results are written
+    def simulating() -> bool:
+        return any("simulate_chunk" in c for c in session_jobs(proc.pid))
+
+    while time.monotonic() < deadline and not (list(runs.rglob("*.parquet")) and simulating()):
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)  # the Snakemake process only, a crash
     proc.wait()
+    # its running job ends with it (a fresh simulation job alone takes longer than this)
+    stop = time.monotonic() + 3
+    while time.monotonic() < stop and session_jobs(proc.pid):
+        time.sleep(0.05)
+    assert session_jobs(proc.pid) == []
     done_before = len(list(runs.rglob("*.parquet")))
     assert 0 < done_before < sum(len(p) for p in build_plan(TINY).sweeps.values())
     assert not (workdir / "results/tables/paper_scenarios.csv").exists()
     snakemake(workdir, "--unlock")  # a killed Snakemake leaves its lock, as after a power cut
     snakemake(workdir)
     assert tables(workdir) == tables(complete)
+
+
+def with_config(workdir: Path, change) -> Path:
+    """Rewrite the work folder's config through ``change(config)``."""
+    config = yaml.safe_load((workdir / "config/config.yaml").read_text())
+    change(config)
+    return make_workdir(workdir, config)
+
+
+def test_failed_point_is_a_result_and_spares_its_chunk(complete, tmp_path):
+    workdir = with_config(copy_of(complete, tmp_path), lambda c: c["scenarios"].update(
+        stiff={"drive.opening_fraction": 0.75, "solver.max_steps": 10}))
+    snakemake(workdir)
+    plan = build_plan(yaml.safe_load((workdir / "config/config.yaml").read_text()))
+    [stiff] = [p for p in plan.sweeps["scenarios"] if p.scenario == "stiff"]
+    record = read_record(workdir / "results/runs" / stiff.path / "trajectory.parquet")
+    assert record["status"] == "failed" and record["failure"].startswith("balanced-torque solve")
+    table = pd.read_parquet(workdir / "results/tables/scenarios.parquet").set_index("scenario")
+    assert table.loc["stiff", "status"] == "failed"
+    assert "max_steps = 10" in table.loc["stiff", "failure"]
+    assert set(table.drop(index="stiff")["status"]) == {"ok"}
+    # the chunk's other points and every other table are as before
+    chunk = next(c for c in plan.chunks if stiff in c.points)
+    assert len(chunk.points) > 1
+    before, after = checksums(complete), checksums(workdir)
+    for point in chunk.points:
+        if point is not stiff:
+            name = f"results/runs/{point.path}/trajectory.parquet"
+            assert after[name][0] == before[name][0]
+    assert {k: v for k, v in tables(workdir).items() if k != "scenarios.csv"} == \
+        {k: v for k, v in tables(complete).items() if k != "scenarios.csv"}
+    assert (workdir / "results/figures/scenario_stiff.png").is_file()
+
+
+def test_added_sweep_reruns_nothing_else_and_every_reader_follows(complete, tmp_path):
+    workdir = copy_of(complete, tmp_path)
+    before = checksums(workdir)
+    counts_before = reader_counts(workdir / "results")
+    with_config(workdir, lambda c: c["sweeps"].update(length={
+        "scenario": "asymmetric", "grid": {"geometry.length_1_m": [0.6e-3, 1.0e-3]}}))
+    jobs = job_counts(snakemake(workdir, "-n").stdout)
+    assert jobs == {"simulate_length_000": 1, "record_length_000": 1, "sweep_table": 1,
+                    "sweep_figure": 1, "runs_index": 1, "all": 1}
+    snakemake(workdir)
+    after = checksums(workdir)
+    for name in before:  # every earlier point's files are untouched
+        if name.startswith(("results/runs/", "results/recordings/")):
+            assert after[name] == before[name], name
+    counts = reader_counts(workdir / "results")
+    rows_added = counts["pyarrow"] - counts_before["pyarrow"]
+    assert counts["pyarrow_points"] == counts_before["pyarrow_points"] + 2 and rows_added > 0
+    assert len({counts[k] for k in ("pandas", "polars", "duckdb", "pyarrow")}) == 1
+    length = pd.read_parquet(workdir / "results/tables/length.parquet")
+    assert length["geometry_length_1_m"].tolist() == [0.6e-3, 1.0e-3]
+
+    # removed again: nothing is simulated, the pyarrow reader drops its points at once, and
+    # prune deletes its files so that the glob readers agree
+    with_config(workdir, lambda c: c["sweeps"].pop("length"))
+    assert job_counts(snakemake(workdir, "-n").stdout) == {"runs_index": 1, "all": 1}
+    snakemake(workdir)
+    assert runs_dataset(workdir / "results/runs").count_rows() == counts_before["pyarrow"]
+    pruned = snakemake(workdir, "prune")
+    assert "sweep=length" in pruned.stdout + pruned.stderr
+    assert not (workdir / "results/runs/sweep=length").exists()
+    assert not (workdir / "results/tables/length.csv").exists()
+    assert reader_counts(workdir / "results") == counts_before
+    assert "Nothing to be done" in snakemake(workdir, "-n").stdout
+
+
+def half(path: Path) -> None:
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+
+
+def test_corrupt_trajectory_is_named_and_made_again(complete, tmp_path):
+    workdir = copy_of(complete, tmp_path)
+    point = build_plan(TINY).sweeps["n"][1]
+    target = workdir / "results/runs" / point.path / "trajectory.parquet"
+    half(target)
+    proc = snakemake(workdir)
+    lines = [line for line in proc.stderr.splitlines() if "damaged" in line]
+    assert len(lines) == 1 and str(target.relative_to(workdir)) in lines[0], proc.stderr[-2000:]
+    aside = target.with_name(".trajectory.parquet.damaged")  # kept aside, hidden from readers
+    assert aside.stat().st_size == target.stat().st_size // 2
+    aside.unlink()
+    before, after = checksums(complete), checksums(workdir)
+    assert {k: v[0] for k, v in after.items() if k.startswith("results/runs/")} == \
+        {k: v[0] for k, v in before.items() if k.startswith("results/runs/")}
+    assert tables(workdir) == tables(complete)
+    assert "Nothing to be done" in snakemake(workdir, "-n").stdout
+
+
+def test_corrupt_recording_is_named_and_made_again(complete, tmp_path):
+    workdir = copy_of(complete, tmp_path)
+    point = build_plan(TINY).sweeps["n_x_mu0"][0]
+    target = workdir / "results/recordings" / point.path / "trajectory.rrd"
+    half(target)
+    assert damage(target) is not None
+    before = checksums(workdir)
+    proc = snakemake(workdir)
+    lines = [line for line in proc.stderr.splitlines() if "damaged" in line]
+    assert len(lines) == 1 and str(target.relative_to(workdir)) in lines[0], proc.stderr[-2000:]
+    assert damage(target) is None
+    target.with_name(".trajectory.rrd.damaged").unlink()
+    rows = pq.read_metadata(workdir / "results/runs" / point.path / "trajectory.parquet").num_rows
+    assert set(sample_counts(target).values()) == {rows}
+    after = checksums(workdir)
+    # no trajectory is simulated again for a recording
+    assert {k: v for k, v in after.items() if k.startswith("results/runs/")} == \
+        {k: v for k, v in before.items() if k.startswith("results/runs/")}
+
+
+def test_chunk_size_and_recordings_do_not_resimulate(complete, tmp_path):
+    workdir = with_config(copy_of(complete, tmp_path), lambda c: c.update(chunk_size=2))
+    assert "Nothing to be done" in snakemake(workdir, "-n").stdout
+    with_config(workdir, lambda c: c.update(recordings=False))
+    assert "Nothing to be done" in snakemake(workdir, "-n").stdout
+    shutil.rmtree(workdir / "results/recordings")
+    with_config(workdir, lambda c: c.update(recordings=True))
+    jobs = job_counts(snakemake(workdir, "-n").stdout)
+    assert not [rule for rule in jobs if rule.startswith("simulate_")]
+    assert sum(n for rule, n in jobs.items() if rule.startswith("record_")) == \
+        len(build_plan(TINY).recording_chunks)

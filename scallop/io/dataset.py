@@ -1,4 +1,12 @@
-"""The runs tree read as one table: typed partition columns for pyarrow and duckdb."""
+"""The runs tree read as one table.
+
+``results/runs/sweep=<name>/point=<id>/trajectory.parquet``: every file has the same columns
+(the saved rows, then one constant column per parameter), and the two hive keys are strings.
+The tree can hold runs of points no longer in the config (until ``snakemake prune``);
+``runs_dataset`` reads only the points of the runs index (``results/runs.parquet``, one row
+per current point, written by the workflow), the glob recipes of polars and duckdb read every
+file there is.
+"""
 
 from __future__ import annotations
 
@@ -7,47 +15,41 @@ from pathlib import Path
 
 import pyarrow as pa
 
-
-def _run_files(root: str | os.PathLike) -> list[Path]:
-    files = sorted(Path(root).rglob("*.parquet"))
-    if not files:
-        raise FileNotFoundError(f"no Parquet files under {root}")
-    return files
+#: The hive keys of the runs tree, both strings (duckdb's ``hive_types`` takes these names).
+HIVE_TYPES = {"sweep": "VARCHAR", "point": "VARCHAR"}
+TRAJECTORY_NAME = "trajectory.parquet"
 
 
-def partition_types(root: str | os.PathLike, files: list[Path] | None = None) -> dict[str, str]:
-    """The hive partition columns of the runs tree and their types, in path order:
-    'VARCHAR' for ``sweep``, ``scenario`` and non-numeric values, else 'DOUBLE' (the names
-    duckdb's ``hive_types`` takes)."""
-    values: dict[str, set[str]] = {}
-    for file in files if files is not None else _run_files(root):
-        for part in file.relative_to(root).parts[:-1]:
-            key, _, value = part.partition("=")
-            values.setdefault(key, set()).add(value)
-
-    return {key: "DOUBLE" if key not in ("sweep", "scenario") and all(map(_is_number, texts))
-            else "VARCHAR" for key, texts in values.items()}
+def default_index(root: str | os.PathLike) -> Path:
+    """The runs index beside the runs tree: ``results/runs`` -> ``results/runs.parquet``."""
+    root = Path(root)
+    return root.with_name(f"{root.name}.parquet")
 
 
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+def current_files(root: str | os.PathLike, index: str | os.PathLike | None = None) -> list[Path]:
+    """The trajectory files of the points in the runs index, in its order."""
+    import pyarrow.parquet as pq
+
+    index = Path(index) if index is not None else default_index(root)
+    if not index.is_file():
+        raise FileNotFoundError(f"no runs index {index}: run the workflow (snakemake) first")
+    rows = pq.read_table(index, columns=["sweep", "point"]).to_pylist()
+    return [Path(root) / f"sweep={r['sweep']}" / f"point={r['point']}" / TRAJECTORY_NAME
+            for r in rows]
 
 
-def runs_dataset(root: str | os.PathLike):
-    """The runs tree (``results/runs``) as one pyarrow dataset with typed partition columns
-    (pyarrow alone would read the swept parameters as strings). polars infers the same types
-    from the paths: ``pl.scan_parquet("results/runs/**/*.parquet", hive_partitioning=True)``;
-    duckdb needs them spelt out: ``read_parquet('results/runs/**/*.parquet',
-    hive_partitioning = true, hive_types = partition_types('results/runs'))``."""
+def runs_dataset(root: str | os.PathLike = "results/runs",
+                 index: str | os.PathLike | None = None, current_only: bool = True):
+    """The runs tree as one pyarrow dataset, with ``sweep`` and ``point`` columns from the
+    folders. By default only the points of the runs index (``index``, default
+    ``<root>.parquet``); ``current_only=False`` reads every trajectory file in the tree."""
     import pyarrow.dataset as ds
 
-    files = _run_files(root)
-    arrow = {"DOUBLE": pa.float64(), "VARCHAR": pa.string()}
-    schema = pa.schema([(k, arrow[t]) for k, t in partition_types(root, files).items()])
+    files = (current_files(root, index) if current_only
+             else sorted(Path(root).glob(f"sweep=*/point=*/{TRAJECTORY_NAME}")))
+    if not files:
+        raise FileNotFoundError(f"no trajectory files under {root}")
+    schema = pa.schema([(key, pa.string()) for key in HIVE_TYPES])
     return ds.dataset([str(f) for f in files], format="parquet",
                       partitioning=ds.partitioning(schema, flavor="hive"),
                       partition_base_dir=str(root))

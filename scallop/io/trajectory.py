@@ -2,14 +2,16 @@
 
 Rows are the saved instants; the schema metadata key ``scallop`` holds JSON with the run's
 parameters, metrics, status and the package version. Each column also carries its unit in
-the field metadata key ``unit``.
+the field metadata key ``unit``. Every parameter is also a constant column, ``fluid.n`` as
+``fluid_n``, with the same columns and types in every file (keys of the other drive kinds are
+null), so that a folder of runs reads as one table; a run of a sweep adds ``scenario``.
 """
 
 from __future__ import annotations
 
 import json
 import os
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -28,6 +30,36 @@ UNITS = {
     "dissipation_W": "W", "kinetic_energy_J": "J", "carreau_factor_min": "1 (dimensionless)",
     "carreau_factor_max": "1 (dimensionless)", "work_in_J": "J", "dissipated_J": "J",
 }
+
+
+def parameter_fields() -> list[pa.Field]:
+    """One typed column per parameter of every section (all drive kinds), in section order:
+    floats as float64, integers as int64, names (``drive.kind``, ``solver.method``) as strings;
+    a closing torque given as a rule ('balanced', ...) is null (the rule is in the record)."""
+    import dataclasses
+
+    from ..params import DRIVES, RunParams
+
+    arrow = {"float": pa.float64(), "int": pa.int64(), "closing": pa.float64()}
+    fields: dict[str, pa.Field] = {}
+    for section in RunParams.SECTIONS:
+        classes = DRIVES.values() if section == "drive" else [type(getattr(RunParams(), section))]
+        for cls in classes:
+            for f in dataclasses.fields(cls):
+                name = f"{section}_{f.name}"
+                kind = "str" if f.name == "kind" else cls._NON_FLOAT.get(f.name, "float")
+                fields.setdefault(name, pa.field(name, arrow.get(kind, pa.string()),
+                                                 metadata={"parameter": f"{section}.{f.name}"}))
+    return list(fields.values())
+
+
+def parameter_values(params: dict) -> dict[str, object]:
+    """``RunParams.to_dict()`` flattened to the columns of ``parameter_fields`` (None where
+    the run has no such parameter or gives a rule instead of a number)."""
+    flat = {f"{section}_{key}": value for section, values in params.items()
+            for key, value in values.items()}
+    return {f.name: None if pa.types.is_floating(f.type) and isinstance(flat.get(f.name), str)
+            else flat.get(f.name) for f in parameter_fields()}
 
 
 def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> dict:
@@ -50,9 +82,17 @@ def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> di
 
 def trajectory_table(traj: Trajectory, metrics: dict, point: dict | None = None) -> pa.Table:
     fields = [pa.field(name, pa.float64(), metadata={"unit": UNITS[name]}) for name in UNITS]
+    rows = traj.columns["time_s"].size
+    columns = {name: traj.columns[name] for name in UNITS}
+    constants = parameter_values(traj.params.to_dict())
+    if point is not None:
+        fields.append(pa.field("scenario", pa.string()))
+        constants["scenario"] = point["scenario"]
+    fields += parameter_fields()
+    columns.update({name: [value] * rows for name, value in constants.items()})
     record = json.dumps(run_record(traj, metrics, point))
     schema = pa.schema(fields, metadata={METADATA_KEY: record})
-    return pa.Table.from_pydict({name: traj.columns[name] for name in UNITS}, schema=schema)
+    return pa.Table.from_pydict(columns, schema=schema)
 
 
 def write_trajectory(path: str | os.PathLike, traj: Trajectory, metrics: dict,
@@ -61,6 +101,38 @@ def write_trajectory(path: str | os.PathLike, traj: Trajectory, metrics: dict,
     table = trajectory_table(traj, metrics, point)
     with atomic_path(path) as tmp:
         pq.write_table(table, tmp, compression="zstd")
+
+
+class SavedRun(NamedTuple):
+    """A trajectory read back: its columns and parameters (what a recording is made of)."""
+
+    columns: dict
+    params: object  #: RunParams
+    record: dict
+
+
+def read_saved(path: str | os.PathLike) -> SavedRun:
+    """The saved rows (numpy arrays, units in the names), parameters and record of a file."""
+    from ..params import RunParams
+
+    table = pq.read_table(path, columns=list(UNITS))
+    record = read_record(path)
+    columns = {name: table.column(name).to_numpy() for name in UNITS}
+    return SavedRun(columns, RunParams.from_dict(record["params"]), record)
+
+
+def damage(path: str | os.PathLike) -> str | None:
+    """Why the file at ``path`` is not a readable scallop trajectory, or None if it is.
+
+    Cheap: reads the Parquet footer and the record only (a file cut short has no footer)."""
+    try:
+        rows = pq.read_metadata(path).num_rows
+        record = read_record(path)
+    except (OSError, ValueError, pa.ArrowException) as err:  # ArrowInvalid is a ValueError
+        return f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
+    if not rows or "status" not in record:
+        return "no rows or no run status"
+    return None
 
 
 def read_record(path: str | os.PathLike) -> dict:

@@ -90,7 +90,7 @@ def runs_label(t_end_s) -> str:
 
 
 def _mark_collisions(ax, rows: pd.DataFrame, column: str, metric: str) -> None:
-    """Collided runs: a red cross at their value where they have one, else on the axis."""
+    """Collided or failed runs: a red cross at their value where they have one, else on the axis."""
     if len(rows):
         values = rows[metric].fillna(0.0) * 1e6
-        ax.plot(rows[column], values, "rx", label="collided")
+        ax.plot(rows[column], values, "rx", label="collided or failed")

@@ -2,16 +2,20 @@
 
 A sweep is a base scenario plus grids over dotted parameters (``fluid.n``, ``drive.period_s``,
 ``geometry.length_1_m`` ...), expanded one factor at a time (each grid varied alone around the
-scenario, duplicates dropped) or as a full product. Every point gets a hive-style path
-``sweep=<name>/scenario=<name>/<key>=<value>/...`` whose keys are the same for every point of the
-config (the union of all swept keys), so the whole results tree reads as one dataset with the
-same partition columns. Points are grouped in chunks of a few per job, in a fixed order, so
-that changing one grid value changes one chunk only.
+scenario, duplicates dropped) or as a full product.
+
+Every point lives in ``sweep=<name>/point=<id>/``, where the id is the point's scenario name
+and a short hash of its full parameters: a point's files depend on that point only, so adding,
+removing or changing a sweep never moves the files of another point. The parameters themselves
+are columns of each file and of the sweep's table. Points are grouped in chunks of a few per
+job, in a fixed order, so that changing one grid value changes one chunk only.
 """
 
 from __future__ import annotations
 
+import hashlib
 import itertools
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -23,7 +27,12 @@ from ..scenarios import scenario_params
 MODES = ("one_at_a_time", "product")
 #: Defaults of the workflow config's top-level keys (workflow/schemas/config.schema.yaml).
 DEFAULT_CHUNK_SIZE = 8
+#: Points per recording job: fixed, so that changing chunk_size leaves the recordings alone.
+RECORDING_CHUNK_SIZE = 8
 RUNS_DIR, RECORDINGS_DIR = "results/runs", "results/recordings"
+#: One row per point of the config, every sweep (the concatenated sweep tables): what
+#: ``scallop.io.dataset.runs_dataset`` reads as the list of current points.
+RUNS_INDEX = "results/runs.parquet"
 #: The pseudo-sweep that runs every named scenario once.
 SCENARIO_SWEEP = "scenarios"
 
@@ -34,23 +43,35 @@ class Point:
 
     sweep: str
     scenario: str
-    partition: tuple[tuple[str, Any], ...]  #: (key, value) in path order, sweep and scenario first
     params: RunParams
     varied: tuple[str, ...] = ()  #: dotted keys this point changes from its scenario
 
     @property
-    def path(self) -> str:
-        """Hive-style relative folder, e.g. ``sweep=n/scenario=asymmetric/n=0.2/...``."""
-        return "/".join(f"{key}={format_value(value)}" for key, value in self.partition)
+    def id(self) -> str:
+        """``<scenario>-<hash>``: stable while the point's parameters stay the same."""
+        return point_id(self.scenario, self.params)
 
     @property
-    def values(self) -> dict[str, Any]:
-        return dict(self.partition)
+    def path(self) -> str:
+        """Hive-style relative folder, ``sweep=<name>/point=<id>``."""
+        return f"sweep={self.sweep}/point={self.id}"
 
     def describe(self) -> dict[str, Any]:
         """What is stored with the run's trajectory about its place in the sweep."""
-        return {"sweep": self.sweep, "scenario": self.scenario, "path": self.path,
-                "partition": self.values, "varied": list(self.varied)}
+        return {"sweep": self.sweep, "point": self.id, "scenario": self.scenario,
+                "path": self.path, "varied": list(self.varied)}
+
+
+#: Hex digits of the parameter hash in a point id: 40 bits, so a collision among even 10^4
+#: points of one sweep has odds of about 5e-5.
+ID_HASH_DIGITS = 10
+
+
+def point_id(scenario: str, params: RunParams) -> str:
+    """The scenario name (readable) and a hash of every parameter (canonical JSON, keys
+    sorted, floats as their shortest round-tripping text)."""
+    text = json.dumps(params.to_dict(), sort_keys=True, separators=(",", ":"))
+    return f"{scenario}-{hashlib.sha256(text.encode()).hexdigest()[:ID_HASH_DIGITS]}"
 
 
 def trajectory_file(point: Point) -> str:
@@ -69,6 +90,12 @@ def application_id(sweep: str) -> str:
     return f"scallop-{sweep}"
 
 
+def column_name(dotted: str) -> str:
+    """``'fluid.mu0_Pa_s'`` -> ``'fluid_mu0_Pa_s'``: the column of a parameter in the
+    trajectory files and the tables."""
+    return dotted.replace(".", "_")
+
+
 @dataclass(frozen=True)
 class Chunk:
     """A few points of one sweep, simulated by one job."""
@@ -76,6 +103,7 @@ class Chunk:
     sweep: str
     index: int
     points: tuple[Point, ...]
+    kind: str = "simulate"  #: or "record"
 
     @property
     def name(self) -> str:
@@ -84,27 +112,17 @@ class Chunk:
 
 @dataclass(frozen=True)
 class Plan:
-    """Everything the workflow runs: points by sweep, chunks, and the partition keys."""
+    """Everything the workflow runs: points by sweep and the chunks of work."""
 
-    partition_keys: tuple[str, ...]  #: after sweep and scenario
     sweeps: dict[str, tuple[Point, ...]]  #: sweep name -> its points, scenarios first
     swept: dict[str, tuple[str, ...]]  #: sweep name -> its dotted grid keys
     modes: dict[str, str]  #: sweep name -> one_at_a_time or product
-    chunks: tuple[Chunk, ...]
+    chunks: tuple[Chunk, ...]  #: simulation jobs, chunk_size points each
+    recording_chunks: tuple[Chunk, ...]  #: recording jobs, RECORDING_CHUNK_SIZE points each
 
-
-def format_value(value: Any) -> str:
-    """Canonical text of a partition value: shortest round-tripping float, else str."""
-    if value is None or isinstance(value, bool):
-        return str(value).lower()
-    if isinstance(value, (int, float)):
-        return repr(float(value))
-    return str(value)
-
-
-def partition_name(dotted: str) -> str:
-    """``'fluid.mu0_Pa_s'`` -> ``'mu0_Pa_s'``: the column name of a swept parameter."""
-    return dotted.rsplit(".", 1)[-1]
+    def points_by_path(self) -> dict[str, Point]:
+        """Every point by its relative folder."""
+        return {p.path: p for points in self.sweeps.values() for p in points}
 
 
 def expand_grid(grid: Mapping[str, list], mode: str) -> list[dict[str, Any]]:
@@ -128,20 +146,14 @@ def _dedupe(points: list[Point]) -> list[Point]:
     return out
 
 
-def _value(tree: Mapping[str, Mapping[str, Any]], dotted: str) -> Any:
-    """The parameter's value in ``RunParams.to_dict()`` form, or None where the run has no
-    such parameter (a key of the prescribed drive in a run with the torque drive, say)."""
-    section, name = dotted.split(".")
-    return tree.get(section, {}).get(name)
-
-
-def split_chunks(sweep: str, points: tuple[Point, ...], chunk_size: int) -> list[Chunk]:
+def split_chunks(sweep: str, points: tuple[Point, ...], chunk_size: int,
+                 kind: str = "simulate") -> list[Chunk]:
     """Consecutive chunks of at most ``chunk_size`` points, as equal in size as possible
     (9 points in chunks of 8 make 5 + 4, not 8 + 1). Membership depends only on the points'
     order and count, so changing one grid value changes one chunk."""
     count = math.ceil(len(points) / chunk_size)
     bounds = [round(i * len(points) / count) for i in range(count + 1)]
-    return [Chunk(sweep, i, points[bounds[i]:bounds[i + 1]]) for i in range(count)]
+    return [Chunk(sweep, i, points[bounds[i]:bounds[i + 1]], kind) for i in range(count)]
 
 
 def build_plan(config: Mapping[str, Any]) -> Plan:
@@ -157,22 +169,9 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
                              "is reserved for the runs of the named scenarios")
 
     swept = {name: tuple(sweep.get("grid") or {}) for name, sweep in sweeps_cfg.items()}
-    keys: list[str] = []
-    for name, dotted_keys in swept.items():
-        for dotted in dotted_keys:
-            column = partition_name(dotted)
-            owner = next((k for k in keys if partition_name(k) == column), None)
-            if owner is not None and owner != dotted:
-                raise ParameterError(f"sweeps.{name}.grid.{dotted}", dotted,
-                                     f"has the same column name '{column}' as {owner}")
-            if owner is None:
-                keys.append(dotted)
 
     def point(sweep: str, scenario: str, params: RunParams, varied=()) -> Point:
-        tree = params.to_dict()
-        partition = (("sweep", sweep), ("scenario", scenario),
-                     *((partition_name(k), _value(tree, k)) for k in keys))
-        return Point(sweep, scenario, partition, params, tuple(varied))
+        return Point(sweep, scenario, params, tuple(varied))
 
     def checked(where: str, make):
         try:
@@ -215,6 +214,8 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
 
     chunks = tuple(chunk for name, points in sweeps.items()
                    for chunk in split_chunks(name, points, chunk_size))
+    recording_chunks = tuple(chunk for name, points in sweeps.items()
+                             for chunk in split_chunks(name, points, RECORDING_CHUNK_SIZE, "record"))
     swept[SCENARIO_SWEEP] = ()
-    return Plan(tuple(partition_name(k) for k in keys), sweeps, swept, modes, chunks)
+    return Plan(sweeps, swept, modes, chunks, recording_chunks)
 

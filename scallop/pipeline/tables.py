@@ -15,23 +15,42 @@ SWEEP_METRICS = (
     "status", "t_final_s", "displacement_m", "axial_displacement_m", "mean_speed_m_per_s",
     "axial_displacement_per_cycle_m", "settled_speed_m_per_s", "settled_cycles", "alpha_min_rad",
     "alpha_max_rad", "alpha_range_rad", "energy_per_cycle_J", "tau_close_N_m", "theta_drift_rad",
-    "power_balance_residual",
+    "power_balance_residual", "closing_rule",
 )
+#: The columns that say which point a row is, before its parameters and metrics.
+POINT_COLUMNS = ("sweep", "point", "scenario", "varied")
+
+
+def _parameter_dtypes() -> dict[str, str]:
+    """pandas dtypes of the parameter columns, so that a column null in every row of one
+    sweep (a key of another drive kind) keeps its type and the tables concatenate."""
+    import pyarrow as pa
+
+    from ..io.trajectory import parameter_fields
+
+    return {f.name: "float64" if pa.types.is_floating(f.type) else
+            "Int64" if pa.types.is_integer(f.type) else "string" for f in parameter_fields()}
 
 
 def sweep_table(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
     """One row per run record (``scallop.io.read_record``) of a sweep, in the order given:
-    the point's partition values (its parameters), what it varied, then its metrics."""
+    the point (sweep, id, scenario, what it varied), every parameter (``fluid_n``, ...),
+    then its metrics and, for a failed run, why it failed. It is the sweep's index: the
+    point's files are ``sweep=<sweep>/point=<point>/`` under the runs and recordings roots."""
+    from ..io.trajectory import parameter_values
+
     rows = []
     for record in records:
         point = record["point"]
-        row = dict(point["partition"])
+        row = {key: point[key] for key in POINT_COLUMNS[:-1]}
         row["varied"] = ",".join(point["varied"])
-        row["t_end_s"] = record["params"]["solver"]["t_end_s"]
+        row.update(parameter_values(record["params"]))
         row.update({name: record["metrics"][name] for name in SWEEP_METRICS})
         row["failure"] = record.get("failure")  # why a 'failed' run stopped, else None
         rows.append(row)
-    return pd.DataFrame(rows)
+    columns = [*POINT_COLUMNS, *_parameter_dtypes(), *SWEEP_METRICS, "failure"]
+    table = pd.DataFrame(rows, columns=columns).astype(_parameter_dtypes())
+    return table.astype({"failure": "string"})
 
 
 def paper_claims(metrics: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:

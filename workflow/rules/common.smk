@@ -1,17 +1,19 @@
 # Config validation first, then the plan of runs and the small input functions.
+import sys
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
 from scallop.params import ParameterError
 from scallop.pipeline.config import check_config, check_config_file, load_schema
+from scallop.pipeline.integrity import prune, set_aside_damaged
 from scallop.pipeline.provenance import code_digest
 from scallop.scenarios import SCENARIOS as PAPER_SCENARIOS
 from scallop.pipeline.sweeps import (
+    RUNS_INDEX,
     SCENARIO_SWEEP,
-    application_id,
     build_plan,
-    partition_name,
+    column_name,
     recording_file,
     trajectory_file,
 )
@@ -36,13 +38,31 @@ RECORDINGS = config.get("recordings", True)
 # them, editing a figure module only the figures, and the command line or the docs nothing.
 SCRIPTS = Path(workflow.main_snakefile).parent / "workflow/scripts"
 CODE = {script.stem: code_digest(script) for script in sorted(SCRIPTS.glob("*.py"))}
+# It is the only parameter of the simulation and recording jobs: which points a chunk holds is
+# in its outputs (a point's folder is a hash of its parameters), so changing chunk_size re-runs
+# nothing.
 ACCESSIBILITY_DEPTH = config.get("accessibility", {}).get("depth", 4)
 SWEEPS = [name for name in PLAN.sweeps if name != SCENARIO_SWEEP]
 SCENARIO_POINTS = {p.scenario: p for p in PLAN.sweeps[SCENARIO_SWEEP]}
 
 
+def point_files(points=None):
+    """The trajectories (and recordings, if on) of ``points`` (default: every point)."""
+    points = points if points is not None else PLAN.points_by_path().values()
+    files = [trajectory_file(p) for p in points]
+    if RECORDINGS:
+        files += [recording_file(p) for p in points]
+    return files
+
+
+# A result cut short or unreadable is set aside here, one line each, so that this run makes it
+# again (the jobs' own processes read this file too: check once, in the main process).
+if workflow.is_main_process:
+    set_aside_damaged(point_files(), log=lambda line: print(line, file=sys.stderr))
+
+
 wildcard_constraints:
-    sweep="|".join(SWEEPS) or "NO_SWEEPS",
+    sweep="|".join(PLAN.sweeps),
     scenario="|".join(SCENARIO_POINTS),
 
 
@@ -55,34 +75,13 @@ def job_resources(runtime, mem_mb, cpus_per_task=1):
     return resources
 
 
-def chunk_outputs(chunk):
-    files = [trajectory_file(p) for p in chunk.points]
-    if RECORDINGS:
-        files += [recording_file(p) for p in chunk.points]
-    return files
-
-
-def chunk_jobs(chunk):
-    """Everything a chunk job needs, as plain data (also what re-runs it when it changes)."""
-    return [
-        {
-            "params": p.params.to_dict(),
-            "point": p.describe(),
-            "trajectory": trajectory_file(p),
-            "recording": recording_file(p) if RECORDINGS else None,
-            "application_id": application_id(p.sweep),
-        }
-        for p in chunk.points
-    ]
-
-
 def sweep_trajectories(wildcards):
     return [trajectory_file(p) for p in PLAN.sweeps[wildcards.sweep]]
 
 
 def sweep_columns(sweep):
-    """(partition column, dotted key) of each swept parameter."""
-    return [[partition_name(key), key] for key in PLAN.swept[sweep]]
+    """(table column, dotted key) of each swept parameter."""
+    return [[column_name(key), key] for key in PLAN.swept[sweep]]
 
 
 def scenario_trajectory(wildcards):
@@ -90,12 +89,16 @@ def scenario_trajectory(wildcards):
 
 
 def all_targets():
-    targets = [trajectory_file(p) for points in PLAN.sweeps.values() for p in points]
-    if RECORDINGS:
-        targets += [recording_file(p) for points in PLAN.sweeps.values() for p in points]
-    targets += expand("results/tables/{sweep}.{ext}", sweep=SWEEPS, ext=["parquet", "csv"])
-    targets += ["results/tables/paper_scenarios.parquet", "results/tables/paper_scenarios.csv"]
+    targets = point_files()
+    tables = ["parquet", "csv", "html"]
+    targets += expand("results/tables/{sweep}.{ext}", sweep=PLAN.sweeps, ext=tables)
+    targets += [RUNS_INDEX]
+    targets += expand("results/tables/paper_scenarios.{ext}", ext=tables)
     targets += expand("results/figures/scenario_{scenario}.png", scenario=SCENARIO_POINTS)
     targets += expand("results/figures/sweep_{sweep}.png", sweep=SWEEPS)
-    targets += ["results/accessibility/brackets.parquet", "results/accessibility/brackets.csv"]
+    targets += expand("results/accessibility/brackets.{ext}", ext=tables)
     return targets
+
+
+#: The folders `snakemake prune` cleans: what is there and not a target of this config.
+PRUNED = ("results/runs", "results/recordings", "results/tables", "results/figures")

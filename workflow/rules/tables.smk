@@ -23,6 +23,23 @@ rule sweep_table:
         "../scripts/sweep_table.py"
 
 
+rule runs_index:
+    input:
+        expand("results/tables/{sweep}.parquet", sweep=PLAN.sweeps),
+    output:
+        RUNS_INDEX,
+    log:
+        "logs/tables/runs_index.log",
+    params:
+        code=CODE["runs_index"],
+    resources:
+        **job_resources(runtime=10, mem_mb=1000),
+    conda:
+        "../envs/scallop.yaml"
+    script:
+        "../scripts/runs_index.py"
+
+
 rule paper_scenarios:
     input:
         **{name: trajectory_file(SCENARIO_POINTS[name]) for name in PAPER_SCENARIOS},

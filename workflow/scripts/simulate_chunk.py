@@ -1,30 +1,36 @@
-"""Simulate a chunk of sweep points; write each trajectory (Parquet) and recording (.rrd)."""
+"""Simulate a chunk of sweep points and write each trajectory (Parquet).
+
+The points are those whose files are this job's outputs, looked up in the config's plan."""
 
 import sys
 from pathlib import Path
 
+from scallop.pipeline.lifetime import stop_with_parent
 
-def main(jobs, log):
+
+def main(outputs, config, log):
     from scallop.model.jaxconfig import enable_compilation_cache
-    from scallop.params import RunParams
     from scallop.pipeline.batch import RunJob, run_jobs
+    from scallop.pipeline.sweeps import build_plan, trajectory_file
 
     enable_compilation_cache()
+    by_file = {trajectory_file(p): p for p in build_plan(config).points_by_path().values()}
     run_jobs(
         [
             RunJob(
-                params=RunParams.from_dict(job["params"]),
-                trajectory_path=Path(job["trajectory"]),
-                recording_path=Path(job["recording"]) if job["recording"] else None,
-                application_id=job["application_id"],
-                recording_id=job["point"]["path"],
-                point=job["point"],
+                params=by_file[path].params,
+                trajectory_path=Path(path),
+                recording_path=None,
+                application_id="",
+                recording_id=by_file[path].path,
+                point=by_file[path].describe(),
             )
-            for job in jobs
+            for path in outputs
         ],
         log=lambda line: print(line, file=log, flush=True),
     )
 
 
 sys.stderr = open(snakemake.log[0], "w")
-main(snakemake.params.jobs, sys.stderr)
+stop_with_parent()  # no orphan job if Snakemake is killed (kill -9)
+main(list(snakemake.output), snakemake.config, sys.stderr)

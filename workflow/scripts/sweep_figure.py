@@ -12,7 +12,7 @@ def main(table, swept, mode, sweep, png):
 
     table = pd.read_parquet(table)
     sweep_figure(table, [tuple(pair) for pair in swept], mode,
-                 f"sweep {sweep} ({runs_label(table['t_end_s'])})", png)
+                 f"sweep {sweep} ({runs_label(table['solver_t_end_s'])})", png)
 
 
 sys.stderr = open(snakemake.log[0], "w")

@@ -2,6 +2,8 @@
 
 import sys
 
+from scallop.pipeline.lifetime import stop_with_parent
+
 
 def main(trajectories, parquet_path, csv_path, html_path):
     from scallop.io.atomic import write_table
@@ -13,5 +15,6 @@ def main(trajectories, parquet_path, csv_path, html_path):
 
 
 sys.stderr = open(snakemake.log[0], "w")
+stop_with_parent()  # no orphan job if Snakemake is killed (kill -9)
 main(list(snakemake.input), snakemake.output.parquet, snakemake.output.csv,
      snakemake.output.html)
