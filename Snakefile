@@ -30,6 +30,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/accessibility.smk"
+include: "workflow/rules/prune.smk"
 
 
 report: "workflow/report/workflow.rst"

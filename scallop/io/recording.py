@@ -193,16 +193,6 @@ def write_recording(path: str | os.PathLike, traj: Trajectory, *, application_id
     return path
 
 
-def damage(path: str | os.PathLike) -> str | None:
-    """Why the recording at ``path`` is incomplete (no end-of-file footer, as when cut
-    short), or None if it is whole."""
-    try:
-        whole = rr.bindings.check_for_rrd_footer(str(path))
-    except Exception as err:  # noqa: BLE001 - any reading error means a damaged file
-        return f"{type(err).__name__}: {err}"
-    return None if whole else "no end-of-file footer (cut short)"
-
-
 def sample_counts(path: str | os.PathLike) -> dict[str, int]:
     """Temporal rows per entity path of a recording (static styling left out)."""
     counts: Counter[str] = Counter()

@@ -137,7 +137,10 @@ def damage(path: str | os.PathLike) -> str | None:
 
 def read_record(path: str | os.PathLike) -> dict:
     """The JSON record (params, metrics, status, version) of a trajectory file."""
-    metadata = pq.read_schema(path).metadata or {}
+    try:
+        metadata = pq.read_schema(path).metadata or {}
+    except pa.ArrowInvalid as err:  # Arrow's message does not name the file
+        raise ValueError(f"{path} is not a readable Parquet file: {err}") from None
     if METADATA_KEY not in metadata:
         raise ValueError(f"{path} is not a scallop trajectory "
                          f"(no '{METADATA_KEY.decode()}' metadata)")

@@ -19,12 +19,24 @@ def damage(path: str | os.PathLike) -> str | None:
     if not path.is_file():
         return None
     if path.suffix == ".rrd":
-        from ..io.recording import damage as recording_damage
-
         return recording_damage(path)
     from ..io.trajectory import damage as trajectory_damage
 
     return trajectory_damage(path)
+
+
+def recording_damage(path: str | os.PathLike) -> str | None:
+    """Why the Rerun recording at ``path`` is incomplete (no end-of-file footer, as when cut
+    short), or None if it is whole."""
+    # rerun's compiled module, which ``rr.bindings`` names: importing ``rerun`` itself costs
+    # about 1.7 s, and this runs at every start of Snakemake.
+    from rerun_bindings import check_for_rrd_footer
+
+    try:
+        whole = check_for_rrd_footer(str(path))
+    except Exception as err:  # noqa: BLE001 - any reading error means a damaged file
+        return f"{type(err).__name__}: {err}"
+    return None if whole else "no end-of-file footer (cut short)"
 
 
 def set_aside_damaged(paths: Iterable[str | os.PathLike],

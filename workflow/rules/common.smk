@@ -102,3 +102,14 @@ def all_targets():
 
 #: The folders `snakemake prune` cleans: what is there and not a target of this config.
 PRUNED = ("results/runs", "results/recordings", "results/tables", "results/figures")
+
+
+def prune_stale(log_path):
+    """Delete what the config no longer makes; one line per file to stderr and the log."""
+    with open(log_path, "w") as log:
+
+        def say(line):
+            print(line, file=sys.stderr)
+            print(line, file=log)
+
+        prune(".", all_targets(), PRUNED, log=say)

@@ -44,10 +44,3 @@ for _chunk in PLAN.recording_chunks if RECORDINGS else ():
         script:
             "../scripts/record_chunk.py"
 
-
-# Not part of `all`: `snakemake -c1 prune` deletes the results of points, sweeps and scenarios
-# that are no longer in the config (one line each), so that the glob readers see only these.
-rule prune:
-    localrule: True
-    run:
-        prune(".", all_targets(), PRUNED)
