@@ -28,7 +28,7 @@ class RunJob:
     recording_path: Path | None  #: None: no Rerun recording
     application_id: str  #: shared by the recordings of a sweep
     recording_id: str
-    point: dict | None = None  #: stored with the trajectory (sweep, scenario, partition)
+    point: dict | None = None  #: stored with the trajectory (sweep, point id, scenario)
 
 
 def shared_layouts(runs: Sequence[RunParams]) -> list[Layout]:
