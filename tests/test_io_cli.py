@@ -352,7 +352,8 @@ def test_damaged_files_are_named_and_set_aside(tmp_path, asymmetric_run):
     assert damage(good) is None and damage(tmp_path / "missing.parquet") is None
     assert all(damage(p) is not None for p in (cut, rrd, plain))
     lines = []
-    moved = set_aside_damaged([good, cut, rrd, plain, tmp_path / "missing.parquet"], log=lines.append)
+    paths = [good, cut, rrd, plain, tmp_path / "missing.parquet"]
+    moved = set_aside_damaged(paths, log=lines.append)
     assert len(lines) == 3 and all(len(line.splitlines()) == 1 for line in lines)
     assert [p.name for p in moved] == [".cut.parquet.damaged", ".cut.rrd.damaged",
                                        ".plain.parquet.damaged"]

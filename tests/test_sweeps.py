@@ -2,8 +2,9 @@
 
 import copy
 
-from scallop.pipeline.sweeps import build_plan
 from workflow_runs import load_config
+
+from scallop.pipeline.sweeps import build_plan
 
 TINY = load_config("tiny_config.yaml")
 

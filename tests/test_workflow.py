@@ -31,11 +31,11 @@ from workflow_runs import (
 )
 
 from scallop.io.dataset import HIVE_TYPES, runs_dataset
-from scallop.io.trajectory import parameter_fields, read_record
 from scallop.io.recording import ENTITIES, recording_ids, sample_counts
+from scallop.io.trajectory import parameter_fields, read_record
 from scallop.pipeline.integrity import damage
-from scallop.scenarios import SCENARIOS
 from scallop.pipeline.sweeps import build_plan
+from scallop.scenarios import SCENARIOS
 
 TINY = load_config("tiny_config.yaml")
 pytestmark = pytest.mark.slow

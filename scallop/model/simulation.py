@@ -52,7 +52,7 @@ class Trajectory:
     steps: int  #: solver steps, accepted and rejected
     failure: str | None = None  #: why a 'failed' run stopped, naming the stage
 
-    def raise_for_status(self) -> "Trajectory":
+    def raise_for_status(self) -> Trajectory:
         """The trajectory itself, or SimulationError with the reason if the run failed."""
         if self.failure is not None:
             raise SimulationError(self.failure)

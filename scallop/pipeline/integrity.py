@@ -9,8 +9,8 @@ footer: both cheap, a few milliseconds per file.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import Callable, Iterable
 
 
 def damage(path: str | os.PathLike) -> str | None:

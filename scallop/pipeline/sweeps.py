@@ -214,8 +214,9 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
 
     chunks = tuple(chunk for name, points in sweeps.items()
                    for chunk in split_chunks(name, points, chunk_size))
-    recording_chunks = tuple(chunk for name, points in sweeps.items()
-                             for chunk in split_chunks(name, points, RECORDING_CHUNK_SIZE, "record"))
+    recording_chunks = tuple(
+        chunk for name, points in sweeps.items()
+        for chunk in split_chunks(name, points, RECORDING_CHUNK_SIZE, "record"))
     swept[SCENARIO_SWEEP] = ()
     return Plan(sweeps, swept, modes, chunks, recording_chunks)
 
