@@ -90,6 +90,12 @@ def _parser() -> argparse.ArgumentParser:
                      help="trajectory file to write (atomically)")
     sim.add_argument("--rrd", type=Path, metavar="PATH.rrd",
                      help="also write a Rerun recording of the run")
+    sim.add_argument("--sensitivities", action="store_true",
+                     help="also print the derivatives of the settled metrics (speed [m/s], "
+                     "axial displacement per cycle [m], work and dissipation per cycle [J], "
+                     "efficiency [m/J]) with respect to the fluid, drive and geometry "
+                     "parameters (forward-mode differentiation through the solver, total "
+                     "derivatives through a balanced closing torque), and their elasticities")
 
     sub.add_parser("scenarios", help="list the paper scenarios and their parameters",
                    description="List the five paper scenarios with their parameters.")
@@ -172,7 +178,7 @@ def _simulate(args) -> int:
     from .analysis.metrics import run_metrics, summary_line
     from .io.trajectory import write_trajectory
     from .model.jaxconfig import enable_compilation_cache
-    from .model.simulation import simulate
+    from .model.simulation import SimulationError, simulate
 
     enable_compilation_cache()
     traj = simulate(params)
@@ -183,6 +189,14 @@ def _simulate(args) -> int:
 
         write_recording(args.rrd, traj, application_id="scallop", recording_id=args.scenario)
     print(summary_line(args.scenario, metrics))
+    if args.sensitivities:
+        from .analysis.sensitivity import format_table, sensitivities
+
+        if traj.status != "ok":
+            raise SimulationError(f"the run ended {traj.status}: no settled metrics to "
+                                  "differentiate")
+        print(format_table(sensitivities(params, tau_close_N_m=traj.tau_close_N_m,
+                                         closing_rule=traj.closing_rule)), end="")
     return 0
 
 

@@ -44,21 +44,20 @@ class ProgramKey(NamedTuple):
     batch: int = 0  #: 0: one run per call; B: B runs per call, vectorised with jax.vmap
 
 
-def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, atol):
-    """Integrate from t = 0 to t_end, saving at ts_save (non-decreasing) and at the final
-    instant (the collision time if the links collide). Returns the arrays of OUTPUTS."""
+def solver_setup(method: str, rtol, atol, jump_ts):
+    """(solver, step-size controller, collision event) of every integration: the one set-up
+    shared by the compiled programs and the differentiable solves of ``analysis``."""
     import diffrax
     import optimistix as optx
 
-    if key.method == "kvaerno5":
+    if method == "kvaerno5":
         # The chord iteration's default contraction test (kappa = 0.01) rejects almost every
         # step of a light scallop in a strongly shear-thinning fluid, where the drag is far
         # from linear in the velocity; 0.5 converges and keeps the error within the step's
         # tolerance (tests/test_scallop_theorem.py).
         solver = diffrax.Kvaerno5(root_finder=diffrax.VeryChord(rtol=rtol, atol=atol, kappa=0.5))
     else:
-        solver = {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5}[key.method]()
-    scale = state_scale(model)
+        solver = {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5}[method]()
     controller = diffrax.ClipStepSizeController(
         diffrax.PIDController(rtol=rtol, atol=atol), jump_ts=jump_ts
     )
@@ -66,6 +65,16 @@ def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, ato
     # interpolant can fail to converge and the run would be lost; bisection always brackets
     # the collision instant (to 1e-12 s, once per run).
     event = diffrax.Event(alpha_margin, root_finder=optx.Bisection(rtol=1e-12, atol=1e-12))
+    return solver, controller, event
+
+
+def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, atol):
+    """Integrate from t = 0 to t_end, saving at ts_save (non-decreasing) and at the final
+    instant (the collision time if the links collide). Returns the arrays of OUTPUTS."""
+    import diffrax
+
+    scale = state_scale(model)
+    solver, controller, event = solver_setup(key.method, rtol, atol, jump_ts)
     sol = diffrax.diffeqsolve(
         diffrax.ODETerm(vector_field(key.kind)),
         solver,

@@ -1,0 +1,135 @@
+"""Derivatives of the settled metrics by forward-mode differentiation through the rescaled
+solve, against central finite differences of the simulator's own metrics (another code path:
+the production integrator in physical time, with the balanced closing torque root-solved
+afresh at every perturbed point)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scallop.analysis.sensitivity import (
+    METRICS, cycle_metrics, format_table, parameter_keys, sensitivities)
+from scallop.analysis.metrics import run_metrics
+from scallop.model.simulation import balanced_tau_close, simulate
+from scallop.params import RunParams
+
+#: Tolerances of the finite-difference runs: the metric's integration error (~1e-12
+#: relative) divided by the step (1e-4 relative) stays far below the 1e-5 asked of the check.
+FD_SOLVER = {"solver.rtol": 1e-12, "solver.atol": 1e-14}
+AD_SOLVER = {"solver.rtol": 1e-11, "solver.atol": 1e-13}
+STEP = 1e-4  #: relative finite-difference step: truncation error ~ STEP^2 = 1e-8
+RTOL = 1e-5
+
+#: Three different points: the paper's asymmetric stroke; a milder, faster fluid with unequal
+#: links; a given (not balanced) closing torque with a longer period. Each runs three and a
+#: half periods (so that a perturbed period keeps three whole cycles), the first discarded as
+#: transient. mu_inf > 0 so that both sides of it are valid fluids.
+POINTS = {
+    "asymmetric": {"drive.opening_fraction": 0.75, "fluid.mu_inf_Pa_s": 0.02},
+    "unequal_links": {"fluid.n": 0.5, "fluid.lambda_s": 1.0, "fluid.mu_inf_Pa_s": 0.05,
+                      "drive.period_s": 3.0, "drive.opening_fraction": 0.6,
+                      "drive.tau_open_N_m": 3e-14, "geometry.length_2_m": 0.7e-3,
+                      "geometry.mass_2_kg": 5e-8},
+    "given_closing": {"fluid.n": 0.8, "fluid.mu0_Pa_s": 0.5, "fluid.mu_inf_Pa_s": 0.01,
+                      "drive.period_s": 5.0, "drive.opening_fraction": 0.7,
+                      "drive.tau_close_N_m": 5e-14},
+}
+
+
+def _point(name: str, solver: dict) -> RunParams:
+    changes = POINTS[name]
+    period = changes.get("drive.period_s", 4.0)
+    return RunParams().with_overrides(
+        {**changes, **solver, "solver.t_end_s": 3.5 * period, "solver.settle_cycles": 1})
+
+
+def _simulated_metrics(params: RunParams) -> np.ndarray:
+    """The metrics by the simulator, re-balancing the closing torque tightly (a loose root
+    would put its own error, divided by the step, into the difference)."""
+    tau = None
+    if params.drive.tau_close_N_m == "balanced":
+        tau = balanced_tau_close([params], xtol_rel=1e-14)[0][0]
+    traj = simulate(params, tau_close_N_m=tau)
+    assert traj.status == "ok"
+    return np.array([cycle_metrics(traj)[m] for m in METRICS])
+
+
+def _central_differences(params: RunParams, keys) -> dict[str, np.ndarray]:
+    out = {}
+    for key in keys:
+        section, name = key.split(".")
+        value = getattr(getattr(params, section), name)
+        h = STEP * abs(value)
+        up = _simulated_metrics(params.with_overrides({key: value + h}))
+        down = _simulated_metrics(params.with_overrides({key: value - h}))
+        out[key] = (up - down) / (2 * h)
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(POINTS))
+def test_gradient_matches_central_differences(name):
+    ad_params = _point(name, AD_SOLVER)
+    sens = sensitivities(ad_params)
+    fd = _central_differences(_point(name, FD_SOLVER), parameter_keys(ad_params))
+    worst = 0.0
+    for key, column in fd.items():
+        ad = np.array([sens.derivatives[m][key] for m in METRICS])
+        error = np.abs(ad - column) / np.abs(column)
+        worst = max(worst, float(error.max()))
+        assert np.all(error <= RTOL), (key, dict(zip(METRICS, error)))
+    print(f"{name}: worst relative difference {worst:.2e}")
+
+
+def test_metrics_agree_with_the_simulator():
+    """The rescaled solve's settled metrics are the simulator's (to the solver tolerance)."""
+    params = _point("given_closing", AD_SOLVER)
+    sens = sensitivities(params)
+    traj = simulate(params)
+    reference = cycle_metrics(traj)
+    for metric in METRICS:
+        assert sens.values[metric] == pytest.approx(reference[metric], rel=1e-8)
+    run = run_metrics(traj)
+    assert reference["settled_speed_m_per_s"] == pytest.approx(run["settled_speed_m_per_s"],
+                                                               rel=1e-12)
+    assert reference["energy_per_cycle_J"] == pytest.approx(run["energy_per_cycle_J"], rel=1e-12)
+
+
+def test_invariances_of_the_derivatives():
+    """Exact structure of the model, not numbers: the drag is proportional to mu0 k (the
+    Carreau shear rate does not depend on mu0), so the two elasticities are equal; equal
+    links enter symmetrically; a per-cycle displacement / T is the speed."""
+    params = RunParams().with_overrides({"drive.opening_fraction": 0.75, "solver.t_end_s": 8.0,
+                                         "solver.settle_cycles": 1})
+    sens = sensitivities(params)
+    for metric in METRICS:
+        assert sens.elasticity(metric, "fluid.mu0_Pa_s") == pytest.approx(
+            sens.elasticity(metric, "geometry.wave_number_per_m"), rel=1e-7)
+        for a, b in (("geometry.length_1_m", "geometry.length_2_m"),
+                     ("geometry.mass_1_kg", "geometry.mass_2_kg")):
+            assert sens.derivatives[metric][a] == pytest.approx(sens.derivatives[metric][b],
+                                                                rel=1e-7)
+    # d(speed)/dT = d(per cycle)/dT / T - per cycle / T^2.
+    T = params.drive.period_s
+    speed, per_cycle = sens.derivatives["settled_speed_m_per_s"], sens.derivatives[
+        "axial_displacement_per_cycle_m"]
+    assert speed["drive.period_s"] == pytest.approx(
+        per_cycle["drive.period_s"] / T - sens.values["axial_displacement_per_cycle_m"] / T**2,
+        rel=1e-10)
+    assert "drive.tau_close_N_m" not in sens.parameters  # balanced: not a free parameter
+    assert "d_settled_speed_m_per_s" in format_table(sens)
+
+
+def test_simulate_prints_the_sensitivity_table(tmp_path, capsys):
+    from scallop.cli import main
+
+    code = main(["simulate", "--set", "solver.t_end_s=8", "--set", "solver.settle_cycles=1",
+                 "--out", str(tmp_path / "a.parquet"), "--sensitivities"])
+    assert code == 0
+    lines = capsys.readouterr().out.splitlines()
+    rows = {line.split()[0]: line.split() for line in lines[3:]}
+    assert set(rows) == set(parameter_keys(RunParams().with_overrides(
+        {"drive.opening_fraction": 0.75})))
+    # A thicker fluid slows the swimmer (the drag grows with mu0, the torque does not).
+    assert float(rows["fluid.mu0_Pa_s"][2]) < 0
