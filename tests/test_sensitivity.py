@@ -133,3 +133,27 @@ def test_simulate_prints_the_sensitivity_table(tmp_path, capsys):
         {"drive.opening_fraction": 0.75})))
     # A thicker fluid slows the swimmer (the drag grows with mu0, the torque does not).
     assert float(rows["fluid.mu0_Pa_s"][2]) < 0
+
+
+@pytest.mark.slow
+def test_sweep_table_slope_matches_its_neighbours(tmp_path):
+    """A sweep's table gains d(settled speed)/d(varied key), computed by the chunk job with
+    each run; at the middle of three close points it is their central difference."""
+    from scallop.io.trajectory import read_record
+    from scallop.pipeline.batch import RunJob, run_jobs
+    from scallop.pipeline.tables import sweep_table
+
+    base = RunParams().with_overrides({"drive.opening_fraction": 0.75, "solver.t_end_s": 14.0,
+                                       "solver.settle_cycles": 1, "solver.rtol": 1e-10,
+                                       "solver.atol": 1e-12})
+    h = 1e-3  # secant error ~ h^2 = 1e-6 relative; integration noise ~ 1e-10 / h = 1e-7
+    jobs = [RunJob(base.with_overrides({"fluid.n": n}), tmp_path / f"{i}.parquet", None,
+                   "test", str(i), {"partition": {"fluid.n": n}, "varied": ["fluid.n"]})
+            for i, n in enumerate((0.3 - h, 0.3, 0.3 + h))]
+    run_jobs(jobs, log=lambda line: None)
+    table = sweep_table(read_record(job.trajectory_path) for job in jobs)
+    slope = table["d_settled_speed_m_per_s/d_fluid.n"].to_numpy()
+    speed = table["settled_speed_m_per_s"].to_numpy()
+    central = (speed[2] - speed[0]) / (2 * h)
+    assert slope[1] == pytest.approx(central, rel=1e-5)
+    assert np.all(np.sign(slope) == np.sign(central))

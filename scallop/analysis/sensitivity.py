@@ -356,14 +356,21 @@ def format_table(sens: Sensitivities, metrics: Sequence[str] = METRICS) -> str:
 def swept_sensitivities(params: RunParams, swept: Sequence[str], traj: Trajectory
                         ) -> dict[str, float]:
     """d(settled speed)/d(swept key) for each differentiable swept key of a sweep point,
-    under the names of ``derivative_name`` (for the run's metrics record); keys that are not
-    differentiable (e.g. the solver's) and collided runs give nothing."""
+    under the names of ``derivative_name`` (for the run's metrics record). Keys that are not
+    differentiable (e.g. the solver's) give nothing; a run that did not end ``ok``, or whose
+    differentiated solve fails, gives NaN (its metrics are not settled values)."""
     keys = [k for k in swept if k in parameter_keys(params)]
-    if not keys or traj.status != "ok":
-        return {}
-    sens = sensitivities(params, keys, traj.tau_close_N_m, traj.closing_rule)
     metric = "settled_speed_m_per_s"
-    return {derivative_name(metric, k): sens.derivatives[metric][k] for k in keys}
+    names = [derivative_name(metric, k) for k in keys]
+    if not keys:
+        return {}
+    if traj.status == "ok":
+        try:
+            sens = sensitivities(params, keys, traj.tau_close_N_m, traj.closing_rule)
+            return {n: sens.derivatives[metric][k] for n, k in zip(names, keys)}
+        except SimulationError:
+            pass
+    return {n: math.nan for n in names}
 
 
 def as_mapping(sens: Sensitivities) -> Mapping[str, float]:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.metrics import run_metrics
+from ..analysis.sensitivity import swept_sensitivities
 from ..io.trajectory import write_trajectory
 from ..model.simulation import Layout, simulate
 from ..params import RunParams
@@ -63,6 +64,9 @@ def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print) -> list
             start = time.perf_counter()
             traj = simulate(job.params, layout=layout)
             metrics = run_metrics(traj)
+            # d(settled speed)/d(each key the point varies), for the sweep table's slopes.
+            metrics.update(swept_sensitivities(job.params, (job.point or {}).get("varied", ()),
+                                               traj))
             pending.append(writer.submit(_write, job, traj, metrics))
             log(f"{job.recording_id}: {metrics['status']}, displacement "
                 f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s")

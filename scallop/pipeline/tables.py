@@ -19,9 +19,15 @@ SWEEP_METRICS = (
 )
 
 
+#: Metrics named d_settled_speed_m_per_s/d_<dotted key>: the settled speed's derivative by a
+#: key the point varies [m/s per the key's unit], computed with each run of a sweep.
+SLOPE_PREFIX = "d_settled_speed_m_per_s/d_"
+
+
 def sweep_table(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
     """One row per run record (``scallop.io.read_record``) of a sweep, in the order given:
-    the point's partition values (its parameters), what it varied, then its metrics."""
+    the point's partition values (its parameters), what it varied, then its metrics and the
+    settled speed's derivatives by the varied keys (empty where a point varied none)."""
     rows = []
     for record in records:
         point = record["point"]
@@ -29,6 +35,8 @@ def sweep_table(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
         row["varied"] = ",".join(point["varied"])
         row["t_end_s"] = record["params"]["solver"]["t_end_s"]
         row.update({name: record["metrics"][name] for name in SWEEP_METRICS})
+        row.update({name: value for name, value in record["metrics"].items()
+                    if name.startswith(SLOPE_PREFIX)})
         rows.append(row)
     return pd.DataFrame(rows)
 
