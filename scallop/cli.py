@@ -1,4 +1,5 @@
-"""Command line: ``scallop simulate``, ``scallop scenarios``, ``scallop accessibility``.
+"""Command line: ``scallop simulate``, ``scallop scenarios``, ``scallop accessibility``,
+``scallop optimise``.
 
 Errors in the input end the process with status 2 and one line naming the offending key and
 value, before any computation.
@@ -96,6 +97,36 @@ def _parser() -> argparse.ArgumentParser:
                      "efficiency [m/J]) with respect to the fluid, drive and geometry "
                      "parameters (forward-mode differentiation through the solver, total "
                      "derivatives through a balanced closing torque), and their elasticities")
+
+    opt = sub.add_parser(
+        "optimise", help="the best square-wave stroke of the torque-driven scallop",
+        description="Find the square-wave stroke (opening fraction d and opening torque "
+        "tau_open; the closing torque balanced, so the gait is periodic) with the largest "
+        "settled speed [m/s] or the largest efficiency (axial displacement per cycle / fluid "
+        "dissipation per cycle [m/J]), subject to: tau_open <= the peak torque and the "
+        "balanced tau_close <= the peak torque; no collision (alpha at the end of the opening "
+        "stroke <= 2 pi - margin, at the end of the closing stroke >= margin, margin 0.05 "
+        "rad); d in [0.1, 0.9] and tau_open in [0.1, 1] x the peak torque. SLSQP fed by "
+        "forward-mode derivatives through the solver, from several starts, in the base "
+        "(paper's Carreau) fluid and the Newtonian one (n = 1); each evaluation simulates "
+        "four periods and averages the last two. Writes optimum.parquet (the optimum beside "
+        "the paper's asymmetric stroke d = 0.75, tau_open = 2.5e-14 N m), history.parquet "
+        "(objective, constraints and step of every iteration), starts.parquet, "
+        "stroke_<fluid>.png and optimum_<fluid>.rrd; progress on stderr.",
+    )
+    opt.add_argument("--objective", default="speed", choices=("speed", "efficiency"),
+                     help="maximise the settled speed or the efficiency; default: speed")
+    opt.add_argument("--fluid", default="both", choices=("carreau", "newtonian", "both"),
+                     help="default: both")
+    opt.add_argument("--peak-torque-N-m", type=float, default=6e-14, metavar="TAU",
+                     help="bound on both torque amplitudes [N m]; default 6e-14, just above "
+                     "the paper's asymmetric stroke (balanced tau_close 5.85e-14 N m)")
+    opt.add_argument("--set", dest="assignments", action="append", default=[],
+                     metavar="KEY=VALUE", help="override a base parameter (geometry, fluid, "
+                     "drive.period_s, solver), e.g. drive.period_s=6; repeatable")
+    opt.add_argument("--out-dir", type=Path, required=True, metavar="DIR",
+                     help="directory for the results")
+    opt.add_argument("--no-recording", action="store_true", help="skip the Rerun recordings")
 
     sub.add_parser("scenarios", help="list the paper scenarios and their parameters",
                    description="List the five paper scenarios with their parameters.")
@@ -267,6 +298,35 @@ def _accessibility(args) -> int:
     return 0
 
 
+def _optimise(args) -> int:
+    base = RunParams().with_overrides(dict(parse_assignment(a) for a in args.assignments))
+    if base.drive.kind != "torque":
+        raise ParameterError("drive.kind", base.drive.kind, "optimise needs the torque drive")
+    if not (math.isfinite(args.peak_torque_N_m) and args.peak_torque_N_m > 0):
+        raise ParameterError("--peak-torque-N-m", args.peak_torque_N_m, "must be > 0")
+    from tqdm import tqdm
+
+    from .model.jaxconfig import enable_compilation_cache
+    from .analysis.optimise import CONSTRAINTS
+    from .pipeline.optimisation import FLUIDS, run_optimisation, summary_lines
+
+    enable_compilation_cache()
+    fluids = tuple(FLUIDS) if args.fluid == "both" else (args.fluid,)
+    bar = tqdm(desc="optimise", unit="it", file=sys.stderr)
+
+    def progress(fluid, row):
+        bar.update(1)
+        worst = min(row[c] for c in CONSTRAINTS)
+        bar.set_postfix_str(f"{fluid} start {row['start']} objective {row['objective']:.4e} "
+                            f"min constraint {worst:+.1e} step {row['step_unit']:.1e}")
+
+    table = run_optimisation(base, args.out_dir, args.objective, fluids, args.peak_torque_N_m,
+                             progress=progress, recordings=not args.no_recording)
+    bar.close()
+    print("\n".join(summary_lines(table)))
+    return 0
+
+
 def _scenarios() -> int:
     from .scenarios import SCENARIOS, scenario_params
 
@@ -295,6 +355,8 @@ def main(argv: list[str] | None = None) -> int:
             return _simulate(args)
         if args.command == "accessibility":
             return _accessibility(args)
+        if args.command == "optimise":
+            return _optimise(args)
         return _scenarios()
     except ParameterError as err:
         print(f"scallop: error: {err}", file=sys.stderr)

@@ -56,6 +56,11 @@ DRIVE_KEYS = {
 #: The settled metrics, units in the names, in the order of the derivative arrays.
 METRICS = ("settled_speed_m_per_s", "axial_displacement_per_cycle_m", "energy_per_cycle_J",
            "dissipated_per_cycle_J", "efficiency_m_per_J")
+#: Also differentiated, for constraints on a stroke: the closing torque used (a function of
+#: the others when balanced), and alpha at the end of the last opening stroke and of the last
+#: closing stroke (where a square-wave stroke turns: its largest and smallest opening, to
+#: within the links' inertial overshoot).
+STROKE = ("tau_close_N_m", "alpha_opened_rad", "alpha_closed_rad")
 
 
 def parameter_keys(params: RunParams) -> tuple[str, ...]:
@@ -182,14 +187,17 @@ def _balance_residual(key: GradKey, full, y0, rtol, atol):
 
 
 def _metrics(key: GradKey, full, y0, skip, n_cycles, theta0, rtol, atol):
-    save = jnp.stack([skip, n_cycles])
+    """METRICS then STROKE, and the solver's result."""
+    save = jnp.stack([skip, n_cycles - 0.5, n_cycles])
     ys, result = _cycle_states(key, full, y0, save, n_cycles, rtol, atol)
-    along = ys[:, :2] @ jnp.stack([jnp.cos(theta0), jnp.sin(theta0)])
+    start, opened, end = ys
+    along = jnp.stack([start[:2], end[:2]]) @ jnp.stack([jnp.cos(theta0), jnp.sin(theta0)])
     count = n_cycles - skip
     per_cycle = (along[1] - along[0]) / count
-    dissipated = (ys[1, DISSIPATED] - ys[0, DISSIPATED]) / count
-    values = jnp.stack([per_cycle / full[4], per_cycle, (ys[1, WORK] - ys[0, WORK]) / count,
-                        dissipated, per_cycle / dissipated])
+    dissipated = (end[DISSIPATED] - start[DISSIPATED]) / count
+    closing = full[7] if key.kind == "torque" else jnp.zeros(())  # a gait has no torque rule
+    values = jnp.stack([per_cycle / full[4], per_cycle, (end[WORK] - start[WORK]) / count,
+                        dissipated, per_cycle / dissipated, closing, opened[3], end[3]])
     return values, result
 
 
@@ -254,7 +262,7 @@ class Sensitivities:
     params: RunParams
     tau_close_N_m: float | None
     closing_rule: str
-    values: dict[str, float]  #: metric -> value
+    values: dict[str, float]  #: metric (METRICS, then STROKE) -> value
     parameters: dict[str, float]  #: parameter -> value
     derivatives: dict[str, dict[str, float]]  #: metric -> parameter -> derivative
 
@@ -317,10 +325,10 @@ def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
         raise SimulationError("the differentiated solve gave non-finite values")
     return Sensitivities(
         params=params, tau_close_N_m=tau_close_N_m, closing_rule=closing_rule,
-        values={m: float(v) for m, v in zip(METRICS, metric_values)},
+        values={m: float(v) for m, v in zip(METRICS + STROKE, metric_values)},
         parameters={k: values[k] for k in keys},
         derivatives={m: {k: float(jac[i, j]) for j, k in enumerate(keys)}
-                     for i, m in enumerate(METRICS)},
+                     for i, m in enumerate(METRICS + STROKE)},
     )
 
 
@@ -347,7 +355,7 @@ def format_table(sens: Sensitivities, metrics: Sequence[str] = METRICS) -> str:
     widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
     lines = ["  ".join(cell.rjust(w) if i else cell.ljust(w)
                        for i, (cell, w) in enumerate(zip(row, widths))) for row in rows]
-    values = ", ".join(f"{m} = {v:.6e}" for m, v in sens.values.items())
+    values = ", ".join(f"{m} = {sens.values[m]:.6e}" for m in metrics)
     closing = ("" if sens.tau_close_N_m is None
                else f"tau_close_N_m = {sens.tau_close_N_m:.6e} ({sens.closing_rule}); ")
     return f"{closing}{values}\n" + "\n".join(lines) + "\n"

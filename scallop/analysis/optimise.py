@@ -1,0 +1,200 @@
+"""The best square-wave stroke of the torque-driven microscallop, by gradient-based search.
+
+Variables: the opening fraction d and the opening torque tau_open (optionally the period);
+the closing torque is the balanced one, so every stroke considered is periodic. Objective: the
+largest settled speed [m/s] or the largest efficiency (axial displacement per dissipated
+energy per cycle) [m/J]. Constraints, explicit and differentiable:
+
+- peak torque: the balanced closing torque tau_c(d, tau_open) <= the bound (tau_open <= the
+  bound is a variable bound);
+- no collision: alpha at the end of the opening stroke <= 2 pi - margin and alpha at the end
+  of the closing stroke >= margin (where the square wave turns the links round).
+
+SLSQP (scipy) on the variables scaled to [0, 1] by their bounds, fed by the forward-mode
+derivatives of ``analysis.sensitivity`` (tau_c's by the implicit function theorem), from
+several starts; every iteration is logged (objective, constraints, step).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable, NamedTuple, Sequence
+
+import numpy as np
+
+from ..model.simulation import SimulationError, balanced_tau_close
+from ..params import RunParams
+from .sensitivity import sensitivities
+
+#: objective name -> metric maximised
+OBJECTIVES = {"speed": "settled_speed_m_per_s", "efficiency": "efficiency_m_per_J"}
+VARIABLES = ("drive.opening_fraction", "drive.tau_open_N_m")
+CONSTRAINTS = ("peak_torque_margin", "opening_margin", "closing_margin")  #: each >= 0
+
+
+@dataclass(frozen=True)
+class StrokeProblem:
+    """What is optimised, for which swimmer and fluid, under which bounds."""
+
+    base: RunParams  #: geometry, fluid, period, solver; the drive must be a torque
+    objective: str = "speed"  #: a key of OBJECTIVES
+    peak_torque_N_m: float = 6e-14  #: bound on tau_open and on the balanced tau_close [N m]
+    variables: tuple[str, ...] = VARIABLES
+    #: variable -> (lower, upper); tau_open's upper bound is the peak torque
+    bounds: dict[str, tuple[float, float]] = field(default_factory=lambda: {
+        "drive.opening_fraction": (0.1, 0.9), "drive.tau_open_N_m": (0.1, 1.0),
+        "drive.period_s": (1.0, 8.0)})
+    cycles: int = 4  #: whole periods simulated per evaluation
+    settle_cycles: int = 2  #: of which discarded as transient
+    alpha_margin_rad: float = 0.05  #: kept from 0 and 2 pi [rad]
+
+    def bound(self, name: str) -> tuple[float, float]:
+        lo, hi = self.bounds[name]
+        if name == "drive.tau_open_N_m":  # given as fractions of the peak torque
+            return lo * self.peak_torque_N_m, hi * self.peak_torque_N_m
+        return lo, hi
+
+    def to_unit(self, values: Sequence[float]) -> np.ndarray:
+        lo, hi = np.array([self.bound(n) for n in self.variables]).T
+        return (np.asarray(values, float) - lo) / (hi - lo)
+
+    def from_unit(self, u: Sequence[float]) -> np.ndarray:
+        lo, hi = np.array([self.bound(n) for n in self.variables]).T
+        return lo + np.asarray(u, float) * (hi - lo)
+
+    def params(self, values: Sequence[float]) -> RunParams:
+        changes = dict(zip(self.variables, (float(v) for v in values)))
+        period = changes.get("drive.period_s", self.base.drive.period_s)
+        # Half a period more than the cycles used, so the last cycle start is inside the run.
+        changes.update({"drive.tau_close_N_m": "balanced", "solver.settle_cycles":
+                        self.settle_cycles, "solver.t_end_s": (self.cycles + 0.5) * period})
+        return self.base.with_overrides(changes)
+
+
+class Evaluation(NamedTuple):
+    """One point: values and derivatives by the unit variables."""
+
+    values: np.ndarray  #: the variables [SI]
+    objective: float  #: the metric maximised
+    objective_gradient: np.ndarray
+    constraints: np.ndarray  #: CONSTRAINTS, each >= 0 when feasible
+    constraint_jacobian: np.ndarray  #: (constraint, variable)
+    metrics: dict[str, float]  #: every metric of the sensitivities, and tau_close
+
+
+def evaluate(problem: StrokeProblem, values: Sequence[float]) -> Evaluation:
+    """Balance the stroke, simulate it differentiably and collect objective and constraints."""
+    params = problem.params(values)
+    (tau, rule), = balanced_tau_close([params])
+    if rule != "balanced":
+        raise SimulationError(f"stroke {dict(zip(problem.variables, values))} cannot be "
+                              f"balanced: {rule}")
+    sens = sensitivities(params, problem.variables, tau, rule)
+    scale = np.array([np.subtract(*problem.bound(n)[::-1]) for n in problem.variables])
+
+    def grad(metric: str) -> np.ndarray:
+        return np.array([sens.derivatives[metric][n] for n in problem.variables]) * scale
+
+    metric = OBJECTIVES[problem.objective]
+    peak, margin = problem.peak_torque_N_m, problem.alpha_margin_rad
+    constraints = np.array([
+        (peak - sens.values["tau_close_N_m"]) / peak,
+        2 * math.pi - margin - sens.values["alpha_opened_rad"],
+        sens.values["alpha_closed_rad"] - margin,
+    ])
+    jacobian = np.stack([-grad("tau_close_N_m") / peak, -grad("alpha_opened_rad"),
+                         grad("alpha_closed_rad")])
+    return Evaluation(np.asarray(values, float), sens.values[metric], grad(metric),
+                      constraints, jacobian, dict(sens.values))
+
+
+class Optimum(NamedTuple):
+    problem: StrokeProblem
+    values: dict[str, float]  #: the optimal variables [SI]
+    evaluation: Evaluation
+    history: list[dict]  #: one row per iteration of every start
+    starts: list[dict]  #: one row per start: where from, where to, success, message
+    kkt_residual: float  #: first-order optimality at the optimum (see ``kkt_residual``)
+
+
+def kkt_residual(problem: StrokeProblem, ev: Evaluation, tol: float = 1e-6) -> float:
+    """Projected gradient at a point, relative to the objective's gradient (unit variables):
+    the smallest |grad f + sum_i lambda_i grad g_i| over lambda >= 0 of the active
+    constraints (g_i <= tol, bounds included), divided by |grad f|. Zero at a KKT point."""
+    from scipy.optimize import nnls
+
+    u = problem.to_unit(ev.values)
+    n = u.size
+    active = [-row for g, row in zip(ev.constraints, ev.constraint_jacobian) if g <= tol]
+    active += [-np.eye(n)[i] for i in range(n) if u[i] <= tol]  # u_i >= 0 active
+    active += [np.eye(n)[i] for i in range(n) if u[i] >= 1 - tol]  # 1 - u_i >= 0 active
+    grad = -ev.objective_gradient  # of the minimised -objective
+    if not active:
+        return float(np.linalg.norm(grad) / max(np.linalg.norm(grad), 1e-300))
+    # grad F = sum lambda_i grad g_i with g_i >= 0: minimise |A lambda - grad F|, lambda >= 0;
+    # here A holds -grad g_i, so the sign flips.
+    a = -np.array(active).T
+    _, residual = nnls(a, grad)
+    return float(residual / np.linalg.norm(grad))
+
+
+def optimise_stroke(problem: StrokeProblem, starts: Sequence[Sequence[float]],
+                    progress: Callable[[dict], None] | None = None,
+                    max_iterations: int = 40) -> Optimum:
+    """Maximise the objective from each start (variables in SI); the best feasible end wins.
+    ``progress`` receives each history row as it is logged."""
+    from scipy.optimize import minimize
+
+    cache: dict[bytes, Evaluation] = {}
+
+    def at(u: np.ndarray) -> Evaluation:
+        u = np.clip(np.asarray(u, float), 0.0, 1.0)
+        k = u.tobytes()
+        if k not in cache:
+            cache[k] = evaluate(problem, problem.from_unit(u))
+        return cache[k]
+
+    history, rows, best = [], [], None
+    for index, start in enumerate(starts):
+        u0 = problem.to_unit(start)
+        scale = abs(at(u0).objective) or 1.0
+        state = {"iteration": 0, "previous": u0}
+
+        def log(u, start=index, state=state, scale=scale):
+            ev = at(u)
+            state["iteration"] += 1
+            row = {"start": start, "iteration": state["iteration"], "objective": ev.objective,
+                   **{c: float(v) for c, v in zip(CONSTRAINTS, ev.constraints)},
+                   **dict(zip(problem.variables, map(float, ev.values))),
+                   "step_unit": float(np.linalg.norm(np.asarray(u) - state["previous"]))}
+            state["previous"] = np.asarray(u, float).copy()
+            history.append(row)
+            if progress is not None:
+                progress(row)
+
+        try:
+            result = minimize(
+                lambda u, s=scale: (-at(u).objective / s, -at(u).objective_gradient / s),
+                u0, jac=True, method="SLSQP", bounds=[(0.0, 1.0)] * u0.size,
+                constraints=[{"type": "ineq", "fun": lambda u: at(u).constraints,
+                              "jac": lambda u: at(u).constraint_jacobian}],
+                options={"maxiter": max_iterations, "ftol": 1e-10}, callback=log)
+            end = at(result.x)
+            feasible = bool(np.all(end.constraints >= -1e-8))
+            rows.append({"start": index, **{f"start_{n}": float(v) for n, v in
+                                            zip(problem.variables, start)},
+                         **{n: float(v) for n, v in zip(problem.variables, end.values)},
+                         "objective": end.objective, "feasible": feasible,
+                         "success": bool(result.success), "message": str(result.message),
+                         "iterations": int(result.nit)})
+            if feasible and (best is None or end.objective > best.objective):
+                best = end
+        except SimulationError as err:
+            rows.append({"start": index, "objective": math.nan, "feasible": False,
+                         "success": False, "message": f"simulation failed: {err}",
+                         "iterations": state["iteration"]})
+    if best is None:
+        raise SimulationError("no start reached a feasible stroke")
+    return Optimum(problem, dict(zip(problem.variables, map(float, best.values))), best,
+                   history, rows, kkt_residual(problem, best))
