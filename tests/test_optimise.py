@@ -1,0 +1,81 @@
+"""The stroke optimiser: its optimum beats every point of a brute-force grid over the same
+variables and bounds, satisfies the first-order (KKT) conditions, and its constraint
+derivatives agree with differences of the constraints."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from scallop.analysis.optimise import StrokeProblem, evaluate, kkt_residual, optimise_stroke
+from scallop.model.simulation import SimulationError
+from scallop.params import RunParams
+
+#: The paper's fluid and period; three periods per evaluation, the first one transient.
+PROBLEM = StrokeProblem(RunParams(), "speed", peak_torque_N_m=6e-14, cycles=3, settle_cycles=1)
+
+
+@pytest.fixture(scope="module")
+def optimum():
+    starts = [(0.75, 2.5e-14), (0.4, 3e-14)]
+    return optimise_stroke(PROBLEM, starts)
+
+
+@pytest.mark.slow
+def test_optimum_beats_a_brute_force_grid(optimum):
+    best = -np.inf
+    for u in itertools.product(np.linspace(0.0, 1.0, 4), repeat=2):
+        try:
+            ev = evaluate(PROBLEM, PROBLEM.from_unit(u))
+        except SimulationError:  # the links collide: infeasible
+            continue
+        if np.all(ev.constraints >= 0):
+            best = max(best, ev.objective)
+    assert np.isfinite(best)  # the grid has feasible points
+    assert optimum.evaluation.objective >= best * (1 - 1e-9)
+    assert np.all(optimum.evaluation.constraints >= -1e-8)
+
+
+@pytest.mark.slow
+def test_first_order_optimality(optimum):
+    assert optimum.kkt_residual < 1e-5
+    # Every start that ended feasible ended at the same optimum (the problem has one).
+    ends = [s for s in optimum.starts if s["feasible"]]
+    assert len(ends) >= 1
+    for s in ends:
+        assert s["objective"] == pytest.approx(optimum.evaluation.objective, rel=1e-6)
+
+
+def test_kkt_residual_is_zero_only_where_the_gradient_is_balanced():
+    """At an interior point with a nonzero gradient the residual is 1 (nothing to balance
+    it), and it falls to 0 where only an active bound pushes back."""
+    ev = evaluate(PROBLEM, PROBLEM.from_unit([0.5, 0.5]))
+    assert kkt_residual(PROBLEM, ev) == pytest.approx(1.0)
+    # Pretend the point sits on the upper bound of every variable with the objective
+    # increasing in each: the bounds' multipliers absorb the gradient.
+    pushed = ev._replace(values=PROBLEM.from_unit([1.0, 1.0]),
+                         objective_gradient=np.array([1.0, 2.0]),
+                         constraints=np.ones(3))
+    assert kkt_residual(PROBLEM, pushed) == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.slow
+def test_constraint_derivatives_match_differences():
+    """The balanced closing torque's derivative (implicit function theorem) and the stroke
+    angles' derivatives, against central differences of the evaluations."""
+    # Tight tolerances: the differences divide the integration error by the step.
+    problem = StrokeProblem(RunParams().with_overrides({"solver.rtol": 1e-11,
+                                                        "solver.atol": 1e-13}),
+                            "speed", peak_torque_N_m=6e-14, cycles=3, settle_cycles=1)
+    u0 = np.array([0.6, 0.5])
+    ev = evaluate(problem, problem.from_unit(u0))
+    h = 1e-4
+    for i in range(2):
+        step = np.eye(2)[i] * h
+        up, down = (evaluate(problem, problem.from_unit(u0 + s)) for s in (step, -step))
+        fd = (up.constraints - down.constraints) / (2 * h)
+        np.testing.assert_allclose(ev.constraint_jacobian[:, i], fd, rtol=1e-4, atol=1e-7)
+        assert ev.objective_gradient[i] == pytest.approx(
+            (up.objective - down.objective) / (2 * h), rel=1e-4)
