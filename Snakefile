@@ -2,6 +2,7 @@
 #
 #   snakemake -c2                       run everything in config/config.yaml
 #   snakemake -c2 --report report.html  the report with every figure and table
+#   snakemake -c2 optimise              the stroke optimisation (not part of the default)
 #
 # Rules are thin: each calls a script in workflow/scripts/, which calls the scallop package.
 
@@ -30,6 +31,7 @@ include: "workflow/rules/simulate.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/accessibility.smk"
+include: "workflow/rules/optimise.smk"
 
 
 report: "workflow/report/workflow.rst"

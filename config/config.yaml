@@ -88,3 +88,13 @@ recordings: true
 # systematic Hall basis.
 accessibility:
   depth: 4
+
+# Stroke optimisation (results/optimise/<objective>/), its own target, not part of the
+# default one: `snakemake -c2 optimise`. The balanced square-wave stroke (opening fraction and
+# opening torque) of the base swimmer with the largest settled speed or efficiency, both
+# torque amplitudes at most peak_torque_N_m, without collision, in each fluid (carreau: the
+# base fluid; newtonian: the same with n = 1).
+optimise:
+  objectives: [speed, efficiency]
+  fluids: [carreau, newtonian]
+  peak_torque_N_m: 6.0e-14     # just above the paper's asymmetric stroke (5.85e-14 N m)

@@ -144,6 +144,31 @@ properties:
         minimum: 1
         maximum: 6
         default: 4
+  optimise:
+    description: "Stroke optimisation, run by the target `optimise` only (not by `all`)."
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      objectives:
+        description: "What to maximise: speed (settled speed) and/or efficiency (displacement per dissipated energy)."
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [speed, efficiency]}
+        default: [speed, efficiency]
+      fluids:
+        description: "carreau: the base fluid; newtonian: the same with n = 1."
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [carreau, newtonian]}
+        default: [carreau, newtonian]
+      peak_torque_N_m:
+        description: "Bound on the opening and the balanced closing torque [N m]."
+        type: number
+        exclusiveMinimum: 0
+        default: 6.0e-14
   slurm_partition:
     description: "SLURM partition for every job when run with --workflow-profile workflow/profiles/slurm; empty: the cluster's default partition."
     type: string
