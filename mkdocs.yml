@@ -27,6 +27,7 @@ nav:
   - The model: physics.md
   - Decisions: decisions.md
   - Validation: validation.md
+  - Gradients and optimisation: gradients.md
   - Workflow: workflow.md
   - Inputs and limits: inputs.md
   - API reference:
