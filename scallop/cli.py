@@ -116,6 +116,10 @@ def _parser() -> argparse.ArgumentParser:
     )
     opt.add_argument("--objective", default="speed", choices=("speed", "efficiency"),
                      help="maximise the settled speed or the efficiency; default: speed")
+    opt.add_argument("--direction", default="forward", choices=("forward", "backward"),
+                     help="swim forward along the initial body axis (the paper's asymmetric "
+                     "stroke in the Carreau fluid) or backward (every stroke, in the Newtonian "
+                     "fluid, where inertia alone breaks the symmetry); default: forward")
     opt.add_argument("--fluid", default="both", choices=("carreau", "newtonian", "both"),
                      help="default: both")
     opt.add_argument("--peak-torque-N-m", type=float, default=6e-14, metavar="TAU",
@@ -321,7 +325,8 @@ def _optimise(args) -> int:
                             f"min constraint {worst:+.1e} step {row['step_unit']:.1e}")
 
     table = run_optimisation(base, args.out_dir, args.objective, fluids, args.peak_torque_N_m,
-                             progress=progress, recordings=not args.no_recording)
+                             progress=progress, recordings=not args.no_recording,
+                             direction=1 if args.direction == "forward" else -1)
     bar.close()
     print("\n".join(summary_lines(table)))
     return 0

@@ -3,7 +3,8 @@
 Variables: the opening fraction d and the opening torque tau_open (optionally the period);
 the closing torque is the balanced one, so every stroke considered is periodic. Objective: the
 largest settled speed [m/s] or the largest efficiency (axial displacement per dissipated
-energy per cycle) [m/J]. Constraints, explicit and differentiable:
+energy per cycle) [m/J], forward along the initial body axis or backward. Constraints,
+explicit and differentiable:
 
 - peak torque: the balanced closing torque tau_c(d, tau_open) <= the bound (tau_open <= the
   bound is a variable bound);
@@ -48,6 +49,9 @@ class StrokeProblem:
     cycles: int = 4  #: whole periods simulated per evaluation
     settle_cycles: int = 2  #: of which discarded as transient
     alpha_margin_rad: float = 0.05  #: kept from 0 and 2 pi [rad]
+    #: +1: swim forward along the initial body axis; -1: backward (the metric's sign flipped;
+    #: in the Newtonian fluid inertia makes every stroke swim backward)
+    direction: int = 1
 
     def bound(self, name: str) -> tuple[float, float]:
         lo, hi = self.bounds[name]
@@ -76,7 +80,7 @@ class Evaluation(NamedTuple):
     """One point: values and derivatives by the unit variables."""
 
     values: np.ndarray  #: the variables [SI]
-    objective: float  #: the metric maximised
+    objective: float  #: the metric maximised, times the direction
     objective_gradient: np.ndarray
     constraints: np.ndarray  #: CONSTRAINTS, each >= 0 when feasible
     constraint_jacobian: np.ndarray  #: (constraint, variable)
@@ -105,8 +109,9 @@ def evaluate(problem: StrokeProblem, values: Sequence[float]) -> Evaluation:
     ])
     jacobian = np.stack([-grad("tau_close_N_m") / peak, -grad("alpha_opened_rad"),
                          grad("alpha_closed_rad")])
-    return Evaluation(np.asarray(values, float), sens.values[metric], grad(metric),
-                      constraints, jacobian, dict(sens.values))
+    sign = problem.direction
+    return Evaluation(np.asarray(values, float), sign * sens.values[metric],
+                      sign * grad(metric), constraints, jacobian, dict(sens.values))
 
 
 class Optimum(NamedTuple):

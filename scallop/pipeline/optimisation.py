@@ -57,7 +57,7 @@ def run_optimisation(base: RunParams, out_dir: str | os.PathLike, objective: str
                      fluids: Sequence[str] = tuple(FLUIDS), peak_torque_N_m: float = 6e-14,
                      starts: Sequence[tuple[float, float]] = DEFAULT_STARTS,
                      progress: Callable[[str, dict], None] | None = None,
-                     recordings: bool = True) -> pd.DataFrame:
+                     recordings: bool = True, direction: int = 1) -> pd.DataFrame:
     """Optimise the stroke in each fluid of FLUIDS (the paper's Carreau fluid; the same with
     n = 1, Newtonian) and write, under ``out_dir``: optimum.parquet (one
     row per fluid: the optimum and the paper's stroke, their metrics, the KKT residual),
@@ -70,13 +70,14 @@ def run_optimisation(base: RunParams, out_dir: str | os.PathLike, objective: str
     metric = OBJECTIVES[objective]
     rows, history, start_rows = [], [], []
     for fluid in fluids:
-        problem = StrokeProblem(base.with_overrides(FLUIDS[fluid]), objective, peak_torque_N_m)
+        problem = StrokeProblem(base.with_overrides(FLUIDS[fluid]), objective, peak_torque_N_m,
+                                direction=direction)
         si_starts = [(d, f * peak_torque_N_m) for d, f in starts]
         opt = optimise_stroke(problem, si_starts,
                               progress=None if progress is None else
                               (lambda row, fluid=fluid: progress(fluid, row)))
         paper = evaluate(problem, [PAPER_STROKE[n] for n in problem.variables])
-        row = {"fluid": fluid, "objective": objective, "metric": metric,
+        row = {"fluid": fluid, "objective": objective, "metric": metric, "direction": direction,
                "peak_torque_N_m": peak_torque_N_m, "kkt_residual": opt.kkt_residual}
         row.update({f"optimal_{n.split('.')[1]}": v for n, v in opt.values.items()})
         for label, ev in (("optimal", opt.evaluation), ("paper", paper)):
@@ -93,7 +94,8 @@ def run_optimisation(base: RunParams, out_dir: str | os.PathLike, objective: str
         trajs = {"optimal (d = {:.3f}, tau_open = {:.3g} N m)".format(*opt.evaluation.values):
                  simulate(best),
                  "paper (d = 0.75, tau_open = 2.5e-14 N m)": simulate(reference)}
-        stroke_figure(trajs, f"{fluid}: largest {metric} at peak torque "
+        way = "" if direction == 1 else "backward "
+        stroke_figure(trajs, f"{fluid}: largest {way}{metric} at peak torque "
                       f"{peak_torque_N_m:.3g} N m", out / f"stroke_{fluid}.png")
         if recordings:
             from ..io.recording import write_recording
@@ -111,7 +113,7 @@ def summary_lines(table: pd.DataFrame) -> list[str]:
     """One line per fluid: the optimum beside the paper's stroke (um/s, um/nJ)."""
     lines = []
     for _, r in table.iterrows():
-        ratio = r["optimal_" + r["metric"]] / r["paper_" + r["metric"]]
+        ratio = r["optimal_" + r["metric"]] / r["paper_" + r["metric"]]  # direction cancels
         lines.append(
             f"{r['fluid']}: optimum d = {r['optimal_opening_fraction']:.4f}, tau_open = "
             f"{r['optimal_tau_open_N_m']:.4g} N m, tau_close = {r['optimal_tau_close_N_m']:.4g} "
