@@ -79,3 +79,22 @@ def test_constraint_derivatives_match_differences():
         np.testing.assert_allclose(ev.constraint_jacobian[:, i], fd, rtol=1e-4, atol=1e-7)
         assert ev.objective_gradient[i] == pytest.approx(
             (up.objective - down.objective) / (2 * h), rel=1e-4)
+
+
+def test_optimise_help_documents_objectives_and_constraints(capsys):
+    from scallop.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main(["optimise", "--help"])
+    assert done.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    for words in ("settled speed", "efficiency", "peak torque", "balanced", "no collision",
+                  "--direction", "--peak-torque-N-m", "SLSQP"):
+        assert words in text, words
+
+
+def test_optimise_rejects_a_bad_peak_torque_before_computing(tmp_path, capsys):
+    from scallop.cli import main
+
+    assert main(["optimise", "--peak-torque-N-m", "-1", "--out-dir", str(tmp_path)]) == 2
+    assert "--peak-torque-N-m" in capsys.readouterr().err

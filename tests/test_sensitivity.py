@@ -157,3 +157,25 @@ def test_sweep_table_slope_matches_its_neighbours(tmp_path):
     central = (speed[2] - speed[0]) / (2 * h)
     assert slope[1] == pytest.approx(central, rel=1e-5)
     assert np.all(np.sign(slope) == np.sign(central))
+
+
+def test_sweep_figure_draws_the_local_slopes(tmp_path, monkeypatch):
+    """A tangent per point with a finite slope, along that slope, on the speed panel."""
+    import pandas as pd
+
+    from scallop.pipeline import figures
+
+    figs = []
+    monkeypatch.setattr(figures, "_save", lambda fig, path: figs.append(fig))
+    table = pd.DataFrame({"fluid.n": [0.2, 0.3, 0.4], "varied": ["fluid.n"] * 3,
+                          "status": ["ok"] * 3, "axial_displacement_m": [1e-4, 2e-4, 3e-4],
+                          "settled_speed_m_per_s": [1e-6, 2e-6, 2.5e-6],
+                          "d_settled_speed_m_per_s/d_fluid.n": [1e-5, 7e-6, np.nan]})
+    figures.sweep_figure(table, [("fluid.n", "fluid.n")], "one_at_a_time", "n",
+                         tmp_path / "f.png")
+    speed_axis = figs[0].axes[1]
+    tangents = speed_axis.get_lines()[1:]
+    assert len(tangents) == 2  # the NaN slope draws nothing
+    for line, slope in zip(tangents, (1e-5, 7e-6)):
+        x, y = line.get_data()
+        assert (y[1] - y[0]) / (x[1] - x[0]) == pytest.approx(slope * 1e6)

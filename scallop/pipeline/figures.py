@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
@@ -74,6 +75,8 @@ def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, t
             good = rows[rows["status"] == "ok"]
             for ax, (metric, label) in zip(axes[:, col], SWEEP_PANELS):
                 ax.plot(good[column], good[metric] * 1e6, "o-")
+                if metric == "settled_speed_m_per_s":
+                    _mark_slopes(ax, good, column, f"d_settled_speed_m_per_s/d_{dotted}")
                 _mark_collisions(ax, rows[rows["status"] != "ok"], column, metric)
                 ax.set_xlabel(column)
                 ax.set_ylabel(label)
@@ -87,6 +90,20 @@ def runs_label(t_end_s) -> str:
     """'8 s runs', or 'runs of 8-20 s' when the sweep varies t_end [s]."""
     low, high = min(t_end_s), max(t_end_s)
     return f"{low:g} s runs" if low == high else f"runs of {low:g}-{high:g} s"
+
+
+def _mark_slopes(ax, rows: pd.DataFrame, column: str, slope: str) -> None:
+    """The local slope d(settled speed)/d(parameter) at each point, as a short tangent (a
+    third of the smallest spacing of the points each way), where the table has it."""
+    if slope not in rows or len(rows) < 2:
+        return
+    x = rows[column].to_numpy(float)
+    half = np.min(np.diff(np.unique(x))) / 3 if np.unique(x).size > 1 else 0.0
+    for xi, yi, di in zip(x, rows["settled_speed_m_per_s"].to_numpy(float),
+                          rows[slope].to_numpy(float)):
+        if np.isfinite(di):
+            ax.plot([xi - half, xi + half], [(yi - di * half) * 1e6, (yi + di * half) * 1e6],
+                    "-", color="black", lw=1.6, alpha=0.6)
 
 
 def _mark_collisions(ax, rows: pd.DataFrame, column: str, metric: str) -> None:
