@@ -84,6 +84,10 @@ chunk_size: 8
 # Write a Rerun recording (.rrd) per run under results/recordings/ (same folders as runs).
 recordings: true
 
+# Sweep tables get d_settled_speed_m_per_s/d_<key>, the settled speed's derivative by the key
+# each point varies (forward-mode through the solver; about three runs' cost per point).
+sweep_slopes: true
+
 # Lie-bracket accessibility analysis (results/accessibility/): bracket depth of the
 # systematic Hall basis.
 accessibility:

@@ -51,8 +51,11 @@ def _write(job: RunJob, traj, metrics: dict) -> None:
                         recording_id=job.recording_id)
 
 
-def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print) -> list[dict]:
-    """Simulate each job and write its files; returns the metrics, in order.
+def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print,
+             slopes: bool = True) -> list[dict]:
+    """Simulate each job and write its files; returns the metrics, in order. With ``slopes``,
+    each run's metrics also hold d(settled speed)/d(each key its point varies), by a
+    differentiated solve (about three runs' cost, and its compilation once per process).
 
     Files are written by one background thread while the next point integrates (JAX, Arrow
     and Rerun release the GIL), which hides most of the ~25 ms of writing per point. A run
@@ -64,9 +67,9 @@ def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print) -> list
             start = time.perf_counter()
             traj = simulate(job.params, layout=layout)
             metrics = run_metrics(traj)
-            # d(settled speed)/d(each key the point varies), for the sweep table's slopes.
-            metrics.update(swept_sensitivities(job.params, (job.point or {}).get("varied", ()),
-                                               traj))
+            if slopes:  # for the sweep table's d(settled speed)/d(varied key) columns
+                metrics.update(swept_sensitivities(
+                    job.params, (job.point or {}).get("varied", ()), traj))
             pending.append(writer.submit(_write, job, traj, metrics))
             log(f"{job.recording_id}: {metrics['status']}, displacement "
                 f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s")

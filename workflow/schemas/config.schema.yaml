@@ -132,6 +132,10 @@ properties:
     description: "Write a Rerun recording (.rrd) for every run under results/recordings/."
     type: boolean
     default: true
+  sweep_slopes:
+    description: "Give every sweep table the column d_settled_speed_m_per_s/d_<key> for the key each point varies (a differentiated solve per run, about three runs' cost)."
+    type: boolean
+    default: true
   accessibility:
     description: "Lie-bracket accessibility analysis."
     type: object

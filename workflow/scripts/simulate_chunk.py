@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 
-def main(jobs, log):
+def main(jobs, log, slopes):
     from scallop.model.jaxconfig import enable_compilation_cache
     from scallop.params import RunParams
     from scallop.pipeline.batch import RunJob, run_jobs
@@ -23,8 +23,9 @@ def main(jobs, log):
             for job in jobs
         ],
         log=lambda line: print(line, file=log, flush=True),
+        slopes=slopes,
     )
 
 
 sys.stderr = open(snakemake.log[0], "w")
-main(snakemake.params.jobs, sys.stderr)
+main(snakemake.params.jobs, sys.stderr, snakemake.config.get("sweep_slopes", True))
