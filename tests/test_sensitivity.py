@@ -48,7 +48,7 @@ def _simulated_metrics(params: RunParams) -> np.ndarray:
     """The metrics by the simulator, re-balancing the closing torque tightly (a loose root
     would put its own error, divided by the step, into the difference)."""
     tau = None
-    if params.drive.tau_close_N_m == "balanced":
+    if getattr(params.drive, "tau_close_N_m", None) == "balanced":
         tau = balanced_tau_close([params], xtol_rel=1e-14)[0][0]
     traj = simulate(params, tau_close_N_m=tau)
     assert traj.status == "ok"
@@ -179,3 +179,23 @@ def test_sweep_figure_draws_the_local_slopes(tmp_path, monkeypatch):
     for line, slope in zip(tangents, (1e-5, 7e-6)):
         x, y = line.get_data()
         assert (y[1] - y[0]) / (x[1] - x[0]) == pytest.approx(slope * 1e6)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("changes, keys", [
+    # The zero-mean closing torque tau_open d / (1 - d), differentiated as that formula.
+    ({"drive.opening_fraction": 0.6, "drive.tau_close_N_m": "zero_mean"},
+     ("drive.opening_fraction", "drive.tau_open_N_m", "fluid.lambda_s")),
+    # An imposed gait: its period and fraction move the strokes, its angles set alpha(0).
+    ({"drive.kind": "prescribed", "drive.period_s": 4.0, "drive.opening_fraction": 0.7},
+     ("drive.period_s", "drive.opening_fraction", "drive.alpha_min_rad",
+      "drive.alpha_max_rad", "fluid.n")),
+], ids=["zero_mean", "prescribed"])
+def test_other_drives_match_central_differences(changes, keys):
+    base = RunParams().with_overrides({**changes, "solver.t_end_s": 14.0,
+                                       "solver.settle_cycles": 1})
+    sens = sensitivities(base.with_overrides(AD_SOLVER), keys)
+    fd = _central_differences(base.with_overrides(FD_SOLVER), keys)
+    for key, column in fd.items():
+        ad = np.array([sens.derivatives[m][key] for m in METRICS])
+        assert np.all(np.abs(ad - column) <= RTOL * np.abs(column)), key
