@@ -310,8 +310,8 @@ def _optimise(args) -> int:
         raise ParameterError("--peak-torque-N-m", args.peak_torque_N_m, "must be > 0")
     from tqdm import tqdm
 
-    from .model.jaxconfig import enable_compilation_cache
     from .analysis.optimise import CONSTRAINTS
+    from .model.jaxconfig import enable_compilation_cache
     from .pipeline.optimisation import FLUIDS, run_optimisation, summary_lines
 
     enable_compilation_cache()

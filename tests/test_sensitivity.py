@@ -8,9 +8,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from scallop.analysis.sensitivity import (
-    METRICS, cycle_metrics, format_table, parameter_keys, sensitivities)
 from scallop.analysis.metrics import run_metrics
+from scallop.analysis.sensitivity import (
+    METRICS,
+    cycle_metrics,
+    format_table,
+    parameter_keys,
+    sensitivities,
+)
 from scallop.model.simulation import balanced_tau_close, simulate
 from scallop.params import RunParams
 

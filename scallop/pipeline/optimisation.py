@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Callable, Sequence
 
 import pandas as pd
 
@@ -31,9 +31,12 @@ def _write_parquet(table: pd.DataFrame, path: Path) -> None:
 
 def stroke_figure(runs: dict[str, object], title: str, path: str | os.PathLike) -> None:
     """Torque and alpha against time over the last two whole periods, one line per run."""
-    from .figures import _save, plt
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
+    from .figures import _save
+
+    fig = Figure(figsize=(7, 5))
+    axes = fig.subplots(2, 1, sharex=True)
     for label, traj in runs.items():
         c = traj.columns
         period = traj.params.drive.period_s
