@@ -98,3 +98,23 @@ def test_optimise_rejects_a_bad_peak_torque_before_computing(tmp_path, capsys):
 
     assert main(["optimise", "--peak-torque-N-m", "-1", "--out-dir", str(tmp_path)]) == 2
     assert "--peak-torque-N-m" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_run_optimisation_writes_its_results(tmp_path):
+    import pandas as pd
+
+    from scallop.pipeline.optimisation import run_optimisation, summary_lines
+
+    table = run_optimisation(RunParams(), tmp_path, "speed", ("carreau",), 6e-14,
+                             starts=((0.75, 0.5),))
+    for name in ("optimum.parquet", "history.parquet", "starts.parquet", "stroke_carreau.png",
+                 "optimum_carreau.rrd"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    row = table.iloc[0]
+    # Faster than the paper's stroke, which is feasible under this bound.
+    assert row["optimal_settled_speed_m_per_s"] >= row["paper_settled_speed_m_per_s"]
+    assert row["paper_peak_torque_margin"] >= 0
+    history = pd.read_parquet(tmp_path / "history.parquet")
+    assert {"objective", "peak_torque_margin", "step_unit"} <= set(history.columns)
+    assert "carreau: optimum" in summary_lines(table)[0]
