@@ -84,7 +84,21 @@ chunk_size: 8
 # Write a Rerun recording (.rrd) per run under results/recordings/ (same folders as runs).
 recordings: true
 
+# Sweep tables get d_settled_speed_m_per_s/d_<key>, the settled speed's derivative by the key
+# each point varies (forward-mode through the solver; about three runs' cost per point).
+sweep_slopes: true
+
 # Lie-bracket accessibility analysis (results/accessibility/): bracket depth of the
 # systematic Hall basis.
 accessibility:
   depth: 4
+
+# Stroke optimisation (results/optimise/<objective>/), its own target, not part of the
+# default one: `snakemake -c2 optimise`. The balanced square-wave stroke (opening fraction and
+# opening torque) of the base swimmer with the largest settled speed or efficiency, both
+# torque amplitudes at most peak_torque_N_m, without collision, in each fluid (carreau: the
+# base fluid; newtonian: the same with n = 1).
+optimise:
+  objectives: [speed, efficiency]
+  fluids: [carreau, newtonian]
+  peak_torque_N_m: 6.0e-14     # just above the paper's asymmetric stroke (5.85e-14 N m)

@@ -32,10 +32,16 @@ def _parameter_dtypes() -> dict[str, str]:
             "Int64" if pa.types.is_integer(f.type) else "string" for f in parameter_fields()}
 
 
+#: Metrics named d_settled_speed_m_per_s/d_<dotted key>: the settled speed's derivative by a
+#: key the point varies [m/s per the key's unit], computed with each run of a sweep.
+SLOPE_PREFIX = "d_settled_speed_m_per_s/d_"
+
+
 def sweep_table(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
     """One row per run record (``scallop.io.read_record``) of a sweep, in the order given:
     the point (sweep, id, scenario, what it varied), every parameter (``fluid_n``, ...),
-    then its metrics and, for a failed run, why it failed. It is the sweep's index: the
+    then its metrics, for a failed run why it failed, and the settled speed's derivatives by
+    the keys the sweep varies (empty where a point varied none). It is the sweep's index: the
     point's files are ``sweep=<sweep>/point=<point>/`` under the runs and recordings roots."""
     from ..io.trajectory import parameter_values
 
@@ -47,8 +53,11 @@ def sweep_table(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
         row.update(parameter_values(record["params"]))
         row.update({name: record["metrics"][name] for name in SWEEP_METRICS})
         row["failure"] = record.get("failure")  # why a 'failed' run stopped, else None
+        row.update({name: value for name, value in record["metrics"].items()
+                    if name.startswith(SLOPE_PREFIX)})
         rows.append(row)
-    columns = [*POINT_COLUMNS, *_parameter_dtypes(), *SWEEP_METRICS, "failure"]
+    slopes = sorted({name for row in rows for name in row if name.startswith(SLOPE_PREFIX)})
+    columns = [*POINT_COLUMNS, *_parameter_dtypes(), *SWEEP_METRICS, "failure", *slopes]
     table = pd.DataFrame(rows, columns=columns).astype(_parameter_dtypes())
     return table.astype({"failure": "string"})
 

@@ -8,7 +8,7 @@ from pathlib import Path
 from scallop.pipeline.lifetime import stop_with_parent
 
 
-def main(outputs, config, log):
+def main(outputs, config, log, slopes):
     from scallop.model.jaxconfig import enable_compilation_cache
     from scallop.pipeline.batch import RunJob, run_jobs
     from scallop.pipeline.sweeps import build_plan, trajectory_file
@@ -28,9 +28,10 @@ def main(outputs, config, log):
             for path in outputs
         ],
         log=lambda line: print(line, file=log, flush=True),
+        slopes=slopes,
     )
 
 
 sys.stderr = open(snakemake.log[0], "w")
 stop_with_parent()  # no orphan job if Snakemake is killed (kill -9)
-main(list(snakemake.output), snakemake.config, sys.stderr)
+main(list(snakemake.output), snakemake.config, sys.stderr, snakemake.config.get("sweep_slopes", True))
