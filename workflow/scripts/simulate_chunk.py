@@ -34,4 +34,5 @@ def main(outputs, config, log, slopes):
 
 sys.stderr = open(snakemake.log[0], "w")
 stop_with_parent()  # no orphan job if Snakemake is killed (kill -9)
-main(list(snakemake.output), snakemake.config, sys.stderr, snakemake.config.get("sweep_slopes", True))
+main(list(snakemake.output), snakemake.config, sys.stderr,
+     snakemake.config.get("sweep_slopes", True))
