@@ -119,13 +119,14 @@ def example_arguments(key: ProgramKey):
 TRACED_LIBRARIES = ("jax", "jaxlib", "diffrax", "equinox", "optimistix")
 
 
-@lru_cache(maxsize=1)
-def traced_code_digest() -> str:
-    """Digest of the code traced into a program: this module and the ``scallop.model``
-    modules it imports, docstrings and comments left out (``pipeline.provenance``)."""
+@lru_cache(maxsize=4)
+def traced_code_digest(source: Path = Path(__file__)) -> str:
+    """Digest of the code traced into a program: ``source`` (default this module) and the
+    ``scallop.model`` modules it imports, docstrings and comments left out
+    (``pipeline.provenance``)."""
     from ..pipeline.provenance import code_digest
 
-    return code_digest(Path(__file__), within="model")
+    return code_digest(source, within="model")
 
 
 @lru_cache(maxsize=1)
@@ -135,14 +136,15 @@ def _library_versions() -> tuple[str, ...]:
     return tuple(version(lib) for lib in TRACED_LIBRARIES)
 
 
-def _export_path(key: ProgramKey) -> Path | None:
-    """Where the exported program lives, or None if programs are not exported."""
+def _export_path(key: NamedTuple, source: Path = Path(__file__)) -> Path | None:
+    """Where the exported program for ``key`` (which has a ``kind``) traced from ``source``
+    lives, or None if programs are not exported."""
     folder = jaxconfig.export_dir()
     if folder is None:
         return None
     # An exported program is the traced model: keyed by the traced code, the libraries that
     # trace it and equinox's error mode actually in force, so that any change misses it.
-    ident = repr((traced_code_digest(), _library_versions(),
+    ident = repr((traced_code_digest(source), _library_versions(),
                   jaxconfig.equinox_error_mode(), tuple(key)))
     digest = hashlib.sha256(ident.encode()).hexdigest()[:20]
     return folder / f"scallop-solve-{key.kind}-{digest}.jaxexport"
@@ -162,21 +164,24 @@ def _program(key: ProgramKey, path: Path | None) -> Callable:
         return _solve(key, *jax.tree.unflatten(treedef, leaves))
 
     flat = jax.vmap(one) if key.batch else one
+    run = compiled(flat, example_arguments(key), path)
+    return lambda *args: run(*jax.tree.leaves(args))
 
+
+def compiled(flat: Callable, example: tuple, path: Path | None) -> Callable:
+    """``flat`` (a function of the leaves of ``example``) jitted, or exported to ``path``
+    and loaded from there (None: not exported)."""
     if path is None:
-        run = jax.jit(flat)
-        return lambda *args: run(*jax.tree.leaves(args))
+        return jax.jit(flat)
     if path.exists():
         exported = jax.export.deserialize(bytearray(path.read_bytes()))
     else:
         from ..io.atomic import write_bytes_atomic
 
-        specs = [jax.ShapeDtypeStruct(leaf.shape, leaf.dtype)
-                 for leaf in jax.tree.leaves(example_arguments(key))]
+        specs = [jax.ShapeDtypeStruct(leaf.shape, leaf.dtype) for leaf in jax.tree.leaves(example)]
         exported = jax.export.export(jax.jit(flat))(*specs)
         write_bytes_atomic(path, exported.serialize())
-    run = jax.jit(exported.call)
-    return lambda *args: run(*jax.tree.leaves(args))
+    return jax.jit(exported.call)
 
 
 def run_program(key: ProgramKey, *args) -> dict[str, np.ndarray]:

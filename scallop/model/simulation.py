@@ -11,7 +11,6 @@ A run the solver cannot finish is a result, not an exception: status ``failed``,
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
@@ -19,7 +18,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..params import TWO_PI, PrescribedDrive, RunParams, TorqueDrive
+from ..params import PrescribedDrive, RunParams, TorqueDrive
 from .drive import Gait, SquareWave, switch_times
 from .integrate import ProgramKey, run_program
 from .motion import DISSIPATED, STATE_NAMES, WORK, Diagnostics, Model
@@ -246,29 +245,24 @@ def _run_calls(calls: list[_Call], batch: int) -> list[dict]:
     return results
 
 
-def _balance_residuals(runs: list[RunParams], batch: int,
-                       tau_close_N_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """alpha(2 T) - alpha(T) [rad] of each run for its closing torque, and whether its links
-    opened through each other in the first opening stroke (no closing torque can help).
+#: Where the root solve starts, as a fraction of the zero-mean closing torque: the balanced
+#: torques of the paper's scenarios lie at 0.73 to 0.99 of it, and a torque above the root by
+#: more than about 10 % closes the links through each other, which gives no slope to follow.
+BALANCE_START = 0.8
+#: Two-period solves one root solve may spend, the first included.
+BALANCE_MAX_ITER = 60
+BALANCE_STAGE = "balanced-torque solve"
 
-    Positive means alpha creeps open. A run that collides within the two periods gives
-    -2 pi (closed through) or +2 pi (opened through), keeping the sign right for bracketing."""
-    calls = [_prepare(p, float(tau), 2 * p.drive.period_s, BALANCE_LAYOUT,
-                      stage=f"balanced-torque solve (two periods at tau_close = {tau:.6g} N m)")
-             for p, tau in zip(runs, np.ravel(tau_close_N_m))]
-    residual, opens_through = np.empty(len(runs)), np.zeros(len(runs), bool)
-    for i, (p, raw) in enumerate(zip(runs, _run_calls(calls, batch))):
-        if raw["failure"] is not None:
-            raise SimulationError(raw["failure"])
-        if raw["collided"]:
-            opened = raw["final"]["ys"][3] > math.pi
-            residual[i] = TWO_PI if opened else -TWO_PI
-            first_stroke = p.drive.opening_fraction * p.drive.period_s
-            opens_through[i] = opened and raw["final"]["ts"] <= first_stroke
-        else:
-            alpha = raw["grid"]["ys"][:, 3]
-            residual[i] = alpha[2] - alpha[1]
-    return residual.reshape(np.shape(tau_close_N_m)), opens_through
+
+def _balance_arguments(p: RunParams, tau_start_N_m: float, xtol_rel: float):
+    """One run's two-period ProgramKey and arguments for the compiled root solve
+    (model.balance)."""
+    call = _prepare(p, tau_start_N_m, 2 * p.drive.period_s, BALANCE_LAYOUT, stage=BALANCE_STAGE)
+    unsort = np.argsort(call.order, kind="stable")
+    start = call.layout.n_out  # rows of the cycle starts 0, T, 2 T
+    return call.key, (call.args, np.float64(tau_start_N_m),
+            np.float64(p.drive.opening_fraction * p.drive.period_s),
+            unsort[start + 1], unsort[start + 2], np.float64(xtol_rel))
 
 
 def balanced_tau_close(runs: list[RunParams], batch: int = 0,
@@ -276,38 +270,56 @@ def balanced_tau_close(runs: list[RunParams], batch: int = 0,
     """The closing torque for which alpha(2 T) = alpha(T) of each run,
     and how it was chosen [N m].
 
-    Elementwise bracketing and Chandrupatla's method (scipy.optimize.elementwise) from the
-    zero-mean torque; each evaluation integrates two periods of every unsettled run. A run
-    whose links open through each other before the first closing stroke cannot be balanced:
-    it gets the zero-mean torque (and will end collided)."""
-    from scipy.optimize import elementwise  # only balanced runs pay for its import
+    One compiled secant iteration per run (model.balance), each residual a two-period solve;
+    one after another (``batch`` 0), each starting from its predecessor's ratio to the
+    zero-mean torque (neighbouring runs of a sweep have close ratios), or ``batch`` at a time
+    vectorised. A run whose links open through each other before the first closing stroke
+    cannot be balanced: it gets the zero-mean torque (and will end collided)."""
+    from .balance import MAX_STEPS, NO_ROOT, OK, OPENS_THROUGH, BalanceKey, program
 
-    guess = np.array([p.drive.zero_mean_tau_close_N_m() for p in runs])
-    _, opens_through = _balance_residuals(runs, batch, guess)
-    todo = np.flatnonzero(~opens_through)
-    result = [(float(guess[i]), "zero_mean (cannot balance: the links open through each "
-               "other in the first opening stroke)") for i in range(len(runs))]
-    if todo.size == 0:
-        return result
-
-    def residual(tau, index):
-        index = np.asarray(index, dtype=int).ravel()
-        values, _ = _balance_residuals([runs[todo[i]] for i in index], batch, tau.ravel())
-        return values.reshape(np.shape(tau))
-
-    index = np.arange(todo.size)
-    bracket = elementwise.bracket_root(residual, 0.9 * guess[todo], 1.1 * guess[todo],
-                                       xmin=0.0, factor=1.5, args=(index,), maxiter=40)
-    if not np.all(bracket.success):
-        bad = runs[todo[np.flatnonzero(~bracket.success)[0]]]
-        raise SimulationError(
-            f"balanced-torque solve: no closing torque found for {bad.drive}; set "
-            "drive.tau_close_N_m to a number or 'zero_mean'")
-    root = elementwise.find_root(residual, bracket.bracket, args=(index,),
-                                 tolerances=dict(xrtol=xtol_rel, xatol=0.0, fatol=0.0, frtol=0.0))
-    for i, tau in zip(todo, np.atleast_1d(root.x)):
-        result[i] = (float(tau), "balanced")
-    return result
+    guess = [p.drive.zero_mean_tau_close_N_m() for p in runs]
+    results = []
+    if batch == 0:
+        ratio = BALANCE_START
+        for p, g in zip(runs, guess):
+            key, args = _balance_arguments(p, ratio * g, xtol_rel)
+            out = program(BalanceKey(key, BALANCE_MAX_ITER))(*args)
+            results.append({k: np.asarray(v) for k, v in out._asdict().items()})
+            if int(out.status) == OK:
+                ratio = float(out.tau_close_N_m) / g
+    else:
+        for begin in range(0, len(runs), batch):
+            group = list(zip(runs, guess))[begin: begin + batch]
+            padded = group + [group[-1]] * (batch - len(group))
+            prepared = [_balance_arguments(p, BALANCE_START * g, xtol_rel) for p, g in padded]
+            stacked = jax.tree.map(lambda *leaves: jnp.stack([jnp.asarray(v) for v in leaves]),
+                                   *(args for _, args in prepared))
+            key = prepared[0][0]._replace(batch=batch)
+            out = program(BalanceKey(key, BALANCE_MAX_ITER, batch))(*stacked)
+            results += [{k: np.asarray(v)[i] for k, v in out._asdict().items()}
+                        for i in range(len(group))]
+    chosen = []
+    for p, g, res in zip(runs, guess, results):
+        status = int(res["status"])
+        if status == OPENS_THROUGH:
+            chosen.append((g, ("zero_mean (cannot balance: the links open through each other "
+                               "in the first opening stroke)")))
+        elif status == OK:
+            chosen.append((float(res["tau_close_N_m"]), "balanced"))
+        elif status == NO_ROOT:
+            raise SimulationError(
+                f"{BALANCE_STAGE}: no closing torque found for {p.drive}; set "
+                "drive.tau_close_N_m to a number or 'zero_mean'")
+        elif status == MAX_STEPS:
+            raise SimulationError(
+                f"{BALANCE_STAGE}: a two-period run reached solver.max_steps = "
+                f"{p.solver.max_steps}; raise solver.max_steps, or use solver.method = kvaerno5 "
+                "if the links are very light")
+        else:
+            raise SimulationError(
+                f"{BALANCE_STAGE}: a two-period run failed (step size collapsed or the "
+                "implicit solve diverged); tighten or loosen solver.rtol / solver.atol")
+    return chosen
 
 
 def resolve_tau_close(params: RunParams) -> tuple[float | None, str]:

@@ -1,0 +1,198 @@
+"""The balanced closing torque as one compiled program: a safeguarded secant iteration on the
+periodicity residual r(tau) = alpha(2 T) - alpha(T), each residual a two-period solve.
+
+The whole iteration is one ``lax.while_loop`` around the integrator's own two-period solve
+(the same vector field, controller and collision event as every run), so a root solve costs
+its residual evaluations and nothing else: no Python between them, one dispatch per solve.
+
+The residual decreases with the closing torque: more closing torque leaves alpha lower after
+each period. A run whose links close through each other (alpha reaches 0) within the two
+periods has no residual; it counts as r = -2 pi (the torque is too large), opening through
+as +2 pi, which keeps the sign right for the bracket but is never interpolated.
+
+Each step: a secant step through the two latest evaluations that did not collide; kept
+inside the bracket of the latest points of opposite sign once there is one (bisection
+otherwise), limited to a factor 1.5 before there is one. With one usable point only, the
+second is a 1 % probe in the direction the sign says. Converged when a step is below
+``xtol_rel`` of the torque: the secant iteration converges superlinearly, so the step's
+end point is then far closer than that. A bracket narrowing to ``xtol_rel`` onto a collided
+end is a jump of the residual, and no root.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from functools import lru_cache
+from pathlib import Path
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+from jax import lax
+
+from ..params import TWO_PI
+from . import jaxconfig  # noqa: F401  (float64, EQX_ON_ERROR)
+from .integrate import ProgramKey, _export_path, _solve, compiled, example_arguments
+
+#: Expansion factor of the torque while no bracket is known (that of the bracketing search
+#: it replaces).
+FACTOR = 1.5
+#: Relative size of the probe that gives the second point when only one is usable: small
+#: enough that the first secant step is nearly Newton's, large enough that the difference of
+#: two residuals (about 0.015 rad for 1 %) is far above their integration error (1e-8).
+PROBE = 0.01
+
+#: Status codes of the program.
+OK, OPENS_THROUGH, NO_ROOT, MAX_STEPS, FAILED = range(5)
+
+
+class BalanceKey(NamedTuple):
+    """What fixes a compiled root solve: the two-period solve's key and the iteration cap."""
+
+    solve: ProgramKey  #: the two-period integrator (torque drive)
+    max_iter: int  #: residual evaluations allowed, the first one included
+    batch: int = 0  #: 0: one run per call; B: B runs per call, vectorised with jax.vmap
+    kind: str = "balance"  #: names the exported program
+
+
+class BalanceResult(NamedTuple):
+    """One run's root solve."""
+
+    tau_close_N_m: jax.Array  #: the balanced closing torque (the start if not OK) [N m]
+    status: jax.Array  #: OK, OPENS_THROUGH, NO_ROOT, MAX_STEPS or FAILED
+    evaluations: jax.Array  #: two-period solves done
+    steps: jax.Array  #: integrator steps over all of them
+
+
+class _Point(NamedTuple):
+    x: jax.Array  #: closing torque [N m]
+    r: jax.Array  #: residual [rad]
+
+
+class _State(NamedTuple):
+    next_x: jax.Array  #: the torque to evaluate next [N m]
+    older: _Point  #: the two latest evaluations that did not collide, older first
+    newer: _Point
+    usable: jax.Array  #: how many of older, newer are set (0, 1, 2)
+    pos: _Point  #: latest evaluation with r > 0 (x is nan while there is none)
+    neg: _Point  #: latest evaluation with r < 0
+    status: jax.Array
+    done: jax.Array
+    evaluations: jax.Array
+    steps: jax.Array
+
+
+def _residual(key: ProgramKey, args: tuple, tau, first_stroke_s, i_one, i_two):
+    """r(tau) [rad], whether the links collided, whether they opened through in the first
+    opening stroke, the integrator's status (OK, MAX_STEPS, FAILED) and its step count."""
+    model, drive, y0, t_end, ts_save, jump_ts, rtol, atol = args
+    out = _solve(key, model, drive._replace(tau_close_N_m=tau), y0, t_end, ts_save, jump_ts,
+                 rtol, atol)
+    ts, ys = out[0], out[1]
+    collided, max_steps, failed, steps = out[-4:]
+    # The solver packs the saved instants first, then the final one (the collision instant).
+    last = jnp.sum(jnp.isfinite(ts)) - 1
+    opened = ys[last, 3] > math.pi
+    r = jnp.where(collided, jnp.where(opened, TWO_PI, -TWO_PI), ys[i_two, 3] - ys[i_one, 3])
+    opens_through = collided & opened & (ts[last] <= first_stroke_s)
+    status = jnp.where(max_steps, MAX_STEPS, jnp.where(failed | ~jnp.isfinite(r), FAILED, OK))
+    return r, collided, opens_through, status, steps
+
+
+def _secant(a: _Point, b: _Point):
+    return b.x - b.r * (b.x - a.x) / (b.r - a.r)
+
+
+def _next_torque(s: _State, x, collided):
+    """The next torque to try after evaluating ``x``, by the rules of the module docstring."""
+    bracketed = ~jnp.isnan(s.pos.x) & ~jnp.isnan(s.neg.x)
+    lo, hi = jnp.minimum(s.pos.x, s.neg.x), jnp.maximum(s.pos.x, s.neg.x)
+    # r > 0: alpha creeps open, so more closing torque; r < 0 (or closed through): less.
+    up = s.newer.r > 0
+    probe = s.newer.x * jnp.where(up, 1.0 + PROBE, 1.0 - PROBE)
+    # No usable point: every evaluation so far collided; move by FACTOR away from the side.
+    away = jnp.where(~jnp.isnan(s.neg.x), x / FACTOR, x * FACTOR)
+    # A collided x adds no usable point: the secant would propose x again.
+    secant = _secant(s.older, s.newer)
+    guess = jnp.where((s.usable >= 2) & ~collided & jnp.isfinite(secant), secant,
+                      jnp.where(s.usable >= 1, probe, away))
+    guess = jnp.where((s.usable >= 2) & collided & ~bracketed, away, guess)
+    unbracketed = jnp.clip(guess, x / FACTOR, x * FACTOR)
+    inside = (guess > lo) & (guess < hi)
+    return jnp.where(bracketed, jnp.where(inside, guess, 0.5 * (lo + hi)), unbracketed)
+
+
+def _step(key: ProgramKey, args, first_stroke_s, i_one, i_two, xtol_rel, s: _State) -> _State:
+    x = s.next_x
+    r, collided, opens_through, status, steps = _residual(key, args, x, first_stroke_s,
+                                                          i_one, i_two)
+    here = _Point(x, r)
+    keep = ~collided
+    older = jax.tree.map(lambda a, b: jnp.where(keep, a, b), s.newer, s.older)
+    newer = jax.tree.map(lambda a, b: jnp.where(keep, a, b), here, s.newer)
+    pos = jax.tree.map(lambda a, b: jnp.where(r > 0, a, b), here, s.pos)
+    neg = jax.tree.map(lambda a, b: jnp.where(r < 0, a, b), here, s.neg)
+    s = s._replace(older=older, newer=newer, usable=jnp.minimum(s.usable + keep, 2), pos=pos,
+                   neg=neg, evaluations=s.evaluations + 1, steps=s.steps + steps)
+    candidate = _next_torque(s, x, collided)
+    narrow = jnp.abs(s.pos.x - s.neg.x) <= xtol_rel * jnp.abs(x)
+    # A bracket that narrows onto a collided end is a jump of the residual, not a root: the
+    # runs on one side collide, those on the other keep one sign.
+    jump = narrow & ((jnp.abs(s.pos.r) == TWO_PI) | (jnp.abs(s.neg.r) == TWO_PI))
+    converged = (r == 0) | (keep & (jnp.abs(candidate - x) <= xtol_rel * jnp.abs(x))) | narrow
+    tau = jnp.where(r == 0, x, candidate)
+    # Only the first evaluation can tell that the links open through in the first opening
+    # stroke: that stroke does not depend on the closing torque.
+    stop = jnp.where(status != OK, status, jnp.where(
+        opens_through & (s.evaluations == 1), OPENS_THROUGH,
+        jnp.where(jump, NO_ROOT, jnp.where(converged, OK, -1))))
+    return s._replace(next_x=tau, status=stop, done=stop >= 0)
+
+
+def find_balanced(key: BalanceKey, args: tuple, tau_start_N_m, first_stroke_s, i_one, i_two,
+                  xtol_rel) -> BalanceResult:
+    """The root solve for one run: ``args`` are the two-period solve's (``_solve`` without
+    its key; the drive's closing torque is replaced), ``i_one`` and ``i_two`` the rows of
+    the saved instants T and 2 T."""
+    nan = jnp.full((), jnp.nan)
+    unset = _Point(nan, nan)
+    start = _State(jnp.asarray(tau_start_N_m, float), unset, unset, jnp.zeros((), int), unset,
+                   unset, jnp.full((), -1), jnp.zeros((), bool), jnp.zeros((), int),
+                   jnp.zeros((), int))
+
+    def cond(s):
+        return ~s.done & (s.evaluations < key.max_iter)
+
+    final = lax.while_loop(
+        cond, lambda s: _step(key.solve, args, first_stroke_s, i_one, i_two, xtol_rel, s), start)
+    status = jnp.where(final.done, final.status, NO_ROOT)
+    tau = jnp.where(status == OK, final.next_x, tau_start_N_m)
+    return BalanceResult(tau, status, final.evaluations, final.steps)
+
+
+def _example_arguments(key: BalanceKey):
+    lead = (key.batch,) if key.batch else ()
+    solve = example_arguments(key.solve._replace(batch=key.batch))
+    scalar = jnp.zeros(lead)
+    index = jnp.zeros(lead, int)
+    return (solve, scalar, scalar, index, index, scalar)
+
+
+def program(key: BalanceKey) -> Callable:
+    """The compiled root solve for ``key``: call it with the arguments of
+    ``_example_arguments(key)``; it returns a BalanceResult. Exported to disk like the
+    integrator's programs, keyed by this module's traced code too."""
+    return _program(key, _export_path(key, Path(__file__)))
+
+
+@lru_cache(maxsize=16)
+def _program(key: BalanceKey, path: Path | None) -> Callable:
+    treedef = jax.tree.structure(_example_arguments(key._replace(batch=0)))
+
+    def one(*leaves):
+        return tuple(find_balanced(key, *jax.tree.unflatten(treedef, leaves)))
+
+    flat = jax.vmap(one) if key.batch else one
+    run = compiled(flat, _example_arguments(key), path)
+    return lambda *args: BalanceResult(*run(*jax.tree.leaves(args)))
