@@ -10,7 +10,7 @@
      the strokes stepped onto exactly): how far the package is from a hand-written loop.
    Printed as a markdown table with steps and times per step and per field evaluation, then
    the numba peer's displacement checked against the package's at rtol 1e-8 and 1e-10.
-2. The balanced closing-torque root solve, in units of one warm run. Target: about 2 or less.
+2. The balanced closing-torque root solve, in units of one warm run. Target: 0.5 or less.
 3. Whole ``scallop simulate --scenario asymmetric`` processes: with an empty compilation
    cache, then with the cache it filled. Target: under 4 s with the cache.
 """
@@ -109,7 +109,8 @@ def main() -> None:
     ]
     print(f"Warm 100 s asymmetric run, rtol {params.solver.rtol:g}, "
           f"{params.solver.quadrature_nodes} nodes per link, tau_close {tau_close:.6e} N m "
-          f"(balanced), {t_eval.size} saved rows; best of 5 (LSODA: 3).\n")
+          f"(balanced), {t_eval.size} saved rows; best of 5 (LSODA: 3); load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores.\n")
     print(markdown_table(["implementation", "warm run [ms]", "steps", "field evaluations",
                           "per step [us]", "per evaluation [us]", "displacement [um]",
                           "vs scallop"], rows))
@@ -123,7 +124,7 @@ def main() -> None:
 
     balance, _ = best_of(lambda: resolve_tau_close(params), 3)
     print(f"\nbalanced root solve: {balance * 1e3:.1f} ms = {balance / warm:.2f} warm runs "
-          "(target <= about 2)")
+          "(target <= 0.5)")
 
     exe = [sys.executable, "-m", "scallop.cli", "simulate", "--scenario", "asymmetric"]
     with tempfile.TemporaryDirectory() as tmp:
