@@ -15,7 +15,9 @@ inside the bracket of the latest points of opposite sign once there is one (bise
 otherwise), limited to a factor 1.5 before there is one. With one usable point only, the
 second is a 1 % probe in the direction the sign says. Converged when a step is below
 ``xtol_rel`` of the torque: the secant iteration converges superlinearly, so the step's
-end point is then far closer than that. A bracket narrowing to ``xtol_rel`` onto a collided
+end point is then far closer than that. Or earlier, without evaluating it, when the step's
+predicted error (the secant method's e_new = M e e_old, M = r''/(2 r') from the three latest
+usable points) is below a tenth of ``xtol_rel``: that saves the last evaluation. A bracket narrowing to ``xtol_rel`` onto a collided
 end is a jump of the residual, and no root.
 """
 
@@ -42,6 +44,8 @@ FACTOR = 1.5
 #: enough that the first secant step is nearly Newton's, large enough that the difference of
 #: two residuals (about 0.015 rad for 1 %) is far above their integration error (1e-8).
 PROBE = 0.01
+#: Margin on the secant step's predicted error before its end point is taken unevaluated.
+SAFETY = 10.0
 
 #: Status codes of the program.
 OK, OPENS_THROUGH, NO_ROOT, MAX_STEPS, FAILED = range(5)
@@ -72,9 +76,10 @@ class _Point(NamedTuple):
 
 class _State(NamedTuple):
     next_x: jax.Array  #: the torque to evaluate next [N m]
-    older: _Point  #: the two latest evaluations that did not collide, older first
+    oldest: _Point  #: the three latest evaluations that did not collide, oldest first
+    older: _Point
     newer: _Point
-    usable: jax.Array  #: how many of older, newer are set (0, 1, 2)
+    usable: jax.Array  #: how many of them are set (0 to 3)
     pos: _Point  #: latest evaluation with r > 0 (x is nan while there is none)
     neg: _Point  #: latest evaluation with r < 0
     status: jax.Array
@@ -104,6 +109,15 @@ def _secant(a: _Point, b: _Point):
     return b.x - b.r * (b.x - a.x) / (b.r - a.r)
 
 
+def _secant_error(s: _State, candidate):
+    """The secant step's predicted error |M (x_new - x) (x - x_old)| [N m], M = r'' / (2 r')
+    from the divided differences of the three latest usable points."""
+    first = (s.newer.r - s.older.r) / (s.newer.x - s.older.x)
+    second = (first - (s.older.r - s.oldest.r) / (s.older.x - s.oldest.x)) / (
+        s.newer.x - s.oldest.x)
+    return jnp.abs(second / first * (candidate - s.newer.x) * (s.newer.x - s.older.x))
+
+
 def _next_torque(s: _State, x, collided):
     """The next torque to try after evaluating ``x``, by the rules of the module docstring."""
     bracketed = ~jnp.isnan(s.pos.x) & ~jnp.isnan(s.neg.x)
@@ -129,18 +143,23 @@ def _step(key: ProgramKey, args, first_stroke_s, i_one, i_two, xtol_rel, s: _Sta
                                                           i_one, i_two)
     here = _Point(x, r)
     keep = ~collided
+    oldest = jax.tree.map(lambda a, b: jnp.where(keep, a, b), s.older, s.oldest)
     older = jax.tree.map(lambda a, b: jnp.where(keep, a, b), s.newer, s.older)
     newer = jax.tree.map(lambda a, b: jnp.where(keep, a, b), here, s.newer)
     pos = jax.tree.map(lambda a, b: jnp.where(r > 0, a, b), here, s.pos)
     neg = jax.tree.map(lambda a, b: jnp.where(r < 0, a, b), here, s.neg)
-    s = s._replace(older=older, newer=newer, usable=jnp.minimum(s.usable + keep, 2), pos=pos,
+    s = s._replace(oldest=oldest, older=older, newer=newer,
+                   usable=jnp.minimum(s.usable + keep, 3), pos=pos,
                    neg=neg, evaluations=s.evaluations + 1, steps=s.steps + steps)
     candidate = _next_torque(s, x, collided)
     narrow = jnp.abs(s.pos.x - s.neg.x) <= xtol_rel * jnp.abs(x)
     # A bracket that narrows onto a collided end is a jump of the residual, not a root: the
     # runs on one side collide, those on the other keep one sign.
     jump = narrow & ((jnp.abs(s.pos.r) == TWO_PI) | (jnp.abs(s.neg.r) == TWO_PI))
-    converged = (r == 0) | (keep & (jnp.abs(candidate - x) <= xtol_rel * jnp.abs(x))) | narrow
+    tol = xtol_rel * jnp.abs(x)
+    predicted = (s.usable >= 3) & (candidate == _secant(s.older, s.newer)) & (
+        SAFETY * _secant_error(s, candidate) <= tol)
+    converged = (r == 0) | (keep & ((jnp.abs(candidate - x) <= tol) | predicted)) | narrow
     tau = jnp.where(r == 0, x, candidate)
     # Only the first evaluation can tell that the links open through in the first opening
     # stroke: that stroke does not depend on the closing torque.
@@ -157,7 +176,8 @@ def find_balanced(key: BalanceKey, args: tuple, tau_start_N_m, first_stroke_s, i
     the saved instants T and 2 T."""
     nan = jnp.full((), jnp.nan)
     unset = _Point(nan, nan)
-    start = _State(jnp.asarray(tau_start_N_m, float), unset, unset, jnp.zeros((), int), unset,
+    start = _State(jnp.asarray(tau_start_N_m, float), unset, unset, unset, jnp.zeros((), int),
+                   unset,
                    unset, jnp.full((), -1), jnp.zeros((), bool), jnp.zeros((), int),
                    jnp.zeros((), int))
 
