@@ -13,7 +13,10 @@ as +2 pi, which keeps the sign right for the bracket but is never interpolated.
 Each step: a secant step through the two latest evaluations that did not collide; kept
 inside the bracket of the latest points of opposite sign once there is one (bisection
 otherwise), limited to a factor 1.5 before there is one. With one usable point only, the
-second is a 1 % probe in the direction the sign says. Converged when a step is below
+second is a Newton step with a neighbouring run's slope d r / d ln tau when there is one
+(runs along a sweep have close slopes), else a 1 % probe in the direction the sign says;
+either is at least 1e-6 of the torque from the first, so that the two residuals differ by far
+more than their integration error. Converged when a step is below
 ``xtol_rel`` of the torque: the secant iteration converges superlinearly, so the step's
 end point is then far closer than that. Or earlier, without evaluating it, when the step's
 predicted error (the secant method's e_new = M e e_old, M = r''/(2 r') from the three latest
@@ -44,6 +47,8 @@ FACTOR = 1.5
 #: enough that the first secant step is nearly Newton's, large enough that the difference of
 #: two residuals (about 0.015 rad for 1 %) is far above their integration error (1e-8).
 PROBE = 0.01
+#: Smallest relative distance of the second point from the first.
+MIN_STEP = 1e-6
 #: Margin on the secant step's predicted error before its end point is taken unevaluated.
 SAFETY = 10.0
 
@@ -67,6 +72,7 @@ class BalanceResult(NamedTuple):
     status: jax.Array  #: OK, OPENS_THROUGH, NO_ROOT, MAX_STEPS or FAILED
     evaluations: jax.Array  #: two-period solves done
     steps: jax.Array  #: integrator steps over all of them
+    log_slope_rad: jax.Array  #: d r / d ln tau at the root, by the last secant (nan if none)
 
 
 class _Point(NamedTuple):
@@ -86,6 +92,7 @@ class _State(NamedTuple):
     done: jax.Array
     evaluations: jax.Array
     steps: jax.Array
+    log_slope_hint: jax.Array  #: a neighbour's d r / d ln tau [rad], nan if none
 
 
 def _residual(key: ProgramKey, args: tuple, tau, first_stroke_s, i_one, i_two):
@@ -124,7 +131,10 @@ def _next_torque(s: _State, x, collided):
     lo, hi = jnp.minimum(s.pos.x, s.neg.x), jnp.maximum(s.pos.x, s.neg.x)
     # r > 0: alpha creeps open, so more closing torque; r < 0 (or closed through): less.
     up = s.newer.r > 0
-    probe = s.newer.x * jnp.where(up, 1.0 + PROBE, 1.0 - PROBE)
+    newton = -s.newer.r / s.log_slope_hint
+    newton = jnp.where(jnp.isfinite(newton), newton, jnp.where(up, PROBE, -PROBE))
+    probe = s.newer.x * (1.0 + jnp.where(newton < 0, jnp.minimum(newton, -MIN_STEP),
+                                         jnp.maximum(newton, MIN_STEP)))
     # No usable point: every evaluation so far collided; move by FACTOR away from the side.
     away = jnp.where(~jnp.isnan(s.neg.x), x / FACTOR, x * FACTOR)
     # A collided x adds no usable point: the secant would propose x again.
@@ -170,16 +180,16 @@ def _step(key: ProgramKey, args, first_stroke_s, i_one, i_two, xtol_rel, s: _Sta
 
 
 def find_balanced(key: BalanceKey, args: tuple, tau_start_N_m, first_stroke_s, i_one, i_two,
-                  xtol_rel) -> BalanceResult:
+                  xtol_rel, log_slope_hint) -> BalanceResult:
     """The root solve for one run: ``args`` are the two-period solve's (``_solve`` without
     its key; the drive's closing torque is replaced), ``i_one`` and ``i_two`` the rows of
-    the saved instants T and 2 T."""
+    the saved instants T and 2 T, ``log_slope_hint`` a neighbouring run's d r / d ln tau
+    (nan: none)."""
     nan = jnp.full((), jnp.nan)
     unset = _Point(nan, nan)
     start = _State(jnp.asarray(tau_start_N_m, float), unset, unset, unset, jnp.zeros((), int),
-                   unset,
-                   unset, jnp.full((), -1), jnp.zeros((), bool), jnp.zeros((), int),
-                   jnp.zeros((), int))
+                   unset, unset, jnp.full((), -1), jnp.zeros((), bool), jnp.zeros((), int),
+                   jnp.zeros((), int), jnp.asarray(log_slope_hint, float))
 
     def cond(s):
         return ~s.done & (s.evaluations < key.max_iter)
@@ -188,7 +198,9 @@ def find_balanced(key: BalanceKey, args: tuple, tau_start_N_m, first_stroke_s, i
         cond, lambda s: _step(key.solve, args, first_stroke_s, i_one, i_two, xtol_rel, s), start)
     status = jnp.where(final.done, final.status, NO_ROOT)
     tau = jnp.where(status == OK, final.next_x, tau_start_N_m)
-    return BalanceResult(tau, status, final.evaluations, final.steps)
+    slope = (final.newer.r - final.older.r) / (final.newer.x - final.older.x) * tau
+    return BalanceResult(tau, status, final.evaluations, final.steps,
+                         jnp.where(status == OK, slope, jnp.nan))
 
 
 def _example_arguments(key: BalanceKey):
@@ -196,7 +208,7 @@ def _example_arguments(key: BalanceKey):
     solve = example_arguments(key.solve._replace(batch=key.batch))
     scalar = jnp.zeros(lead)
     index = jnp.zeros(lead, int)
-    return (solve, scalar, scalar, index, index, scalar)
+    return (solve, scalar, scalar, index, index, scalar, scalar)
 
 
 def program(key: BalanceKey) -> Callable:

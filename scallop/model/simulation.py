@@ -254,7 +254,8 @@ BALANCE_MAX_ITER = 60
 BALANCE_STAGE = "balanced-torque solve"
 
 
-def _balance_arguments(p: RunParams, tau_start_N_m: float, xtol_rel: float):
+def _balance_arguments(p: RunParams, tau_start_N_m: float, xtol_rel: float,
+                       log_slope_hint: float = np.nan):
     """One run's two-period ProgramKey and arguments for the compiled root solve
     (model.balance)."""
     call = _prepare(p, tau_start_N_m, 2 * p.drive.period_s, BALANCE_LAYOUT, stage=BALANCE_STAGE)
@@ -262,7 +263,8 @@ def _balance_arguments(p: RunParams, tau_start_N_m: float, xtol_rel: float):
     start = call.layout.n_out  # rows of the cycle starts 0, T, 2 T
     return call.key, (call.args, np.float64(tau_start_N_m),
             np.float64(p.drive.opening_fraction * p.drive.period_s),
-            unsort[start + 1], unsort[start + 2], np.float64(xtol_rel))
+            unsort[start + 1], unsort[start + 2], np.float64(xtol_rel),
+            np.float64(log_slope_hint))
 
 
 def balanced_tau_close(runs: list[RunParams], batch: int = 0,
@@ -272,21 +274,21 @@ def balanced_tau_close(runs: list[RunParams], batch: int = 0,
 
     One compiled secant iteration per run (model.balance), each residual a two-period solve;
     one after another (``batch`` 0), each starting from its predecessor's ratio to the
-    zero-mean torque (neighbouring runs of a sweep have close ratios), or ``batch`` at a time
-    vectorised. A run whose links open through each other before the first closing stroke
+    zero-mean torque and slope (neighbouring runs of a sweep have close ones), or ``batch``
+    at a time vectorised. A run whose links open through each other before the first closing stroke
     cannot be balanced: it gets the zero-mean torque (and will end collided)."""
     from .balance import MAX_STEPS, NO_ROOT, OK, OPENS_THROUGH, BalanceKey, program
 
     guess = [p.drive.zero_mean_tau_close_N_m() for p in runs]
     results = []
     if batch == 0:
-        ratio = BALANCE_START
+        ratio, slope = BALANCE_START, np.nan
         for p, g in zip(runs, guess):
-            key, args = _balance_arguments(p, ratio * g, xtol_rel)
+            key, args = _balance_arguments(p, ratio * g, xtol_rel, slope)
             out = program(BalanceKey(key, BALANCE_MAX_ITER))(*args)
             results.append({k: np.asarray(v) for k, v in out._asdict().items()})
             if int(out.status) == OK:
-                ratio = float(out.tau_close_N_m) / g
+                ratio, slope = float(out.tau_close_N_m) / g, float(out.log_slope_rad)
     else:
         for begin in range(0, len(runs), batch):
             group = list(zip(runs, guess))[begin: begin + batch]
