@@ -45,12 +45,14 @@ EVALUATIONS_PER_STEP = {"dopri8": 13, "tsit5": 6}
 AGREEMENT = {1e-8: 1e-7, 1e-10: 1e-9}
 
 
-def best_of(fn, repeat):
+def best_of(fn, repeat, clock=time.perf_counter):
+    """Least time of ``repeat`` calls by ``clock`` (wall time by default; time.process_time
+    gives the CPU time, which other processes on a busy machine inflate far less)."""
     times, result = [], None
     for _ in range(repeat):
-        start = time.perf_counter()
+        start = clock()
         result = fn()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return min(times), result
 
 
@@ -122,9 +124,12 @@ def main() -> None:
     print(markdown_table(["rtol", "scallop [um]", "numba [um]", "relative difference",
                           "bound", ""], agreement(params, tau_close)))
 
-    balance, _ = best_of(lambda: resolve_tau_close(params), 3)
-    print(f"\nbalanced root solve: {balance * 1e3:.1f} ms = {balance / warm:.2f} warm runs "
-          "(target <= 0.5)")
+    balance, _ = best_of(lambda: resolve_tau_close(params), 7)
+    cpu_run, _ = best_of(lambda: simulate(params, tau_close), 7, time.process_time)
+    cpu_balance, _ = best_of(lambda: resolve_tau_close(params), 7, time.process_time)
+    print(f"\nbalanced root solve: {balance * 1e3:.1f} ms = {balance / warm:.2f} warm runs; "
+          f"CPU time {cpu_balance * 1e3:.1f} ms = {cpu_balance / cpu_run:.2f} runs of "
+          f"{cpu_run * 1e3:.1f} ms (best of 7; target <= 0.5)")
 
     exe = [sys.executable, "-m", "scallop.cli", "simulate", "--scenario", "asymmetric"]
     with tempfile.TemporaryDirectory() as tmp:
