@@ -16,12 +16,12 @@ otherwise), limited to a factor 1.5 before there is one. With one usable point o
 second is a Newton step with a neighbouring run's slope d r / d ln tau when there is one
 (runs along a sweep have close slopes), else a 1 % probe in the direction the sign says;
 either is at least 1e-6 of the torque from the first, so that the two residuals differ by far
-more than their integration error. Converged when a step is below
-``xtol_rel`` of the torque: the secant iteration converges superlinearly, so the step's
-end point is then far closer than that. Or earlier, without evaluating it, when the step's
-predicted error (the secant method's e_new = M e e_old, M = r''/(2 r') from the three latest
-usable points) is below a tenth of ``xtol_rel``: that saves the last evaluation. A bracket narrowing to ``xtol_rel`` onto a collided
-end is a jump of the residual, and no root.
+more than their integration error. Converged when a step is below ``xtol_rel`` of the
+torque: the secant iteration converges superlinearly, so the step's end point is then far
+closer than that. Or earlier, without evaluating it, when the step's predicted error (the
+secant method's e_new = M e e_old, M = r''/(2 r') from the three latest usable points) is
+below a tenth of ``xtol_rel``: that saves the last evaluation. A bracket narrowing to
+``xtol_rel`` onto a collided end is a jump of the residual, and no root.
 """
 
 from __future__ import annotations
