@@ -68,7 +68,9 @@ class BalanceKey(NamedTuple):
 class BalanceResult(NamedTuple):
     """One run's root solve."""
 
-    tau_close_N_m: jax.Array  #: the balanced closing torque (the start if not OK) [N m]
+    #: the balanced closing torque; the one whose two-period run failed (MAX_STEPS, FAILED);
+    #: else the start [N m]
+    tau_close_N_m: jax.Array
     status: jax.Array  #: OK, OPENS_THROUGH, NO_ROOT, MAX_STEPS or FAILED
     evaluations: jax.Array  #: two-period solves done
     steps: jax.Array  #: integrator steps over all of them
@@ -170,7 +172,7 @@ def _step(key: ProgramKey, args, first_stroke_s, i_one, i_two, xtol_rel, s: _Sta
     predicted = (s.usable >= 3) & (candidate == _secant(s.older, s.newer)) & (
         SAFETY * _secant_error(s, candidate) <= tol)
     converged = (r == 0) | (keep & ((jnp.abs(candidate - x) <= tol) | predicted)) | narrow
-    tau = jnp.where(r == 0, x, candidate)
+    tau = jnp.where((r == 0) | (status != OK), x, candidate)
     # Only the first evaluation can tell that the links open through in the first opening
     # stroke: that stroke does not depend on the closing torque.
     stop = jnp.where(status != OK, status, jnp.where(
@@ -197,7 +199,8 @@ def find_balanced(key: BalanceKey, args: tuple, tau_start_N_m, first_stroke_s, i
     final = lax.while_loop(
         cond, lambda s: _step(key.solve, args, first_stroke_s, i_one, i_two, xtol_rel, s), start)
     status = jnp.where(final.done, final.status, NO_ROOT)
-    tau = jnp.where(status == OK, final.next_x, tau_start_N_m)
+    tau = jnp.where((status == OK) | (status == MAX_STEPS) | (status == FAILED), final.next_x,
+                    tau_start_N_m)
     slope = (final.newer.r - final.older.r) / (final.newer.x - final.older.x) * tau
     return BalanceResult(tau, status, final.evaluations, final.steps,
                          jnp.where(status == OK, slope, jnp.nan))

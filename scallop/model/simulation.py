@@ -312,15 +312,15 @@ def balanced_tau_close(runs: list[RunParams], batch: int = 0,
             raise SimulationError(
                 f"{BALANCE_STAGE}: no closing torque found for {p.drive}; set "
                 "drive.tau_close_N_m to a number or 'zero_mean'")
-        elif status == MAX_STEPS:
-            raise SimulationError(
-                f"{BALANCE_STAGE}: a two-period run reached solver.max_steps = "
-                f"{p.solver.max_steps}; raise solver.max_steps, or use solver.method = kvaerno5 "
-                "if the links are very light")
         else:
+            stage = (f"{BALANCE_STAGE} (two periods at tau_close = "
+                     f"{float(res['tau_close_N_m']):.6g} N m)")
             raise SimulationError(
-                f"{BALANCE_STAGE}: a two-period run failed (step size collapsed or the "
-                "implicit solve diverged); tighten or loosen solver.rtol / solver.atol")
+                f"{stage}: the solver reached solver.max_steps = {p.solver.max_steps}; raise "
+                "solver.max_steps, or use solver.method = kvaerno5 if the links are very light"
+                if status == MAX_STEPS else
+                f"{stage}: the step size collapsed or the implicit solve diverged; tighten or "
+                "loosen solver.rtol / solver.atol")
     return chosen
 
 
