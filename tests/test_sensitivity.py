@@ -153,7 +153,8 @@ def test_sweep_table_slope_matches_its_neighbours(tmp_path):
                                        "solver.atol": 1e-12})
     h = 1e-3  # secant error ~ h^2 = 1e-6 relative; integration noise ~ 1e-10 / h = 1e-7
     jobs = [RunJob(base.with_overrides({"fluid.n": n}), tmp_path / f"{i}.parquet", None,
-                   "test", str(i), {"partition": {"fluid.n": n}, "varied": ["fluid.n"]})
+                   "test", str(i), {"sweep": "n", "point": f"p{i}", "scenario": "asymmetric",
+                                    "path": f"sweep=n/point=p{i}", "varied": ["fluid.n"]})
             for i, n in enumerate((0.3 - h, 0.3, 0.3 + h))]
     run_jobs(jobs, log=lambda line: None)
     table = sweep_table(read_record(job.trajectory_path) for job in jobs)
