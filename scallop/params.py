@@ -36,6 +36,50 @@ def _number(section: str, name: str, value: Any) -> float:
     return float(value)
 
 
+def _numbers(section: str, name: str, value: Any) -> float | tuple[float, ...] | None:
+    """None, a number, or a list of numbers (as a tuple), each finite."""
+    if value is None:
+        return None
+    if isinstance(value, (list, tuple)):
+        if not value:
+            raise ParameterError(f"{section}.{name}", value, "must not be an empty list")
+        return tuple(_number(section, name, v) for v in value)
+    return _number(section, name, value)
+
+
+def _rows(section: str, name: str, value: Any) -> tuple[tuple[float, ...], ...] | None:
+    """None or a list of lists of numbers (a matrix, as nested tuples)."""
+    if value is None:
+        return None
+    if not isinstance(value, (list, tuple)) or not value or not all(
+            isinstance(row, (list, tuple)) and row for row in value):
+        raise ParameterError(f"{section}.{name}", value, "must be a list of non-empty lists")
+    rows = tuple(tuple(_number(section, name, v) for v in row) for row in value)
+    if len({len(row) for row in rows}) > 1:
+        raise ParameterError(f"{section}.{name}", value, "rows must have equal lengths")
+    return rows
+
+
+def _optional_number(section: str, name: str, value: Any) -> float | None:
+    return None if value is None else _number(section, name, value)
+
+
+def _text(section: str, name: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise ParameterError(f"{section}.{name}", value, "must be a string")
+    return value
+
+
+def per_link(value: float | tuple[float, ...], count: int, key: str) -> tuple[float, ...]:
+    """``value`` (one number for all, or a list of ``count``) as ``count`` numbers."""
+    if isinstance(value, tuple):
+        if len(value) != count:
+            raise ParameterError(key, list(value), f"must list {count} values, one per "
+                                 f"{'link' if key.startswith('geometry') else 'joint'}")
+        return value
+    return (value,) * count
+
+
 def _integer(section: str, name: str, value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
         if isinstance(value, float) and value.is_integer():
@@ -63,6 +107,14 @@ class _Section:
                 value = _number(self.SECTION, f.name, value)
             elif kind == "int":
                 value = _integer(self.SECTION, f.name, value)
+            elif kind == "numbers":
+                value = _numbers(self.SECTION, f.name, value)
+            elif kind == "rows":
+                value = _rows(self.SECTION, f.name, value)
+            elif kind == "optional":
+                value = _optional_number(self.SECTION, f.name, value)
+            elif kind == "str":
+                value = _text(self.SECTION, f.name, value)
             object.__setattr__(self, f.name, value)
         self._check()
 
@@ -85,14 +137,30 @@ class _Section:
         return cls(**data)
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self)
+        def plain(v):  # tuples back to lists, so YAML and JSON round-trip
+            return [plain(x) for x in v] if isinstance(v, tuple) else v
+        return {k: plain(v) for k, v in dataclasses.asdict(self).items()}
+
+
+SHAPES = ("plate", "filament")
 
 
 @dataclass(frozen=True)
 class Geometry(_Section):
-    """The two square plates. Link 1 opens towards +alpha/2, link 2 towards -alpha/2."""
+    """The chain of links (docs/chain.md). Two square plates by default: the keys ``*_1_*`` and
+    ``*_2_*`` describe them, link 1 opening towards +alpha/2 and link 2 towards -alpha/2.
+
+    For a chain of ``links`` > 2 (or to describe two links the same way), give the per-link
+    lists ``length_m``, ``thickness_m``, ``mass_kg`` (and ``width_m``): one number for every
+    link, or a list of ``links`` numbers; a list given replaces the numbered keys. Plates carry
+    the RFT force per unit area times their width (square plates: width = length); filaments
+    carry the force per unit length."""
 
     SECTION: ClassVar[str] = "geometry"
+    _NON_FLOAT: ClassVar[dict[str, str]] = {
+        "links": "int", "shape": "str", "length_m": "numbers", "width_m": "numbers",
+        "thickness_m": "numbers", "mass_kg": "numbers",
+    }
     length_1_m: float = 0.8e-3  #: side of square link 1 (length = width) [m]
     length_2_m: float = 0.8e-3  #: side of square link 2 [m]
     thickness_1_m: float = 0.1e-3  #: thickness of link 1 [m]; RFT radius a = thickness / 2
@@ -100,29 +168,78 @@ class Geometry(_Section):
     mass_1_kg: float = 61.76e-9  #: mass of link 1 [kg]
     mass_2_kg: float = 61.76e-9  #: mass of link 2 [kg]
     wave_number_per_m: float = 1.0  #: RFT sheet wave number k of the paper's Table I [1/m]
+    links: int = 2  #: number of links N >= 2, joined in a line by N - 1 hinges
+    shape: str = "plate"  #: 'plate' (force per area x width) or 'filament' (per length)
+    length_m: float | tuple[float, ...] | None = None  #: per-link lengths [m]
+    width_m: float | tuple[float, ...] | None = None  #: per-link plate widths [m]; None: square
+    thickness_m: float | tuple[float, ...] | None = None  #: per-link thicknesses [m]
+    mass_kg: float | tuple[float, ...] | None = None  #: per-link masses [kg]
 
     def _check(self) -> None:
-        for name in (f.name for f in dataclasses.fields(self)):
+        self._require("links", 2 <= self.links <= 64, "must lie in [2, 64]")
+        self._require("shape", self.shape in SHAPES, f"must be one of {SHAPES}")
+        for name in ("length_1_m", "length_2_m", "thickness_1_m", "thickness_2_m",
+                     "mass_1_kg", "mass_2_kg", "wave_number_per_m"):
             self._require(name, getattr(self, name) > 0, "must be > 0")
-        for i in (1, 2):
-            self._require(
-                f"thickness_{i}_m",
-                getattr(self, f"thickness_{i}_m") < getattr(self, f"length_{i}_m"),
-                f"must be smaller than length_{i}_m (slender-body drag needs L > h)",
-            )
+        for name in ("length_m", "width_m", "thickness_m", "mass_kg"):
+            value = getattr(self, name)
+            if value is not None:
+                values = per_link(value, self.links, f"geometry.{name}")
+                self._require(name, min(values) > 0, "must be > 0")
+        if self.links > 2:
+            for name in ("length_m", "thickness_m", "mass_kg"):
+                self._require(name, getattr(self, name) is not None,
+                              f"is needed for a chain of {self.links} links (a number for "
+                              "all links, or a list of one per link)")
+        lengths, thicknesses = self.per_link("length"), self.per_link("thickness")
+        for i, (length, thick) in enumerate(zip(lengths, thicknesses), start=1):
+            if thick >= length:
+                key = "thickness_m" if self.thickness_m is not None else f"thickness_{i}_m"
+                raise ParameterError(
+                    f"geometry.{key}", getattr(self, key),
+                    f"link {i}: must be smaller than its length {length} m (slender-body drag "
+                    "needs L > h)")
+
+    def per_link(self, quantity: str) -> tuple[float, ...]:
+        """One value per link of 'length', 'width', 'thickness' or 'mass' (SI)."""
+        unit = "kg" if quantity == "mass" else "m"
+        listed = getattr(self, f"{quantity}_{unit}")
+        if listed is not None:
+            return per_link(listed, self.links, f"geometry.{quantity}_{unit}")
+        if quantity == "width":
+            return self.per_link("length")  # square plates
+        return tuple(getattr(self, f"{quantity}_{i}_{unit}") for i in (1, 2))
+
+    @property
+    def joints(self) -> int:
+        return self.links - 1
+
+
+LAWS = ("newtonian", "carreau", "carreau_yasuda", "cross", "power_law")
 
 
 @dataclass(frozen=True)
 class Fluid(_Section):
-    """Carreau fluid: mu(g) = mu_inf + (mu0 - mu_inf) (1 + (lambda g)^2)^((n-1)/2)."""
+    """A generalised Newtonian fluid (docs/chain.md, fluid laws); the paper's Carreau fluid
+    mu(g) = mu_inf + (mu0 - mu_inf) (1 + (lambda g)^2)^((n-1)/2) by default.
+
+    The Newtonian drag coefficients come from the links' slenderness, or are given with both
+    ``b_par_Pa_s`` and ``b_perp_Pa_s`` (e.g. a ratio b_perp / b_par = 2)."""
 
     SECTION: ClassVar[str] = "fluid"
+    _NON_FLOAT: ClassVar[dict[str, str]] = {
+        "law": "str", "b_par_Pa_s": "optional", "b_perp_Pa_s": "optional"}
     mu0_Pa_s: float = 0.377  #: zero-shear viscosity [Pa s]
-    n: float = 0.3  #: Carreau power index [dimensionless]; n < 1 shear-thinning, n = 1 Newtonian
-    lambda_s: float = 0.512  #: relaxation time [s]; 0 gives the Newtonian fluid
+    n: float = 0.3  #: power index [dimensionless]; n < 1 shear-thinning, n = 1 Newtonian
+    lambda_s: float = 0.512  #: time constant [s]; 0 gives the Newtonian fluid
     mu_inf_Pa_s: float = 0.0  #: infinite-shear viscosity [Pa s], in [0, mu0)
+    law: str = "carreau"  #: one of LAWS
+    yasuda_a: float = 2.0  #: Carreau-Yasuda transition parameter a [dimensionless], > 0
+    b_par_Pa_s: float | None = None  #: given RFT drag coefficient along a link [Pa s]
+    b_perp_Pa_s: float | None = None  #: given RFT drag coefficient across a link [Pa s]
 
     def _check(self) -> None:
+        self._require("law", self.law in LAWS, f"must be one of {LAWS}")
         self._require("mu0_Pa_s", self.mu0_Pa_s > 0, "must be > 0")
         self._require("n", self.n > 0, "must be > 0")
         self._require("lambda_s", self.lambda_s >= 0, "must be >= 0")
@@ -131,10 +248,35 @@ class Fluid(_Section):
             0 <= self.mu_inf_Pa_s < self.mu0_Pa_s,
             f"must lie in [0, mu0_Pa_s) = [0, {self.mu0_Pa_s})",
         )
+        self._require("yasuda_a", self.yasuda_a > 0, "must be > 0")
+        if self.law == "cross":
+            self._require("n", self.n < 1, "must be < 1 for the Cross law (exponent 1 - n > 0)")
+        if self.law == "power_law":
+            self._require("mu_inf_Pa_s", self.mu_inf_Pa_s == 0,
+                          "must be 0 for the power law (it has no plateau)")
+            self._require("lambda_s", self.lambda_s > 0,
+                          "must be > 0 for the power law: 1 / lambda is its regularising rate")
+        given = (self.b_par_Pa_s is not None, self.b_perp_Pa_s is not None)
+        if any(given):
+            missing = "b_par_Pa_s" if not given[0] else "b_perp_Pa_s"
+            self._require(missing, all(given), "give both b_par_Pa_s and b_perp_Pa_s, or neither")
+            self._require("b_par_Pa_s", self.b_par_Pa_s > 0, "must be > 0")
+            self._require("b_perp_Pa_s", self.b_perp_Pa_s > 0, "must be > 0")
 
     @property
     def is_newtonian(self) -> bool:
-        return self.n == 1.0 or self.lambda_s == 0.0
+        return self.law == "newtonian" or self.n == 1.0 or self.lambda_s == 0.0
+
+    @property
+    def effective_law(self) -> str:
+        """The law the model evaluates: 'newtonian' whenever R = 1 identically."""
+        return "newtonian" if self.is_newtonian else self.law
+
+    @property
+    def given_drag(self) -> tuple[float, float] | None:
+        if self.b_par_Pa_s is None:
+            return None
+        return (self.b_par_Pa_s, self.b_perp_Pa_s)
 
 
 CLOSING_RULES = ("balanced", "zero_mean")
@@ -142,17 +284,23 @@ CLOSING_RULES = ("balanced", "zero_mean")
 
 @dataclass(frozen=True)
 class TorqueDrive(_Section):
-    """The paper's square-wave torque: +tau_open for the first fraction of each period, then
-    -tau_close. ``tau_close_N_m`` is 'balanced' (periodic gait, found by a root solve),
-    'zero_mean' (tau_open d / (1 - d)) or a number [N m]."""
+    """The paper's square-wave torque at every joint: +tau_open for the first fraction d of
+    each period, then -tau_close, joint j's wave delayed by ``phase`` j of a period. A positive
+    torque opens the joint. ``tau_close_N_m`` is 'balanced' (periodic gait, found by a root
+    solve; two links only), 'zero_mean' (tau_open d / (1 - d)) or a number [N m].
+    ``opening_fraction``, ``tau_open_N_m`` and ``phase`` are one number for every joint or a
+    list of one per joint."""
 
     SECTION: ClassVar[str] = "drive"
-    _NON_FLOAT: ClassVar[dict[str, str]] = {"tau_close_N_m": "closing"}
+    _NON_FLOAT: ClassVar[dict[str, str]] = {
+        "tau_close_N_m": "closing", "opening_fraction": "numbers", "tau_open_N_m": "numbers",
+        "phase": "numbers"}
     kind: str = "torque"
     period_s: float = 4.0  #: actuation period T [s]
-    opening_fraction: float = 0.5  #: fraction d of each period spent opening, in (0, 1)
-    tau_open_N_m: float = 2.5e-14  #: opening torque amplitude [N m]
+    opening_fraction: float | tuple[float, ...] = 0.5  #: fraction d of each period opening, (0, 1)
+    tau_open_N_m: float | tuple[float, ...] = 2.5e-14  #: opening torque amplitude [N m]
     tau_close_N_m: str | float = "balanced"  #: closing amplitude [N m] or a rule
+    phase: float | tuple[float, ...] = 0.0  #: delay of each joint's wave [fraction of a period]
 
     def __post_init__(self) -> None:
         value = self.tau_close_N_m
@@ -170,19 +318,33 @@ class TorqueDrive(_Section):
 
     def _check(self) -> None:
         self._require("period_s", self.period_s > 0, "must be > 0")
-        self._require("opening_fraction", 0 < self.opening_fraction < 1, "must lie in (0, 1)")
-        self._require("tau_open_N_m", self.tau_open_N_m > 0, "must be > 0")
+        d = _as_tuple(self.opening_fraction)
+        self._require("opening_fraction", all(0 < v < 1 for v in d), "must lie in (0, 1)")
+        self._require("tau_open_N_m", min(_as_tuple(self.tau_open_N_m)) > 0, "must be > 0")
+        self._require("phase", all(0 <= v < 1 for v in _as_tuple(self.phase)),
+                      "must lie in [0, 1) (a fraction of the period)")
 
-    def zero_mean_tau_close_N_m(self) -> float:
-        d = self.opening_fraction
-        return self.tau_open_N_m * d / (1.0 - d)
+    def per_joint(self, name: str, joints: int) -> tuple[float, ...]:
+        """'opening_fraction', 'tau_open_N_m' or 'phase' as one value per joint."""
+        return per_link(getattr(self, name), joints, f"drive.{name}")
+
+    def zero_mean_tau_close_N_m(self, joints: int = 1) -> float | tuple[float, ...]:
+        """tau_open d / (1 - d): one number for a single joint, else one per joint."""
+        values = tuple(tau * d / (1.0 - d) for tau, d in zip(
+            self.per_joint("tau_open_N_m", joints), self.per_joint("opening_fraction", joints)))
+        return values[0] if joints == 1 else values
+
+
+def _as_tuple(value) -> tuple:
+    return value if isinstance(value, tuple) else (value,)
 
 
 @dataclass(frozen=True)
 class PrescribedDrive(_Section):
-    """Imposed reciprocal gait: alpha rises from alpha_min to alpha_max during the first
-    fraction of each period and falls back during the rest, each stroke a quintic smoothstep
-    (zero rate and acceleration at both ends, so the gait is C2). The torque is reported."""
+    """Imposed reciprocal gait of two links: alpha rises from alpha_min to alpha_max during the
+    first fraction of each period and falls back during the rest, each stroke a quintic
+    smoothstep (zero rate and acceleration at both ends, so the gait is C2). The torque is
+    reported."""
 
     SECTION: ClassVar[str] = "drive"
     kind: str = "prescribed"
@@ -201,26 +363,142 @@ class PrescribedDrive(_Section):
             f"must lie in (alpha_min_rad, 2 pi) = ({self.alpha_min_rad}, {TWO_PI:.6f})",
         )
 
+    def vertices(self, joints: int) -> tuple[tuple[float, ...], ...]:
+        return ((self.alpha_min_rad,), (self.alpha_max_rad,))
 
-DRIVES = {"torque": TorqueDrive, "prescribed": PrescribedDrive}
-Drive = TorqueDrive | PrescribedDrive
+    def side_ends(self) -> tuple[float, ...]:
+        return (self.opening_fraction, 1.0)
+
+
+TIMINGS = ("smoothstep", "linear")
+
+
+@dataclass(frozen=True)
+class PolygonGait(_Section):
+    """Imposed joint angles going round a closed polygon in shape space, one side after the
+    other. Each side is traversed with a quintic smoothstep in time ('smoothstep': the corners
+    are smoothed in time, the shape stops at each vertex, so the gait is C2 and suits inertial
+    runs) or at constant rate ('linear', the stroke of geometric-mechanics codes). Without
+    ``vertices_rad``: a square of half-side ``amplitude_rad`` about ``centre_rad`` in joints 1
+    and 2 (corners centre + a (-1, -1), (-1, +1), (+1, +1), (+1, -1), starting at the first:
+    Purcell's stroke), further joints held at the centre."""
+
+    SECTION: ClassVar[str] = "drive"
+    _NON_FLOAT: ClassVar[dict[str, str]] = {
+        "vertices_rad": "rows", "side_fractions": "numbers", "timing": "str"}
+    kind: str = "polygon"
+    period_s: float = 1.0  #: time once round the polygon [s]
+    amplitude_rad: float = math.pi / 4  #: half-side a of the default square [rad]
+    centre_rad: float = math.pi  #: centre of the default square [rad]; pi is straight
+    vertices_rad: tuple[tuple[float, ...], ...] | None = None  #: P vertices x joints [rad]
+    side_fractions: float | tuple[float, ...] | None = None  #: share of the period per side
+    timing: str = "smoothstep"  #: 'smoothstep' or 'linear'
+
+    def _check(self) -> None:
+        self._require("period_s", self.period_s > 0, "must be > 0")
+        self._require("amplitude_rad", self.amplitude_rad >= 0, "must be >= 0")
+        self._require("timing", self.timing in TIMINGS, f"must be one of {TIMINGS}")
+        if self.vertices_rad is not None:
+            self._require("vertices_rad", len(self.vertices_rad) >= 2, "needs at least 2 vertices")
+        if self.side_fractions is not None:
+            fractions = _as_tuple(self.side_fractions)
+            self._require("side_fractions", min(fractions) > 0, "must be > 0")
+            self._require("side_fractions", len(fractions) == len(self.vertices(None)),
+                          "needs one share per side (per vertex)")
+
+    def vertices(self, joints: int | None) -> tuple[tuple[float, ...], ...]:
+        if self.vertices_rad is not None:
+            return self.vertices_rad
+        c, a = self.centre_rad, self.amplitude_rad
+        rest = (c,) * max(0, (joints or 2) - 2)
+        return tuple((c + a * u, c + a * v) + rest
+                     for u, v in ((-1, -1), (-1, 1), (1, 1), (1, -1)))
+
+    def side_ends(self) -> tuple[float, ...]:
+        """Ends of the sides as fractions of the period, the last 1."""
+        count = len(self.vertices(None))
+        shares = _as_tuple(self.side_fractions) if self.side_fractions else (1.0,) * count
+        total = sum(shares)
+        ends = [sum(shares[: i + 1]) / total for i in range(count)]
+        ends[-1] = 1.0
+        return tuple(ends)
+
+
+@dataclass(frozen=True)
+class FourierGait(_Section):
+    """Imposed joint angles as Fourier series in time, the form geometric-mechanics codes store
+    gaits in: alpha_j(t) = mean_j + sum_k [cos_jk cos(k w t) + sin_jk sin(k w t)], w = 2 pi / T.
+    Without coefficients: a circle of radius ``amplitude_rad`` about ``centre_rad`` in joints 1
+    and 2 (alpha_1 = c - a cos w t, alpha_2 = c - a sin w t), further joints at the centre."""
+
+    SECTION: ClassVar[str] = "drive"
+    _NON_FLOAT: ClassVar[dict[str, str]] = {
+        "mean_rad": "numbers", "cos_rad": "rows", "sin_rad": "rows"}
+    kind: str = "fourier"
+    period_s: float = 1.0  #: gait period T [s]
+    amplitude_rad: float = math.pi / 4  #: radius of the default circle [rad]
+    centre_rad: float = math.pi  #: centre of the default circle [rad]
+    mean_rad: float | tuple[float, ...] | None = None  #: mean angle per joint [rad]
+    cos_rad: tuple[tuple[float, ...], ...] | None = None  #: joints x harmonics [rad]
+    sin_rad: tuple[tuple[float, ...], ...] | None = None  #: joints x harmonics [rad]
+
+    def _check(self) -> None:
+        self._require("period_s", self.period_s > 0, "must be > 0")
+        self._require("amplitude_rad", self.amplitude_rad >= 0, "must be >= 0")
+        if (self.cos_rad is None) != (self.sin_rad is None):
+            self._require("sin_rad" if self.sin_rad is None else "cos_rad", False,
+                          "give both cos_rad and sin_rad, or neither")
+        if self.cos_rad is not None:
+            self._require("sin_rad", len(self.sin_rad) == len(self.cos_rad)
+                          and len(self.sin_rad[0]) == len(self.cos_rad[0]),
+                          "must have the shape of cos_rad (joints x harmonics)")
+
+    def coefficients(self, joints: int):
+        """(mean (J,), cos (J, K), sin (J, K)) [rad]."""
+        if self.cos_rad is None:
+            cos = [[-self.amplitude_rad], [0.0]] + [[0.0]] * (joints - 2)
+            sin = [[0.0], [-self.amplitude_rad]] + [[0.0]] * (joints - 2)
+        else:
+            cos, sin = [list(r) for r in self.cos_rad], [list(r) for r in self.sin_rad]
+        mean = self.mean_rad if self.mean_rad is not None else self.centre_rad
+        return per_link(mean, joints, "drive.mean_rad"), cos, sin
+
+
+DRIVES = {"torque": TorqueDrive, "prescribed": PrescribedDrive, "polygon": PolygonGait,
+          "fourier": FourierGait}
+Drive = TorqueDrive | PrescribedDrive | PolygonGait | FourierGait
+GAITS = (PrescribedDrive, PolygonGait, FourierGait)
 
 
 @dataclass(frozen=True)
 class Initial(_Section):
-    """Initial configuration; the scallop starts at rest."""
+    """Initial configuration; the swimmer starts at rest. An imposed gait sets the joint
+    angles itself (its shape at t = 0)."""
 
     SECTION: ClassVar[str] = "initial"
-    x_m: float = 0.0  #: hinge x [m]
-    y_m: float = 0.0  #: hinge y [m]
-    theta_rad: float = 0.523  #: body axis against the lab x axis [rad]
+    _NON_FLOAT: ClassVar[dict[str, str]] = {"joint_angles_rad": "numbers"}
+    x_m: float = 0.0  #: base joint x [m] (the hinge of two links)
+    y_m: float = 0.0  #: base joint y [m]
+    theta_rad: float = 0.523  #: body axis (bisector at the base joint) against the lab x axis
     alpha_rad: float = 0.5618  #: opening angle [rad], in (0, 2 pi); prescribed drives use alpha_min
+    #: opening angle of each joint [rad] (one number for all, or one per joint); default alpha_rad
+    joint_angles_rad: float | tuple[float, ...] | None = None
 
     def _check(self) -> None:
         self._require("alpha_rad", 0 < self.alpha_rad < TWO_PI, "must lie in (0, 2 pi)")
+        if self.joint_angles_rad is not None:
+            self._require("joint_angles_rad",
+                          all(0 < v < TWO_PI for v in _as_tuple(self.joint_angles_rad)),
+                          "must lie in (0, 2 pi)")
+
+    def joint_angles(self, joints: int) -> tuple[float, ...]:
+        if self.joint_angles_rad is None:
+            return (self.alpha_rad,) * joints
+        return per_link(self.joint_angles_rad, joints, "initial.joint_angles_rad")
 
 
 METHODS = ("dopri8", "tsit5", "kvaerno5")
+DYNAMICS = ("inertial", "overdamped")
 
 
 @dataclass(frozen=True)
@@ -233,6 +511,7 @@ class Solver(_Section):
         "max_steps": "int",
         "settle_cycles": "int",
         "method": "str",
+        "dynamics": "str",
     }
     t_end_s: float = 100.0  #: simulated duration [s]
     output_rate_Hz: float = 20.0  #: rows per second of simulated time in the output [Hz]
@@ -242,6 +521,8 @@ class Solver(_Section):
     method: str = "dopri8"  #: 'dopri8' or 'tsit5' (explicit), 'kvaerno5' (implicit: tiny masses)
     max_steps: int = 1_000_000  #: step budget; exceeding it is an error, not a silent stop
     settle_cycles: int = 2  #: cycles discarded as transient before per-cycle metrics
+    #: 'inertial' (Lagrangian dynamics) or 'overdamped' (no inertia: force and torque balance)
+    dynamics: str = "inertial"
 
     def _check(self) -> None:
         self._require("t_end_s", self.t_end_s > 0, "must be > 0")
@@ -252,6 +533,7 @@ class Solver(_Section):
         self._require("method", self.method in METHODS, f"must be one of {METHODS}")
         self._require("max_steps", self.max_steps > 0, "must be > 0")
         self._require("settle_cycles", self.settle_cycles >= 0, "must be >= 0")
+        self._require("dynamics", self.dynamics in DYNAMICS, f"must be one of {DYNAMICS}")
         self._require(
             "output_rate_Hz",
             self.t_end_s * self.output_rate_Hz <= 10_000_000,
@@ -270,6 +552,27 @@ class RunParams:
     solver: Solver = field(default_factory=Solver)
 
     SECTIONS: ClassVar[tuple[str, ...]] = ("geometry", "fluid", "drive", "initial", "solver")
+
+    def __post_init__(self) -> None:
+        """Checks across sections: the drive and the initial state against the chain."""
+        joints, drive = self.geometry.joints, self.drive
+        self.initial.joint_angles(joints)
+        if isinstance(drive, TorqueDrive):
+            for name in ("opening_fraction", "tau_open_N_m", "phase"):
+                drive.per_joint(name, joints)
+            if drive.tau_close_N_m == "balanced" and joints > 1:
+                raise ParameterError("drive.tau_close_N_m", "balanced", "the balanced closing "
+                                     "rule needs two links; give a number or 'zero_mean'")
+            return
+        if isinstance(drive, PrescribedDrive) and joints > 1:
+            raise ParameterError("drive.kind", "prescribed", "is the two-link gait; for "
+                                 f"{self.geometry.links} links use 'polygon' or 'fourier'")
+        start, key = gait_start(drive, joints)
+        for j, angle in enumerate(start, start=1):
+            if not 0 < angle < TWO_PI:
+                raise ParameterError(key, getattr(drive, key.partition(".")[2]),
+                                     f"folds joint {j} through its neighbour at t = 0 "
+                                     f"(angle {angle:.6g} rad, must lie in (0, 2 pi))")
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None) -> "RunParams":
@@ -307,6 +610,27 @@ class RunParams:
         Changing ``drive.kind`` starts that drive from its own defaults, keeping only the keys
         set in the same call."""
         return RunParams.from_dict(apply_overrides(self.to_dict(), overrides))
+
+
+def gait_start(drive, joints: int) -> tuple[tuple[float, ...], str]:
+    """The joint angles of an imposed gait at t = 0 [rad], and the key that sets them; checks
+    that the gait has one angle per joint."""
+    if isinstance(drive, FourierGait):
+        mean, cos, sin = drive.coefficients(joints)
+        for key, rows in (("drive.cos_rad", cos), ("drive.sin_rad", sin)):
+            if len(rows) != joints:
+                raise ParameterError(key, rows, f"needs {joints} rows, one per joint")
+        key = ("drive.mean_rad" if drive.mean_rad is not None else "drive.centre_rad"
+               if drive.cos_rad is not None else "drive.amplitude_rad")
+        return tuple(m + sum(c) for m, c in zip(mean, cos)), key
+    vertices = drive.vertices(joints)
+    key = ("drive.vertices_rad" if getattr(drive, "vertices_rad", None) is not None
+           else "drive.alpha_min_rad" if isinstance(drive, PrescribedDrive)
+           else "drive.amplitude_rad")
+    if any(len(v) != joints for v in vertices):
+        raise ParameterError(key, [list(v) for v in vertices],
+                             f"each vertex needs {joints} angles, one per joint")
+    return vertices[0], key
 
 
 def apply_overrides(tree: Mapping[str, Any], overrides: Mapping[str, Any]) -> dict[str, Any]:

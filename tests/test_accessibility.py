@@ -16,8 +16,8 @@ from scallop.analysis.accessibility import (
     default_cases, dimensionless_fields, moving_state, rank_report, scales,
 )
 from scallop.cli import main
-from scallop.model.dynamics import LINK_TORQUES, mass_matrix, velocity_terms
-from scallop.model.fluid import generalized_force, link_loads
+from scallop.model.chain import link_torque_forces, mass_matrix, velocity_terms
+from scallop.model.fluid import link_loads
 from scallop.analysis.lie import (
     bracket_values, hall_basis, lie_bracket, taylor_coefficients, witt_dimension, word_field,
     word_length, word_name,
@@ -161,23 +161,25 @@ def test_spanning_skips_columns_that_add_no_direction():
 def test_fields_at_rest_are_inverse_mass_times_link_torques():
     f0, f1, f2 = control_fields(CARREAU)
     z = jnp.asarray(REST)
-    mass = np.asarray(mass_matrix(Model.from_params(CARREAU).links, z[:4]))
+    chain = Model.from_params(CARREAU).chain
+    mass = np.asarray(mass_matrix(chain, z[:4]))
     for field, torque in ((f1, [0, 0, 1, 0.5]), (f2, [0, 0, 1, -0.5])):
         value = np.asarray(field(z))
         np.testing.assert_array_equal(value[:4], 0.0)
         np.testing.assert_allclose(value[4:], np.linalg.solve(mass, torque), rtol=1e-12)
-    np.testing.assert_array_equal(LINK_TORQUES, [[0, 0, 1, 0.5], [0, 0, 1, -0.5]])
+    np.testing.assert_array_equal(link_torque_forces(chain), [[0, 0, 1, 0.5], [0, 0, 1, -0.5]])
     np.testing.assert_allclose(f0(z), 0.0, atol=0.0)
 
 
 def test_drift_is_the_simulators_equation_of_motion(moving):
     model = Model.from_params(CARREAU)
     q, qdot = jnp.asarray(moving[:4]), jnp.asarray(moving[4:])
-    force = generalized_force(link_loads(model.medium, model.links, model.quad, q, qdot))
-    mass = np.asarray(mass_matrix(model.links, q))
+    force = link_loads("carreau", model.medium, model.resistance, model.chain, model.quad, q,
+                       qdot).generalized_N
+    mass = np.asarray(mass_matrix(model.chain, q))
     # M qddot = Q - c with c the centripetal pull (dynamics.velocity_terms): check M f0 + c = Q.
     qddot = np.asarray(control_fields(CARREAU)[0](jnp.asarray(moving)))[4:]
-    residual = mass @ qddot + np.asarray(velocity_terms(model.links, q, qdot)) - np.asarray(force)
+    residual = mass @ qddot + np.asarray(velocity_terms(model.chain, q, qdot)) - np.asarray(force)
     assert np.abs(residual).max() <= 1e-12 * np.abs(np.asarray(force)).max()
     np.testing.assert_array_equal(np.asarray(control_fields(CARREAU)[0](jnp.asarray(moving)))[:4],
                                   moving[4:])
@@ -279,9 +281,11 @@ def _momentum_and_impulse(params, q):
     """Rows x, y of [D(q) | M(q)] in the coordinates Z: the planar momentum plus drag impulse,
     whose differential annihilates the linearisation at rest."""
     model = Model.from_params(params)
-    drag = -jax.jacfwd(lambda v: generalized_force(
-        link_loads(model.medium, model.links, model.quad, jnp.asarray(q), v)))(jnp.zeros(4))
-    covectors = np.concatenate([np.asarray(drag), np.asarray(mass_matrix(model.links, q))], 1)
+    law = params.fluid.effective_law
+    drag = -jax.jacfwd(lambda v: link_loads(law, model.medium, model.resistance, model.chain,
+                                            model.quad, jnp.asarray(q), v).generalized_N)(
+        jnp.zeros(4))
+    covectors = np.concatenate([np.asarray(drag), np.asarray(mass_matrix(model.chain, q))], 1)
     return covectors[:2] / scales(params).state
 
 

@@ -1,5 +1,7 @@
-"""The assembled M(q) and c(q, qdot) against two independent derivations: automatic
-derivatives of the kinetic energy, and the paper's eqs. 17-21 typed in literally."""
+"""The chain's M(q) and c(q, qdot) against independent derivations: for two links the paper's
+eqs. 17-21 typed in literally (benchmarks/numpy_model.py) and the plates' kinetic energy; for
+any N, automatic derivatives of the kinetic energy integrated from the velocities of points
+along the links, placed by walking the chain joint by joint."""
 
 import jax
 import jax.numpy as jnp
@@ -7,21 +9,21 @@ import numpy as np
 import pytest
 
 from benchmarks.numpy_model import NumpyScallop
-from scallop.model.dynamics import kinetic_energy, mass_matrix, velocity_terms
-from scallop.model.geometry import Links
+from scallop.model.chain import Chain, kinetic_energy, link_poses, mass_matrix, velocity_terms
+from scallop.model.motion import Model
 from scallop.params import Geometry, RunParams
 
 # Unequal links, so that terms that cancel for a symmetric scallop are exercised too.
 GEOMETRY = Geometry(length_1_m=0.8e-3, length_2_m=1.1e-3, thickness_1_m=0.1e-3,
                     thickness_2_m=0.12e-3, mass_1_kg=61.76e-9, mass_2_kg=90e-9)
-LINKS = Links.from_params(GEOMETRY)
+CHAIN = Model.from_params(RunParams(geometry=GEOMETRY)).chain
 
 
 def kinetic_energy_of_plates(q, qdot):
-    """The kinetic energy of docs/physics.md, written from the plates' point velocities, not from M."""
+    """The kinetic energy of docs/physics.md, from the plates' point velocities, not from M."""
     total = 0.0
     for i, side in enumerate((1.0, -1.0)):
-        m, L = LINKS.mass_kg[i], LINKS.length_m[i]
+        m, L = CHAIN.mass_kg[i], CHAIN.length_m[i]
         phi, rate = q[2] + side * q[3] / 2, qdot[2] + side * qdot[3] / 2
         total += m / 2 * (qdot[0] ** 2 + qdot[1] ** 2
                           + L * rate * (-qdot[0] * jnp.sin(phi) + qdot[1] * jnp.cos(phi))
@@ -29,18 +31,21 @@ def kinetic_energy_of_plates(q, qdot):
     return total
 
 
-def random_states(count=20, seed=0):
+def random_states(count=20, seed=0, n_links=2):
     rng = np.random.default_rng(seed)
-    q = rng.uniform([-1e-3, -1e-3, -np.pi, 0.1], [1e-3, 1e-3, np.pi, 6.0], size=(count, 4))
-    qdot = rng.normal(size=(count, 4)) * np.array([1e-4, 1e-4, 0.5, 0.5])
+    joints = n_links - 1
+    low = [-1e-3, -1e-3, -np.pi] + [0.1] * joints
+    high = [1e-3, 1e-3, np.pi] + [6.0] * joints
+    q = rng.uniform(low, high, size=(count, n_links + 2))
+    qdot = rng.normal(size=(count, n_links + 2)) * np.array([1e-4, 1e-4] + [0.5] * n_links)
     return [(jnp.asarray(a), jnp.asarray(b)) for a, b in zip(q, qdot)]
 
 
 @pytest.mark.parametrize("q, qdot", random_states())
 def test_mass_matrix_is_hessian_of_kinetic_energy(q, qdot):
     hessian = jax.hessian(kinetic_energy_of_plates, argnums=1)(q, qdot)
-    np.testing.assert_allclose(mass_matrix(LINKS, q), hessian, rtol=1e-12, atol=1e-24)
-    assert np.all(np.linalg.eigvalsh(np.asarray(mass_matrix(LINKS, q))) > 0)
+    np.testing.assert_allclose(mass_matrix(CHAIN, q), hessian, rtol=1e-12, atol=1e-24)
+    assert np.all(np.linalg.eigvalsh(np.asarray(mass_matrix(CHAIN, q))) > 0)
 
 
 @pytest.mark.parametrize("q, qdot", random_states())
@@ -49,19 +54,80 @@ def test_velocity_terms_are_euler_lagrange_of_kinetic_energy(q, qdot):
     mixed = jax.jacfwd(jax.grad(kinetic_energy_of_plates, argnums=1), argnums=0)(q, qdot)
     expected = mixed @ qdot - jax.grad(kinetic_energy_of_plates, argnums=0)(q, qdot)
     scale = float(jnp.max(jnp.abs(expected)))
-    np.testing.assert_allclose(velocity_terms(LINKS, q, qdot), expected, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(velocity_terms(CHAIN, q, qdot), expected, rtol=0, atol=1e-12 * scale)
 
 
 @pytest.mark.parametrize("q, qdot", random_states(seed=1))
 def test_against_paper_equations_typed_literally(q, qdot):
     paper = NumpyScallop(RunParams(geometry=GEOMETRY))
-    np.testing.assert_allclose(mass_matrix(LINKS, q), paper.mass_matrix(np.asarray(q)), rtol=1e-12)
+    np.testing.assert_allclose(mass_matrix(CHAIN, q), paper.mass_matrix(np.asarray(q)), rtol=1e-12)
     expected = paper.velocity_terms(np.asarray(q), np.asarray(qdot))
     scale = np.max(np.abs(expected))
-    np.testing.assert_allclose(velocity_terms(LINKS, q, qdot), expected, rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(velocity_terms(CHAIN, q, qdot), expected, rtol=0, atol=1e-12 * scale)
 
 
 @pytest.mark.parametrize("q, qdot", random_states(seed=2))
 def test_kinetic_energy_matches(q, qdot):
-    np.testing.assert_allclose(kinetic_energy(LINKS, q, qdot), kinetic_energy_of_plates(q, qdot),
+    np.testing.assert_allclose(kinetic_energy(CHAIN, q, qdot), kinetic_energy_of_plates(q, qdot),
                                rtol=1e-12)
+
+
+# --- any number of links -------------------------------------------------------------------
+
+def unit(angle):
+    return jnp.stack([jnp.cos(angle), jnp.sin(angle)])
+
+
+def walked_points(q, lengths, s):
+    """Points at fractions s (k,) along each link, placed by walking out from the base joint
+    b = N // 2 with the opening-angle convention of docs/chain.md (independent of the chain's
+    matrices): link b along theta + alpha_b / 2, link b + 1 along theta - alpha_b / 2, each
+    further link turned by pi -/+ the opening at its joint."""
+    n_links = len(lengths)
+    b = n_links // 2
+    r, theta, alpha = q[:2], q[2], q[3:]
+    starts, angles = [None] * n_links, [None] * n_links
+    angles[b - 1], starts[b - 1] = theta + alpha[b - 1] / 2, r
+    angles[b], starts[b] = theta - alpha[b - 1] / 2, r
+    for i in range(b - 2, -1, -1):  # links towards link 1, 0-based
+        prev = i + 1
+        starts[i] = starts[prev] + lengths[prev] * unit(angles[prev])
+        angles[i] = angles[prev] + jnp.pi + alpha[i]
+    for i in range(b + 1, n_links):
+        prev = i - 1
+        starts[i] = starts[prev] + lengths[prev] * unit(angles[prev])
+        angles[i] = angles[prev] + jnp.pi - alpha[i - 1]
+    return [starts[i][:, None] + lengths[i] * s[None, :] * jnp.stack(
+        [jnp.cos(angles[i]), jnp.sin(angles[i])])[:, None] for i in range(n_links)]
+
+
+def kinetic_energy_of_points(q, qdot, lengths, masses):
+    # Uniform rods: T = sum_i m_i / 2 * mean over the link of |v|^2, exact with 3 Gauss nodes
+    # because |v(s)|^2 is quadratic in s.
+    x, w = np.polynomial.legendre.leggauss(3)
+    s, w = jnp.asarray((x + 1) / 2), jnp.asarray(w / 2)
+    velocities = jax.jvp(lambda qq: walked_points(qq, lengths, s), (q,), (qdot,))[1]
+    return sum(m / 2 * jnp.sum(w * jnp.sum(v**2, axis=0)) for m, v in zip(masses, velocities))
+
+
+@pytest.mark.parametrize("n_links", [3, 4, 5])
+def test_chain_inertia_from_the_points_for_any_n(n_links):
+    rng = np.random.default_rng(n_links)
+    lengths = rng.uniform(0.5, 1.5, n_links)
+    masses = rng.uniform(0.5, 2.0, n_links)
+    chain = Chain.build(lengths, 0.05 * lengths, masses, np.ones(n_links))
+    for q, qdot in random_states(5, seed=n_links, n_links=n_links):
+        energy = lambda q, v: kinetic_energy_of_points(q, v, lengths, masses)  # noqa: E731
+        hessian = jax.hessian(energy, argnums=1)(q, qdot)
+        np.testing.assert_allclose(mass_matrix(chain, q), hessian, rtol=1e-12, atol=1e-14)
+        mixed = jax.jacfwd(jax.grad(energy, argnums=1), argnums=0)(q, qdot)
+        expected = mixed @ qdot - jax.grad(energy, argnums=0)(q, qdot)
+        scale = float(jnp.max(jnp.abs(expected)))
+        np.testing.assert_allclose(velocity_terms(chain, q, qdot), expected, rtol=0,
+                                   atol=1e-12 * scale)
+        # The chain's link poses are the walked ones.
+        poses = link_poses(chain, q)
+        ends = walked_points(q, lengths, jnp.array([0.0, 1.0]))
+        for i, pts in enumerate(ends):
+            np.testing.assert_allclose(poses.base_m[i], pts[:, 0], atol=1e-14)
+            np.testing.assert_allclose(poses.tip_m[i], pts[:, 1], atol=1e-14)

@@ -1,10 +1,11 @@
-"""Accessibility of the microscallop: the rank of the Lie algebra of its vector fields.
+"""Accessibility of a chain swimmer: the rank of the Lie algebra of its vector fields.
 
-The control-affine form ``zdot = f0(z) + u1 f1(z) + u2 f2(z)`` on the state
-z = (x, y, theta, alpha, xdot, ydot, thetadot, alphadot), with u_i a torque on link i alone
-[N m] (paper section V.B). The fields are the simulator's own equations:
-``f0 = [qdot; accelerations(..., generalized_force(link_loads(...)))]`` and
-``f_i = [0; M(q)^-1 LINK_TORQUES[i]]``.
+The control-affine form ``zdot = f0(z) + sum_i u_i f_i(z)`` on the state z = (q, qdot) of
+dimension 2 (N + 2). The inputs u_i are torques [N m]: on each link alone ('links', the paper's
+choice for the microscallop, section V.B: N inputs) or at each joint ('joints': N - 1 inputs,
+equal and opposite on the two links of a joint, all a swimmer can exert). The fields are the
+simulator's own equations: ``f0 = [qdot; accelerations(..., link_loads(...).generalized_N)]``
+and ``f_i = [0; M(q)^-1 B_i]`` with B_i the input's generalised force.
 
 Before a rank test the fields are made dimensionless: lengths in L (link 1), time in
 ``t_v = m / (k b_perp L^2)`` (link 1, zero-shear viscosity), torque in ``m L^2 / t_v^2``. With
@@ -20,19 +21,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import partial
+from functools import lru_cache, partial
 from typing import NamedTuple, Sequence
 
 import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from ..model.dynamics import LINK_TORQUES, accelerations, mass_matrix, solve_spd
-from ..model.fluid import drag_coefficients, generalized_force, link_loads
+from ..model.chain import joint_torque_forces, link_torque_forces, mass_matrix
+from ..model.dynamics import accelerations, solve_spd
+from ..model.fluid import link_loads
 from .lie import (
     VectorField, Word, bracket_values, hall_basis, taylor_coefficients, word_length, word_name,
 )
-from ..model.motion import STATE_NAMES, Model
+from ..model.motion import STATE_NAMES, Model, state_names
 from ..params import ParameterError, RunParams
 
 __all__ = [
@@ -41,7 +43,8 @@ __all__ = [
     "moving_state", "default_cases", "bracket_sets", "accessibility_table", "format_table",
 ]
 
-DIMENSION = 8
+DIMENSION = 8  #: of the microscallop's state; 2 (N + 2) for N links
+INPUTS = ("links", "joints")
 #: Deepest Hall basis offered: depth k differentiates f0 k - 1 times (8^k numbers per field).
 MAX_DEPTH = 6
 
@@ -75,101 +78,134 @@ MOVING_TIME_S, MOVING_RUN_S = 5.0, 6.0
 
 # --- the vector fields ---------------------------------------------------------------------
 
-def drift(model: Model, z: Array) -> Array:
-    """(8,) f0(z): the motion with no torque, [qdot; M^-1 (Q_fluid - c)]."""
-    q, qdot = z[:4], z[4:]
-    force = generalized_force(link_loads(model.medium, model.links, model.quad, q, qdot))
-    return jnp.concatenate([qdot, accelerations(model.links, q, qdot, force)])
+def drift(law: str, model: Model, z: Array) -> Array:
+    """(2n,) f0(z): the motion with no torque, [qdot; M^-1 (Q_fluid - c)]."""
+    n = model.chain.n_links + 2
+    q, qdot = z[:n], z[n:]
+    loads = link_loads(law, model.medium, model.resistance, model.chain, model.quad, q, qdot)
+    return jnp.concatenate([qdot, accelerations(model.chain, q, qdot, loads.generalized_N)])
 
 
-def control(model: Model, z: Array, link: int) -> Array:
-    """(8,) f_i(z) for a unit torque on link ``link`` (0 or 1) alone: [0; M(q)^-1 e_i]."""
-    qddot = solve_spd(mass_matrix(model.links, z[:4]), LINK_TORQUES[link])
-    return jnp.concatenate([jnp.zeros(4), qddot])
+def control(model: Model, z: Array, force: Array) -> Array:
+    """(2n,) f_i(z) for the unit input whose generalised force is ``force`` (n,):
+    [0; M(q)^-1 force]."""
+    n = model.chain.n_links + 2
+    qddot = solve_spd(mass_matrix(model.chain, z[:n]), force)
+    return jnp.concatenate([jnp.zeros(n), qddot])
+
+
+def input_forces(params: RunParams, inputs: str | None = None) -> np.ndarray:
+    """(m, n) generalised forces of the unit inputs: 'links' (default for two links) or
+    'joints' (default for more)."""
+    inputs = inputs or ("links" if params.geometry.links == 2 else "joints")
+    if inputs not in INPUTS:
+        raise ParameterError("inputs", inputs, f"must be one of {INPUTS}")
+    if inputs == "joints":
+        return np.asarray(joint_torque_forces(params.geometry.links))
+    return np.asarray(link_torque_forces(Model.from_params(params).chain))
 
 
 @dataclass(frozen=True)
 class Scales:
     """The units of the dimensionless fields."""
 
-    length_m: float  #: L, side of link 1 [m]
-    time_s: float  #: t_v = m / (k b_perp L^2), link 1 with mu0 [s]
+    length_m: float  #: L, length of link 1 [m]
+    time_s: float  #: t_v = m / (w b_perp L), link 1 with mu0 [s] (w = k L for a plate)
     torque_N_m: float  #: m L^2 / t_v^2 [N m]
+    links: int = 2  #: N
 
     @property
     def state(self) -> np.ndarray:
-        """(8,) diagonal of S, Z = S z: 1/L, 1/L, 1, 1, t_v/L, t_v/L, t_v, t_v."""
+        """(2n,) diagonal of S, Z = S z: 1/L, 1/L, 1 (angles), t_v/L, t_v/L, t_v (rates)."""
         inv_l, t = 1.0 / self.length_m, self.time_s
-        return np.array([inv_l, inv_l, 1.0, 1.0, t * inv_l, t * inv_l, t, t])
+        angles = np.ones(self.links)
+        return np.concatenate([[inv_l, inv_l], angles, [t * inv_l, t * inv_l], t * angles])
 
 
 def scales(params: RunParams) -> Scales:
     """L, t_v and the torque unit of ``params`` (link 1, zero-shear viscosity)."""
     model = Model.from_params(params)
-    _, b_perp = drag_coefficients(model.medium, model.links)
-    length = params.geometry.length_1_m
-    mass = params.geometry.mass_1_kg
-    time = mass / (params.geometry.wave_number_per_m * float(b_perp[0]) * length**2)
-    return Scales(length, time, mass * length**2 / time**2)
+    b_perp = float(model.resistance.b_perp_Pa_s[0])
+    length = float(model.chain.length_m[0])
+    mass = float(model.chain.mass_kg[0])
+    # Per unit length the link drags w b_perp: w = k L for the paper's square plate, so that
+    # t_v = m / (k b_perp L^2) there.
+    time = mass / (float(model.chain.drag_width[0]) * b_perp * length)
+    return Scales(length, time, mass * length**2 / time**2, params.geometry.links)
 
 
 class _System(NamedTuple):
-    """The arrays the stacked fields read: the model and the change of units."""
+    """The arrays the stacked fields read: the model, the inputs and the change of units."""
 
     model: Model
-    state_scale: Array  #: (8,) S
+    forces: Array  #: (m, n) generalised forces of the unit inputs
+    state_scale: Array  #: (2n,) S
     time_scale: Array  #: t_v, or 1
     input_scale: Array  #: torque unit, or 1
 
 
-def _system(params: RunParams, dimensionless: bool) -> _System:
+def _system(params: RunParams, dimensionless: bool, inputs: str | None = None) -> _System:
+    n_state = 2 * (params.geometry.links + 2)
     if dimensionless:
         s = scales(params)
         units = (s.state, s.time_s, s.torque_N_m)
     else:
-        units = (np.ones(DIMENSION), 1.0, 1.0)
-    return _System(Model.from_params(params), *(jnp.asarray(u) for u in units))
+        units = (np.ones(n_state), 1.0, 1.0)
+    return _System(Model.from_params(params), jnp.asarray(input_forces(params, inputs)),
+                   *(jnp.asarray(u) for u in units))
 
 
-def _scaled_field(index: int, z: Array, system: _System) -> Array:
-    """(8,) F_index at z in the system's units: t S f0(S^-1 z), or t u S f_i(S^-1 z)."""
-    model, s, t, u = system
+def _scaled_field(law: str, index: int, z: Array, system: _System) -> Array:
+    """(2n,) F_index at z in the system's units: t S f0(S^-1 z), or t u S f_i(S^-1 z)."""
+    model, forces, s, t, u = system
     z_si = z / s
     if index == 0:
-        return t * s * drift(model, z_si)
-    return t * u * s * control(model, z_si, index - 1)
+        return t * s * drift(law, model, z_si)
+    return t * u * s * control(model, z_si, forces[index - 1])
 
 
-def _stacked_fields(z: Array, system: _System) -> Array:
-    """(3, 8) F0, F1, F2 at z (module level, so its derivatives compile once per shape)."""
-    return jnp.stack([_scaled_field(i, z, system) for i in range(3)])
+@lru_cache(maxsize=None)
+def _stacked_fields(law: str):
+    """z, system -> (m + 1, 2n) F0, F1, ... at z; one function per law, so that its
+    derivatives compile once per law and shape."""
+
+    def fields(z: Array, system: _System) -> Array:
+        count = system.forces.shape[0] + 1
+        return jnp.stack([_scaled_field(law, i, z, system) for i in range(count)])
+
+    return fields
 
 
-def _fields(params: RunParams, dimensionless: bool) -> tuple[VectorField, ...]:
-    system = _system(params, dimensionless)
-    return tuple(partial(_scaled_field, i, system=system) for i in range(3))
+def _fields(params: RunParams, dimensionless: bool,
+            inputs: str | None = None) -> tuple[VectorField, ...]:
+    system = _system(params, dimensionless, inputs)
+    law = params.fluid.effective_law
+    return tuple(partial(_scaled_field, law, i, system=system)
+                 for i in range(system.forces.shape[0] + 1))
 
 
-def control_fields(params: RunParams) -> tuple[VectorField, VectorField, VectorField]:
-    """(f0, f1, f2), each z (8,) SI -> (8,) SI rates: the simulator's equations."""
-    return _fields(params, dimensionless=False)
+def control_fields(params: RunParams, inputs: str | None = None) -> tuple[VectorField, ...]:
+    """(f0, f1, ...), each z (2n,) SI -> (2n,) SI rates: the simulator's equations."""
+    return _fields(params, dimensionless=False, inputs=inputs)
 
 
-def dimensionless_fields(params: RunParams) -> tuple[VectorField, VectorField, VectorField]:
-    """(F0, F1, F2), each a function of Z = S z (8,) returning dimensionless rates."""
-    return _fields(params, dimensionless=True)
+def dimensionless_fields(params: RunParams, inputs: str | None = None
+                         ) -> tuple[VectorField, ...]:
+    """(F0, F1, ...), each a function of Z = S z (2n,) returning dimensionless rates."""
+    return _fields(params, dimensionless=True, inputs=inputs)
 
 
 def bracket_vectors(params: RunParams, words: Sequence[Word], state: Sequence[float], *,
-                    dimensionless: bool = True) -> np.ndarray:
-    """(8, len(words)): the bracket words of f0, f1, f2 at the state z (SI).
+                    dimensionless: bool = True, inputs: str | None = None) -> np.ndarray:
+    """(2n, len(words)): the bracket words of f0, f1, ... at the state z (SI).
 
-    Dimensionless (default): the brackets of F0, F1, F2 at Z = S z, pure numbers. Otherwise
+    Dimensionless (default): the brackets of F0, F1, ... at Z = S z, pure numbers. Otherwise
     the brackets of the SI fields at z, in mixed SI units."""
-    system = _system(params, dimensionless)
+    system = _system(params, dimensionless, inputs)
     z = jnp.asarray(np.asarray(state, dtype=float) * np.asarray(system.state_scale))
     order = max(word_length(w) for w in words) - 1
-    return bracket_values(taylor_coefficients(_stacked_fields, z, order, system), words)
+    fields = _stacked_fields(params.fluid.effective_law)
+    return bracket_values(taylor_coefficients(fields, z, order, system), words)
 
 
 # --- the rank test -------------------------------------------------------------------------
@@ -268,13 +304,16 @@ class Case:
 
     def __post_init__(self) -> None:
         state = tuple(float(v) for v in self.state)
-        if len(state) != DIMENSION:
-            raise ParameterError("state", self.state, f"needs {DIMENSION} numbers: "
-                                 "x, y, theta, alpha, xdot, ydot, thetadot, alphadot (SI)")
+        links = self.params.geometry.links
+        names = state_names(links)
+        if len(state) != len(names):
+            raise ParameterError("state", self.state, f"needs {len(names)} numbers: "
+                                 f"{', '.join(names)} (SI)")
         if not all(math.isfinite(v) for v in state):
             raise ParameterError("state", self.state, "must be finite")
-        if not 0 < state[3] < 2 * math.pi:
-            raise ParameterError("state", self.state, "alpha (4th value) must lie in (0, 2 pi)")
+        if not all(0 < a < 2 * math.pi for a in state[3:links + 2]):
+            raise ParameterError("state", self.state,
+                                 "the joint angles alpha (4th value on) must lie in (0, 2 pi)")
         object.__setattr__(self, "state", state)
 
     @property
@@ -352,7 +391,7 @@ def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
                         for n in range(1, lengths.max() + 1)]
             rows.append({
                 "case": case.name, "fluid": case.fluid, "bracket_set": set_name,
-                **dict(zip(STATE_NAMES, case.state)),
+                **dict(zip(state_names(case.params.geometry.links), case.state)),
                 "rank": report.rank, "dimension": report.dimension, "spans": report.spans,
                 "rank_by_depth": by_depth,
                 "singular_values": list(report.singular_values),

@@ -1,9 +1,12 @@
-"""Fluid loads: resistive force theory with the Carreau correction, point by point.
+"""Fluid loads: resistive force theory with a generalised Newtonian correction, point by point.
 
-Newtonian drag coefficients of a filament of length 2l = L and radius a = h/2 (paper eqs. 6-7);
-the Carreau factor R (eqs. 9-12) evaluated at each quadrature node, so it varies along the link;
-force densities per unit area -R b u k (eq. 13); loads integrated over each link (eqs. 14-16,
-19) with Gauss-Legendre quadrature.
+The Newtonian drag coefficients come either from the slenderness formula of a filament of
+length 2l = L and radius a = h/2 (paper eqs. 6-7) or are given directly; the viscosity ratio R
+of the fluid law (``fluid_laws``) is evaluated at each quadrature node from the shear-rate
+estimate there (eqs. 9-12), so it varies along a link; the force per unit length is
+-w R b u (w = width x k for a plate, as eq. 13 per unit area times the width; w = 1 for a
+filament), integrated over each link with Gauss-Legendre quadrature (eqs. 14-16, 19) and mapped
+to generalised forces by virtual work.
 """
 
 from __future__ import annotations
@@ -14,21 +17,53 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from .geometry import Links, link_angles, link_frames, point_velocities
+from .chain import Chain, base_velocities, link_angles, link_frames, link_rates
+from .fluid_laws import viscosity_ratio
 from ..params import Fluid
 
 
 class Medium(NamedTuple):
-    """The Carreau fluid as arrays."""
+    """The fluid law's parameters as arrays."""
 
-    mu0_Pa_s: Array
+    mu0_Pa_s: Array  #: zero-shear viscosity [Pa s]
     n: Array  #: power index [dimensionless]
-    lambda_s: Array
-    mu_inf_Pa_s: Array
+    lambda_s: Array  #: time constant [s]
+    mu_inf_Pa_s: Array  #: infinite-shear viscosity [Pa s]
+    yasuda_a: Array  #: Carreau-Yasuda transition parameter a [dimensionless]
 
     @classmethod
     def from_params(cls, f: Fluid) -> "Medium":
-        return cls(*(jnp.asarray(v) for v in (f.mu0_Pa_s, f.n, f.lambda_s, f.mu_inf_Pa_s)))
+        return cls(*(jnp.asarray(float(v)) for v in
+                     (f.mu0_Pa_s, f.n, f.lambda_s, f.mu_inf_Pa_s, f.yasuda_a)))
+
+
+class Resistance(NamedTuple):
+    """Newtonian RFT coefficients per link and the shear-rate estimate's scale."""
+
+    b_par_Pa_s: Array  #: (N,) along the link [Pa s]
+    b_perp_Pa_s: Array  #: (N,) across the link [Pa s]
+    rate_per_speed_per_m: Array  #: (N,) gdot / u_gamma = b_perp / (2 sqrt(2) pi a mu0) [1/m]
+
+
+def slender_coefficients(mu0_Pa_s, length_m, thickness_m) -> tuple[Array, Array]:
+    """Newtonian (b_par, b_perp) [Pa s]: eqs. 6-7 with l = L/2, a = h/2."""
+    log_aspect = jnp.log(4.0 * length_m**2 / thickness_m**2)  # ln(4 l^2 / a^2)
+    b_par = 4.0 * jnp.pi * mu0_Pa_s / (log_aspect - 1.0)
+    b_perp = 8.0 * jnp.pi * mu0_Pa_s / (log_aspect + 1.0)
+    return b_par, b_perp
+
+
+def resistance(medium: Medium, chain: Chain, given: tuple[float, float] | None = None
+               ) -> Resistance:
+    """The coefficients from the slenderness formula, or ``given`` (b_par, b_perp) [Pa s] for
+    every link; the shear-rate scale from b_perp either way."""
+    if given is None:
+        b_par, b_perp = slender_coefficients(medium.mu0_Pa_s, chain.length_m, chain.thickness_m)
+    else:
+        ones = jnp.ones_like(chain.length_m)
+        b_par, b_perp = given[0] * ones, given[1] * ones
+    a = chain.thickness_m / 2
+    return Resistance(b_par, b_perp, b_perp / (2.0 * jnp.sqrt(2.0) * a * jnp.pi * medium.mu0_Pa_s))
 
 
 class Quadrature(NamedTuple):
@@ -44,62 +79,50 @@ class Quadrature(NamedTuple):
 
 
 class LinkLoads(NamedTuple):
-    """Fluid loads on the two links."""
+    """Fluid loads on the links."""
 
-    force_N: Array  #: (2, 2) lab-frame force on each link [N]
-    torque_N_m: Array  #: (2,) torque of each link's load about the hinge [N m]
+    force_N: Array  #: (N, 2) lab-frame force on each link [N]
+    torque_N_m: Array  #: (N,) torque of each link's load about its base point [N m]
+    generalized_N: Array  #: (n,) generalised force (Q_x, Q_y [N], Q_theta, Q_alpha [N m])
     dissipation_W: Array  #: () power the fluid absorbs, >= 0 [W]
-    carreau_factor: Array  #: (2, k) R at each quadrature node [dimensionless]
+    viscosity_ratio: Array  #: (N, k) R at each quadrature node [dimensionless]
 
 
-def drag_coefficients(medium: Medium, links: Links) -> tuple[Array, Array]:
-    """Newtonian (b_par, b_perp), each (2,) [Pa s]: eqs. 6-7 with l = L/2, a = h/2."""
-    log_aspect = jnp.log(4.0 * links.length_m**2 / links.thickness_m**2)  # ln(4 l^2 / a^2)
-    b_par = 4.0 * jnp.pi * medium.mu0_Pa_s / (log_aspect - 1.0)
-    b_perp = 8.0 * jnp.pi * medium.mu0_Pa_s / (log_aspect + 1.0)
-    return b_par, b_perp
-
-
-def carreau_factor(medium: Medium, links: Links, u_par: Array, u_perp: Array) -> Array:
-    """Viscosity ratio R = beta + (1 - beta) R_C at each point (eqs. 9-12), broadcast shape.
+def shear_ratio(law: str, medium: Medium, res: Resistance, u_par: Array, u_perp: Array) -> Array:
+    """R at each point (eqs. 9-12), from u_gamma^2 = u_perp^2 + 2 (b_par / b_perp)^2 u_par^2.
 
     Written with u_gamma^2, not u_gamma, so R is smooth at rest: the square root's derivative
     is infinite at zero velocity, which would poison the Lie brackets with NaNs."""
-    b_par, b_perp = drag_coefficients(medium, links)
-    a = (links.thickness_m / 2)[:, None]
-    u_gamma_sq = u_perp**2 + 2.0 * (b_par / b_perp)[:, None] ** 2 * u_par**2
-    rate_per_speed = (b_perp[:, None] / (2.0 * jnp.sqrt(2.0) * a * jnp.pi * medium.mu0_Pa_s))
-    r_c = (1.0 + (medium.lambda_s * rate_per_speed) ** 2 * u_gamma_sq) ** ((medium.n - 1.0) / 2)
-    beta = medium.mu_inf_Pa_s / medium.mu0_Pa_s
-    return beta + (1.0 - beta) * r_c
+    if law == "newtonian":
+        return jnp.ones(jnp.broadcast_shapes(u_par.shape, u_perp.shape))
+    u_gamma_sq = u_perp**2 + 2.0 * (res.b_par_Pa_s / res.b_perp_Pa_s)[:, None] ** 2 * u_par**2
+    x = (medium.lambda_s * res.rate_per_speed_per_m[:, None]) ** 2 * u_gamma_sq
+    return viscosity_ratio(law, medium, x)
 
 
-def link_loads(medium: Medium, links: Links, quad: Quadrature, q: Array, qdot: Array) -> LinkLoads:
-    """Fluid force, hinge torque and dissipation for state (q, qdot)."""
-    length = links.length_m[:, None]
-    s = length * quad.nodes  # (2, k) distance from the hinge [m]
-    ds = length * quad.weights  # (2, k) quadrature weights [m]
-    u_par, u_perp = point_velocities(q, qdot, s)
-    r = carreau_factor(medium, links, u_par, u_perp)
-    b_par, b_perp = drag_coefficients(medium, links)
-    k = links.wave_number_per_m
-    # Force densities per unit area [Pa], opposing the motion (eq. 13).
-    f_par = -r * b_par[:, None] * u_par * k
-    f_perp = -r * b_perp[:, None] * u_perp * k
-    # Loads per link: width L times the integral along the length (eqs. 16, 19).
-    force_par = links.length_m * jnp.sum(f_par * ds, axis=1)
-    force_perp = links.length_m * jnp.sum(f_perp * ds, axis=1)
-    torque = links.length_m * jnp.sum(s * f_perp * ds, axis=1)
-    e, n = link_frames(link_angles(q))
+def link_loads(law: str, medium: Medium, res: Resistance, chain: Chain, quad: Quadrature,
+               q: Array, qdot: Array) -> LinkLoads:
+    """Fluid forces, torques, generalised force and dissipation for the state (q, qdot)."""
+    length = chain.length_m[:, None]
+    s = length * quad.nodes  # (N, k) distance from each link's base point [m]
+    ds = length * quad.weights  # (N, k) quadrature weights [m]
+    e, n = link_frames(link_angles(chain, q))
+    rates = link_rates(chain, qdot)
+    pdot = base_velocities(chain, qdot, n, rates)
+    u_par = jnp.sum(e * pdot, axis=1, keepdims=True)  # (N, 1): the same along a rigid link
+    u_perp = jnp.sum(n * pdot, axis=1, keepdims=True) + s * rates[:, None]
+    r = shear_ratio(law, medium, res, u_par, u_perp)
+    # Forces per unit length [N/m], opposing the motion (eq. 13 times the width).
+    f_par = -r * (chain.drag_width * res.b_par_Pa_s)[:, None] * u_par
+    f_perp = -r * (chain.drag_width * res.b_perp_Pa_s)[:, None] * u_perp
+    force_par = jnp.sum(f_par * ds, axis=1)
+    force_perp = jnp.sum(f_perp * ds, axis=1)
+    torque = jnp.sum(s * f_perp * ds, axis=1)
     force = force_par[:, None] * e + force_perp[:, None] * n
-    density = r * k * (b_par[:, None] * u_par**2 + b_perp[:, None] * u_perp**2)
-    dissipation = jnp.sum(links.length_m * jnp.sum(density * ds, axis=1))
-    return LinkLoads(force, torque, dissipation, r)
-
-
-def generalized_force(loads: LinkLoads) -> Array:
-    """(4,) fluid generalised force (Q_x, Q_y, Q_theta, Q_alpha) by virtual work:
-    Q_theta = tau_1 + tau_2, Q_alpha = (tau_1 - tau_2) / 2."""
-    force, torque = loads.force_N, loads.torque_N_m
-    return jnp.stack([force[0, 0] + force[1, 0], force[0, 1] + force[1, 1],
-                      torque[0] + torque[1], (torque[0] - torque[1]) / 2])
+    # Virtual work: a link's force acts through its base point, which moves with the angles
+    # of the links between it and the base joint (A), and its torque through its own angle.
+    carried = torque + chain.length_m * jnp.sum(n * (chain.base_map.T @ force), axis=1)
+    generalized = jnp.concatenate([jnp.sum(force, axis=0), chain.angle_jacobian.T @ carried])
+    density = -(f_par * u_par + f_perp * u_perp)
+    dissipation = jnp.sum(density * ds)
+    return LinkLoads(force, torque, generalized, dissipation, r)

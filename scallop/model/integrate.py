@@ -21,10 +21,11 @@ import jax.numpy as jnp
 import numpy as np
 
 from . import jaxconfig  # noqa: F401  (float64, EQX_ON_ERROR)
-from .drive import Gait, SquareWave
-from .fluid import Medium, Quadrature
-from .geometry import Links
-from .motion import Model, alpha_margin, diagnose, state_scale, vector_field
+from .chain import Chain
+from .drive import SquareWave
+from .fluid import Medium, Quadrature, Resistance
+from .gaits import Fourier, Polygon
+from .motion import Model, Spec, collision_margin, diagnose, state_scale, vector_field
 
 #: Names of the program's outputs, in order.
 OUTPUTS = ("ts", "ys", "torque_N_m", "input_power_W", "dissipation_W", "kinetic_energy_J",
@@ -36,13 +37,21 @@ METHODS = ("dopri8", "tsit5", "kvaerno5")
 class ProgramKey(NamedTuple):
     """What fixes a compiled program: everything static, nothing physical."""
 
-    kind: str  #: 'torque' or 'prescribed'
+    kind: str  #: 'torque', 'polygon' or 'fourier'
     method: str  #: integrator
     max_steps: int
     nodes: int  #: quadrature nodes per link
     n_save: int  #: save instants (sorted output rows and cycle starts)
     n_jump: int  #: padded stroke switches
     batch: int = 0  #: 0: one run per call; B: B runs per call, vectorised with jax.vmap
+    links: int = 2  #: N
+    law: str = "carreau"  #: fluid law
+    dynamics: str = "inertial"  #: 'inertial' or 'overdamped'
+    gait_size: int = 0  #: polygon vertices or Fourier harmonics (0 for torques)
+
+    @property
+    def spec(self) -> Spec:
+        return Spec(self.kind, self.law, self.dynamics)
 
 
 def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, atol):
@@ -66,9 +75,9 @@ def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, ato
     # Bisection, not Newton: when the links close fast, Newton's iteration on the dense
     # interpolant can fail to converge and the run would be lost; bisection always brackets
     # the collision instant (to 1e-12 s, once per run).
-    event = diffrax.Event(alpha_margin, root_finder=optx.Bisection(rtol=1e-12, atol=1e-12))
+    event = diffrax.Event(collision_margin, root_finder=optx.Bisection(rtol=1e-12, atol=1e-12))
     sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(vector_field(key.kind)),
+        diffrax.ODETerm(vector_field(key.spec)),
         solver,
         t0=0.0,
         t1=t_end,
@@ -81,7 +90,7 @@ def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, ato
         max_steps=key.max_steps,
         throw=False,
     )
-    ys, diag = jax.vmap(partial(diagnose, key.kind, model, drive))(sol.ts, sol.ys * scale)
+    ys, diag = jax.vmap(partial(diagnose, key.spec, model, drive))(sol.ts, sol.ys * scale)
     results = diffrax.RESULTS
     return (
         sol.ts, ys, *diag,
@@ -97,13 +106,21 @@ def example_arguments(key: ProgramKey):
     programs take every argument with a leading axis of size ``key.batch``."""
     lead = (key.batch,) if key.batch else ()
     f64 = lambda *shape: jnp.zeros(lead + shape)  # noqa: E731
-    links = Links(f64(2), f64(2), f64(2), f64())
-    model = Model(links, Medium(f64(), f64(), f64(), f64()), Quadrature(f64(key.nodes), f64(key.nodes)))
+    n_links, joints = key.links, key.links - 1
+    links = f64(n_links)
+    chain = Chain(links, links, links, links, f64(n_links, n_links + 1), links,
+                  f64(n_links, n_links), links, f64(n_links, n_links), links)
+    model = Model(chain, Medium(f64(), f64(), f64(), f64(), f64()),
+                  Resistance(links, links, links), Quadrature(f64(key.nodes), f64(key.nodes)))
     if key.kind == "torque":
-        drive = SquareWave(f64(key.n_jump), f64(), f64())
+        drive = SquareWave(f64(joints, key.n_jump), jnp.zeros(lead + (joints,), dtype=int),
+                           f64(joints), f64(joints))
+    elif key.kind == "polygon":
+        drive = Polygon(f64(), f64(key.gait_size, joints), f64(key.gait_size), f64())
     else:
-        drive = Gait(f64(), f64(), f64(), f64())
-    return (model, drive, f64(10), f64(), f64(key.n_save), f64(key.n_jump), f64(), f64())
+        drive = Fourier(f64(), f64(joints), f64(joints, key.gait_size), f64(joints, key.gait_size))
+    state = 2 * (n_links + 2) + 2
+    return (model, drive, f64(state), f64(), f64(key.n_save), f64(key.n_jump), f64(), f64())
 
 
 def _export_path(key: ProgramKey) -> Path | None:

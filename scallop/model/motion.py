@@ -1,8 +1,11 @@
 """The equations of motion closed by the drive: the vector field the integrator sees.
 
-A torque drive gives forward dynamics; an imposed gait gives inverse dynamics of the opening
-angle, with the torque that realises it. The state is q (4), qdot (4), then the running input
-work and fluid dissipation [J], which make the power balance checkable to solver tolerance.
+Inertial dynamics: a torque drive gives forward dynamics; an imposed gait gives inverse
+dynamics of the joints, with the torques that realise it. Overdamped dynamics
+(``overdamped``): the rates from the force balance. The state is q (n), qdot (n), then the
+running input work and fluid dissipation [J], which make the power balance checkable to
+solver tolerance (in the overdamped limit the qdot slots carry the balanced rates and are not
+integrated).
 """
 
 from __future__ import annotations
@@ -13,94 +16,180 @@ from typing import NamedTuple
 import jax.numpy as jnp
 from jax import Array
 
-from .drive import gait_motion, square_wave_torque
-from .dynamics import ACTUATION, accelerations, accelerations_with_alpha_imposed, kinetic_energy
-from .fluid import LinkLoads, Medium, Quadrature, drag_coefficients, generalized_force, link_loads
-from .geometry import Links
+from .chain import Chain, kinetic_energy, link_poses
+from .drive import square_wave_torque
+from .dynamics import BODY, accelerations, accelerations_with_shape_imposed
+from .fluid import LinkLoads, Medium, Quadrature, Resistance, link_loads, resistance
+from .gaits import shape_motion
+from .overdamped import body_velocity, free_velocity
 from ..params import RunParams
 
-STATE_NAMES = ("x_m", "y_m", "theta_rad", "alpha_rad",
-               "xdot_m_per_s", "ydot_m_per_s", "thetadot_rad_per_s", "alphadot_rad_per_s")
-WORK, DISSIPATED = 8, 9
 TWO_PI = 2.0 * math.pi
+#: Drive kinds as the program sees them: the two-link 'prescribed' gait is a polygon.
+PROGRAM_KINDS = {"torque": "torque", "prescribed": "polygon", "polygon": "polygon",
+                 "fourier": "fourier"}
+
+
+def state_names(n_links: int) -> tuple[str, ...]:
+    """Names of q and qdot; two links keep the names x_m, ..., alpha_rad, alphadot_rad_per_s."""
+    if n_links == 2:
+        joints, rates = ["alpha_rad"], ["alphadot_rad_per_s"]
+    else:
+        joints = [f"alpha_{j}_rad" for j in range(1, n_links)]
+        rates = [f"alphadot_{j}_rad_per_s" for j in range(1, n_links)]
+    return ("x_m", "y_m", "theta_rad", *joints,
+            "xdot_m_per_s", "ydot_m_per_s", "thetadot_rad_per_s", *rates)
+
+
+STATE_NAMES = state_names(2)
+
+
+def work_index(n_links: int) -> tuple[int, int]:
+    """Indices of the running input work and dissipation in the state."""
+    n = n_links + 2
+    return 2 * n, 2 * n + 1
+
+
+WORK, DISSIPATED = work_index(2)
+
+
+class Spec(NamedTuple):
+    """What the vector field is, as static names (part of a compiled program's key)."""
+
+    kind: str  #: 'torque', 'polygon' or 'fourier'
+    law: str  #: fluid law (``fluid_laws.LAWS``)
+    dynamics: str  #: 'inertial' or 'overdamped'
 
 
 class Model(NamedTuple):
     """Everything the vector field needs besides the drive, as arrays."""
 
-    links: Links
+    chain: Chain
     medium: Medium
+    resistance: Resistance
     quad: Quadrature
 
     @classmethod
     def from_params(cls, params: RunParams) -> "Model":
-        return cls(
-            Links.from_params(params.geometry),
-            Medium.from_params(params.fluid),
-            Quadrature.gauss_legendre(params.solver.quadrature_nodes),
-        )
+        g = params.geometry
+        length = g.per_link("length")
+        if g.shape == "plate":
+            drag_width = [w * g.wave_number_per_m for w in g.per_link("width")]
+        else:
+            drag_width = [1.0] * g.links
+        chain = Chain.build(length, g.per_link("thickness"), g.per_link("mass"), drag_width)
+        medium = Medium.from_params(params.fluid)
+        return cls(chain, medium, resistance(medium, chain, params.fluid.given_drag),
+                   Quadrature.gauss_legendre(params.solver.quadrature_nodes))
+
+
+def spec_of(params: RunParams) -> Spec:
+    return Spec(PROGRAM_KINDS[params.drive.kind], params.fluid.effective_law,
+                params.solver.dynamics)
 
 
 class Response(NamedTuple):
     """The motion the drive and the fluid produce at one instant."""
 
-    q: Array  #: (4,) configuration actually used (alpha imposed for a prescribed gait)
-    qdot: Array  #: (4,)
-    qddot: Array  #: (4,)
-    torque_N_m: Array  #: actuation torque
+    q: Array  #: (n,) configuration actually used (joint angles imposed by a gait)
+    qdot: Array  #: (n,)
+    qddot: Array  #: (n,) zero in the overdamped limit
+    torque_N_m: Array  #: (J,) joint torques
     loads: LinkLoads
 
 
-def respond(kind: str, model: Model, drive, t: Array, q: Array, qdot: Array) -> Response:
-    """Close the equations of motion with the drive: forward dynamics for a torque, inverse
-    dynamics of the opening angle for an imposed gait."""
-    if kind == "torque":
-        loads = link_loads(model.medium, model.links, model.quad, q, qdot)
+def _loads(spec: Spec, model: Model, q: Array, qdot: Array) -> LinkLoads:
+    return link_loads(spec.law, model.medium, model.resistance, model.chain, model.quad, q, qdot)
+
+
+def respond(spec: Spec, model: Model, drive, t: Array, q: Array, qdot: Array) -> Response:
+    """Close the equations of motion with the drive (see the module docstring)."""
+    if spec.kind == "torque":
         torque = square_wave_torque(drive, t)
-        force = generalized_force(loads) + torque * ACTUATION
-        return Response(q, qdot, accelerations(model.links, q, qdot, force), torque, loads)
-    alpha, rate, accel = gait_motion(drive, t)
-    q, qdot = q.at[3].set(alpha), qdot.at[3].set(rate)
-    loads = link_loads(model.medium, model.links, model.quad, q, qdot)
-    qddot, torque = accelerations_with_alpha_imposed(
-        model.links, q, qdot, generalized_force(loads), accel
-    )
+        actuation = jnp.concatenate([jnp.zeros(BODY), torque])
+        if spec.dynamics == "overdamped":
+            qdot = free_velocity(spec.law, model, q, actuation)
+            return Response(q, qdot, jnp.zeros_like(qdot), torque, _loads(spec, model, q, qdot))
+        loads = _loads(spec, model, q, qdot)
+        qddot = accelerations(model.chain, q, qdot, loads.generalized_N + actuation)
+        return Response(q, qdot, qddot, torque, loads)
+    angles, rates, accels = shape_motion(spec.kind, drive, t)
+    q = q.at[BODY:].set(angles)
+    if spec.dynamics == "overdamped":
+        qdot = jnp.concatenate([body_velocity(spec.law, model, q, rates), rates])
+        loads = _loads(spec, model, q, qdot)
+        return Response(q, qdot, jnp.zeros_like(qdot), -loads.generalized_N[BODY:], loads)
+    qdot = qdot.at[BODY:].set(rates)
+    loads = _loads(spec, model, q, qdot)
+    qddot, torque = accelerations_with_shape_imposed(
+        model.chain, q, qdot, loads.generalized_N, accels)
     return Response(q, qdot, qddot, torque, loads)
 
 
 def state_scale(model: Model) -> Array:
-    """(10,) the unit each state component is integrated in: the link length for positions,
-    1 rad for angles, and the drag energy b_perp k L^4 (1/s) for work, so that one absolute
-    tolerance suits every component."""
-    length = model.links.length_m[0]
-    _, b_perp = drag_coefficients(model.medium, model.links)
-    energy = b_perp[0] * model.links.wave_number_per_m * length**4
-    one = jnp.ones(())
-    return jnp.stack([length, length, one, one, length, length, one, one, energy, energy])
+    """(2n + 2,) the unit each state component is integrated in: link 1's length for
+    positions, 1 rad for angles, and its drag energy w b_perp L^3 (1/s) for work, so that one
+    absolute tolerance suits every component."""
+    chain = model.chain
+    length = chain.length_m[0]
+    energy = chain.drag_width[0] * model.resistance.b_perp_Pa_s[0] * length**3
+    angles = jnp.ones(chain.n_links)
+    position = jnp.stack([length, length])
+    return jnp.concatenate([position, angles, position, angles, jnp.stack([energy, energy])])
 
 
-def vector_field(kind: str):
+def vector_field(spec: Spec):
     def field(t, ys, args):
         model, drive, scale = args
         y = ys * scale
-        r = respond(kind, model, drive, t, y[:4], y[4:8])
-        dy = jnp.concatenate(
-            [r.qdot, r.qddot, jnp.stack([r.torque_N_m * r.qdot[3], r.loads.dissipation_W])]
-        )
+        n = model.chain.n_links + 2
+        r = respond(spec, model, drive, t, y[:n], y[n:2 * n])
+        power = jnp.stack([r.torque_N_m @ r.qdot[BODY:], r.loads.dissipation_W])
+        dy = jnp.concatenate([r.qdot, r.qddot, power])
         return dy / scale
 
     return field
 
 
-def alpha_margin(t, y, args, **kwargs):
-    """Positive while alpha is in (0, 2 pi); its zero is the collision (y is scaled, but
-    angles are integrated in radians)."""
-    alpha = y[3]
-    return alpha * (TWO_PI - alpha)
+def _segment_distance(p0, p1, q0, q1):
+    """Distance between segments p0p1 and q0q1 that do not cross: the least of the four
+    endpoint-to-segment distances."""
+    def point_segment(x, a, b):
+        d = b - a
+        u = jnp.clip(jnp.dot(x - a, d) / jnp.dot(d, d), 0.0, 1.0)
+        return jnp.linalg.norm(x - (a + u * d))
+
+    return jnp.minimum(jnp.minimum(point_segment(p0, q0, q1), point_segment(p1, q0, q1)),
+                       jnp.minimum(point_segment(q0, p0, p1), point_segment(q1, p0, p1)))
+
+
+def contact_pairs(n_links: int) -> tuple[tuple[int, int], ...]:
+    """Pairs of links that are not neighbours (0-based)."""
+    return tuple((i, j) for i in range(n_links) for j in range(i + 2, n_links))
+
+
+def collision_margin(t, y, args, **kwargs):
+    """Positive while no joint has folded onto itself (every alpha_j in (0, 2 pi)) and no two
+    links that are not neighbours touch (their distance exceeds their mean thickness); its
+    zero is the collision. Joints in rad^2, contacts in units of link 1's length (y is scaled,
+    angles integrated in radians)."""
+    model, _, scale = args
+    chain = model.chain
+    n = chain.n_links + 2
+    alpha = y[BODY:n]
+    margin = jnp.min(alpha * (TWO_PI - alpha))
+    pairs = contact_pairs(chain.n_links)
+    if pairs:
+        poses = link_poses(chain, y[:n] * scale[:n])
+        gaps = [(_segment_distance(poses.base_m[i], poses.tip_m[i], poses.base_m[j], poses.tip_m[j])
+                 - (chain.thickness_m[i] + chain.thickness_m[j]) / 2) / chain.length_m[0]
+                for i, j in pairs]
+        margin = jnp.minimum(margin, jnp.min(jnp.stack(gaps)))
+    return margin
 
 
 class Diagnostics(NamedTuple):
-    torque_N_m: Array
+    torque_N_m: Array  #: (J,)
     input_power_W: Array
     dissipation_W: Array
     kinetic_energy_J: Array
@@ -108,14 +197,17 @@ class Diagnostics(NamedTuple):
     carreau_factor_max: Array
 
 
-def diagnose(kind: str, model: Model, drive, t: Array, y: Array) -> tuple[Array, Diagnostics]:
-    r = respond(kind, model, drive, t, y[:4], y[4:8])
-    y = y.at[:4].set(r.q).at[4:8].set(r.qdot)
+def diagnose(spec: Spec, model: Model, drive, t: Array, y: Array) -> tuple[Array, Diagnostics]:
+    n = model.chain.n_links + 2
+    r = respond(spec, model, drive, t, y[:n], y[n:2 * n])
+    y = y.at[:n].set(r.q).at[n:2 * n].set(r.qdot)
+    kinetic = (kinetic_energy(model.chain, r.q, r.qdot) if spec.dynamics == "inertial"
+               else jnp.zeros(()))
     return y, Diagnostics(
         r.torque_N_m,
-        r.torque_N_m * r.qdot[3],
+        r.torque_N_m @ r.qdot[BODY:],
         r.loads.dissipation_W,
-        kinetic_energy(model.links, r.q, r.qdot),
-        jnp.min(r.loads.carreau_factor),
-        jnp.max(r.loads.carreau_factor),
+        kinetic,
+        jnp.min(r.loads.viscosity_ratio),
+        jnp.max(r.loads.viscosity_ratio),
     )

@@ -15,10 +15,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .drive import Gait, SquareWave, switch_times
+from .chain import topology
+from .drive import SquareWave, joint_switch_times, pad_times
+from .gaits import Fourier, Polygon
 from .integrate import ProgramKey, run_program
-from .motion import DISSIPATED, STATE_NAMES, TWO_PI, WORK, Diagnostics, Model
-from ..params import PrescribedDrive, RunParams, TorqueDrive
+from .motion import (DISSIPATED, STATE_NAMES, TWO_PI, WORK, Diagnostics, Model, spec_of,
+                     state_names, work_index)
+from ..params import FourierGait, PrescribedDrive, RunParams, TorqueDrive, gait_start
 
 __all__ = ["Trajectory", "SimulationError", "simulate", "STATE_NAMES", "WORK", "DISSIPATED"]
 
@@ -48,24 +51,95 @@ class Trajectory:
         return self.columns["time_s"]
 
 
-def drive_arrays(params: RunParams, tau_close_N_m: float | None, jump_ts: np.ndarray):
-    """The drive as the arrays the vector field reads."""
-    drive = params.drive
+def drive_arrays(params: RunParams, tau_close_N_m, jump_ts: np.ndarray,
+                 t_end_s: float | None = None):
+    """The drive as the arrays the vector field reads (switches padded like ``jump_ts``)."""
+    drive, joints = params.drive, params.geometry.joints
     if isinstance(drive, TorqueDrive):
-        return SquareWave(jnp.asarray(jump_ts), jnp.asarray(drive.tau_open_N_m),
-                          jnp.asarray(tau_close_N_m))
-    return Gait(*(jnp.asarray(v) for v in (drive.period_s, drive.opening_fraction,
-                                            drive.alpha_min_rad, drive.alpha_max_rad)))
+        size = jump_ts.size
+        t_end = params.solver.t_end_s if t_end_s is None else t_end_s
+        waves = [joint_switch_times(drive.period_s, d, phase, t_end)
+                 for d, phase in zip(drive.per_joint("opening_fraction", joints),
+                                     drive.per_joint("phase", joints))]
+        return SquareWave(
+            jnp.asarray(np.stack([pad_times(t, size) for t, _ in waves])),
+            jnp.asarray([stroke for _, stroke in waves]),
+            jnp.asarray(drive.per_joint("tau_open_N_m", joints)),
+            jnp.asarray(np.broadcast_to(np.asarray(tau_close_N_m, dtype=float), (joints,))))
+    if isinstance(drive, FourierGait):
+        mean, cos, sin = drive.coefficients(joints)
+        return Fourier(*(jnp.asarray(v, dtype=float) for v in (drive.period_s, mean, cos, sin)))
+    smooth = 0.0 if getattr(drive, "timing", "smoothstep") == "linear" else 1.0
+    return Polygon(*(jnp.asarray(v, dtype=float) for v in (
+        drive.period_s, drive.vertices(joints), drive.side_ends(), smooth)))
+
+
+def jump_times(params: RunParams, t_end_s: float, size: int) -> np.ndarray:
+    """The instants the step-size controller steps onto: every joint's torque switches, or
+    the polygon gait's vertices; padded to ``size`` with +inf."""
+    drive, joints = params.drive, params.geometry.joints
+    if isinstance(drive, TorqueDrive):
+        t = np.unique(np.concatenate([
+            joint_switch_times(drive.period_s, d, phase, t_end_s)[0]
+            for d, phase in zip(drive.per_joint("opening_fraction", joints),
+                                drive.per_joint("phase", joints))]))
+    elif isinstance(drive, PrescribedDrive):
+        t, _ = joint_switch_times(drive.period_s, drive.opening_fraction, 0.0, t_end_s)
+    elif isinstance(drive, FourierGait):
+        t = np.zeros(0)
+    else:
+        cycles = np.arange(int(np.floor(t_end_s / drive.period_s)) + 1)
+        t = drive.period_s * (cycles[:, None] + np.asarray(drive.side_ends())[None, :]).ravel()
+        t = t[(t > 0) & (t < t_end_s)]
+    return pad_times(t, size)
 
 
 def initial_state(params: RunParams) -> np.ndarray:
-    """(10,) at rest, no work done yet; a prescribed gait starts at its alpha(0) = alpha_min."""
-    ini = params.initial
-    alpha = (params.drive.alpha_min_rad if isinstance(params.drive, PrescribedDrive)
-             else ini.alpha_rad)
-    y0 = np.zeros(10)
-    y0[:4] = (ini.x_m, ini.y_m, ini.theta_rad, alpha)
+    """(2n + 2,) at rest, no work done yet; an imposed gait starts at its shape at t = 0
+    (alpha_min for the two-link gait)."""
+    ini, joints = params.initial, params.geometry.joints
+    angles = (ini.joint_angles(joints) if isinstance(params.drive, TorqueDrive)
+              else gait_start(params.drive, joints)[0])
+    n = joints + 3
+    y0 = np.zeros(2 * n + 2)
+    y0[:n] = (ini.x_m, ini.y_m, ini.theta_rad, *angles)
     return y0
+
+
+def link_pose_columns(params: RunParams, q: np.ndarray) -> dict[str, np.ndarray]:
+    """link_i_x_m, link_i_y_m (the base point P_i, the end nearer the base joint) and
+    link_i_angle_rad (its direction phi_i, away from the base joint) for q (rows, n)."""
+    g = params.geometry
+    topo = topology(g.links)
+    jac = np.concatenate([np.ones((g.links, 1)), topo.angle_map], axis=1)
+    phi = q[:, 2:] @ jac.T + np.pi * topo.angle_offset
+    arm = np.asarray(g.per_link("length"))[None, :, None] * np.stack(
+        [np.cos(phi), np.sin(phi)], axis=-1)
+    base = q[:, None, :2] + np.einsum("ik,rkd->rid", topo.base_map, arm)
+    columns = {}
+    for i in range(g.links):
+        columns[f"link_{i + 1}_x_m"] = base[:, i, 0]
+        columns[f"link_{i + 1}_y_m"] = base[:, i, 1]
+        columns[f"link_{i + 1}_angle_rad"] = phi[:, i]
+    return columns
+
+
+def _switches_per_cycle(params: RunParams) -> int:
+    drive, joints = params.drive, params.geometry.joints
+    if isinstance(drive, TorqueDrive):
+        return 2 * joints
+    if isinstance(drive, FourierGait):
+        return 0
+    return len(drive.side_ends())
+
+
+def _gait_size(params: RunParams) -> int:
+    drive, joints = params.drive, params.geometry.joints
+    if isinstance(drive, TorqueDrive):
+        return 0
+    if isinstance(drive, FourierGait):
+        return len(drive.coefficients(joints)[1][0])
+    return len(drive.side_ends())
 
 
 def _pad_size(count: int) -> int:
@@ -92,7 +166,11 @@ class Layout(NamedTuple):
     @classmethod
     def for_params(cls, params: RunParams) -> "Layout":
         cycles = int(np.floor(params.solver.t_end_s / params.drive.period_s + 1e-12)) + 1
-        return cls(len(output_times(params.solver)), _pad_size(cycles), _pad_size(2 * cycles))
+        # A phase shift can add one switch per joint beyond the whole cycles.
+        joints = params.geometry.joints
+        extra = joints if isinstance(params.drive, TorqueDrive) and joints > 1 else 0
+        switches = _switches_per_cycle(params) * cycles + extra
+        return cls(len(output_times(params.solver)), _pad_size(cycles), _pad_size(switches))
 
     @classmethod
     def covering(cls, runs: list[RunParams]) -> "Layout":
@@ -137,7 +215,7 @@ class _Call(NamedTuple):
 def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layout: Layout) -> _Call:
     drive, solver = params.drive, params.solver
     period = drive.period_s
-    jump_ts = switch_times(period, drive.opening_fraction, t_end_s, layout.n_jump)
+    jump_ts = jump_times(params, t_end_s, layout.n_jump)
     out_ts = output_times(replace(solver, t_end_s=t_end_s))[: layout.n_out]
     n_cycles = int(np.floor(t_end_s / period + 1e-12)) + 1
     cycle_ts = period * np.arange(n_cycles)
@@ -145,10 +223,12 @@ def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, lay
     save_ts = np.concatenate([_pad(out_ts, layout.n_out, t_end_s),
                               _pad(cycle_ts, layout.n_cycle, t_end_s)])
     order = np.argsort(save_ts, kind="stable")
-    key = ProgramKey(drive.kind, solver.method, solver.max_steps, solver.quadrature_nodes,
-                     save_ts.size, layout.n_jump)
+    spec = spec_of(params)
+    key = ProgramKey(spec.kind, solver.method, solver.max_steps, solver.quadrature_nodes,
+                     save_ts.size, layout.n_jump, links=params.geometry.links, law=spec.law,
+                     dynamics=spec.dynamics, gait_size=_gait_size(params))
     args = (
-        Model.from_params(params), drive_arrays(params, tau_close_N_m, jump_ts),
+        Model.from_params(params), drive_arrays(params, tau_close_N_m, jump_ts, t_end_s),
         jnp.asarray(initial_state(params)), jnp.asarray(float(t_end_s)),
         jnp.asarray(save_ts[order]), jnp.asarray(jump_ts),
         jnp.asarray(solver.rtol), jnp.asarray(solver.atol),
@@ -272,7 +352,7 @@ def resolve_tau_close(params: RunParams) -> tuple[float | None, str]:
     if drive.tau_close_N_m == "balanced":
         return balanced_tau_close([params])[0]
     if drive.tau_close_N_m == "zero_mean":
-        return drive.zero_mean_tau_close_N_m(), "zero_mean"
+        return drive.zero_mean_tau_close_N_m(params.geometry.joints), "zero_mean"
     return float(drive.tau_close_N_m), "given"
 
 
@@ -312,11 +392,19 @@ def _trajectory(params: RunParams, tau_close_N_m, rule: str, raw) -> Trajectory:
     if not rows["ts"].size or t_final > rows["ts"][-1]:
         rows = {k: np.concatenate([v, np.asarray(final[k])[None]]) for k, v in rows.items()}
     states = rows.pop("ys")
+    n_links = params.geometry.links
     columns = {"time_s": rows.pop("ts")}
-    columns.update({name: states[:, i] for i, name in enumerate(STATE_NAMES)})
+    columns.update({name: states[:, i] for i, name in enumerate(state_names(n_links))})
+    torques = rows.pop("torque_N_m")
+    if n_links == 2:
+        columns["torque_N_m"] = torques[:, 0]
+    else:
+        columns.update({f"torque_{j}_N_m": torques[:, j - 1] for j in range(1, n_links)})
     columns.update(rows)
-    columns["work_in_J"] = states[:, WORK]
-    columns["dissipated_J"] = states[:, DISSIPATED]
+    work, dissipated = work_index(n_links)
+    columns["work_in_J"] = states[:, work]
+    columns["dissipated_J"] = states[:, dissipated]
+    columns.update(link_pose_columns(params, states[:, :n_links + 2]))
     cycles = raw["cycles"]
     reached = np.isfinite(cycles["ts"]) & (cycles["ts"] <= t_final)
     return Trajectory(
