@@ -1,4 +1,5 @@
-"""The paper's five scenarios (section V.A), as changes to the base case."""
+"""Named scenarios: the paper's five (section V.A), as changes to its base case, and chain
+scenarios beyond the paper (Purcell's three-link swimmer), as changes to their own base."""
 
 from __future__ import annotations
 
@@ -25,10 +26,44 @@ SCENARIOS: dict[str, tuple[dict[str, Any], str]] = {
 }
 
 
+#: Purcell's three-link swimmer as geometric-mechanics codes model it: three equal slender
+#: links of 1 mm (total length 3 mm, the size of a small crustacean's appendage), Newtonian,
+#: drag given with the ratio b_perp / b_par = 2 (b_par = 1 mPa s, water-like), no inertia.
+#: The displacement per cycle in body lengths depends on none of the numbers but the ratio.
+PURCELL_BASE: dict[str, dict[str, Any]] = {
+    "geometry": {"links": 3, "shape": "filament", "length_m": 1e-3, "thickness_m": 2e-5,
+                 "mass_kg": 1e-9},
+    "fluid": {"law": "newtonian", "mu0_Pa_s": 1e-3, "n": 1.0, "lambda_s": 0.0,
+              "b_par_Pa_s": 1e-3, "b_perp_Pa_s": 2e-3},
+    "drive": {"kind": "polygon", "timing": "linear"},
+    "initial": {"theta_rad": 0.0},
+    "solver": {"dynamics": "overdamped", "t_end_s": 10.0, "output_rate_Hz": 100.0,
+               "settle_cycles": 0},
+}
+
+#: name -> (dotted overrides of the Purcell base, what it shows)
+CHAIN_SCENARIOS: dict[str, tuple[dict[str, Any], str]] = {
+    "purcell_square": (
+        {"drive.kind": "polygon", "drive.period_s": 1.0, "drive.amplitude_rad": 1.0471975511965976,
+         "drive.timing": "linear"},
+        "Purcell's square stroke of half-side pi/3: net swimming along the middle link",
+    ),
+    "purcell_circle": (
+        {"drive.kind": "fourier", "drive.period_s": 1.0, "drive.amplitude_rad": 1.0},
+        "a circular stroke of radius 1 rad in shape space",
+    ),
+}
+
+
 def scenario_params(name: str, overrides: Mapping[str, Any] | None = None,
                     base: RunParams | None = None) -> RunParams:
-    """The named scenario on ``base`` (default: the paper's base case), then ``overrides``."""
+    """The named scenario on ``base`` (default: the scenario family's base case: the paper's,
+    or the Purcell swimmer's for CHAIN_SCENARIOS), then ``overrides``."""
+    if name in CHAIN_SCENARIOS:
+        changes = {**CHAIN_SCENARIOS[name][0], **dict(overrides or {})}
+        return (base or RunParams.from_dict(PURCELL_BASE)).with_overrides(changes)
     if name not in SCENARIOS:
-        raise ParameterError("scenario", name, f"unknown scenario; known: {sorted(SCENARIOS)}")
+        known = sorted({*SCENARIOS, *CHAIN_SCENARIOS})
+        raise ParameterError("scenario", name, f"unknown scenario; known: {known}")
     changes = {**SCENARIOS[name][0], **dict(overrides or {})}
     return (base or RunParams()).with_overrides(changes)

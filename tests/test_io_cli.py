@@ -9,7 +9,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from scallop import __version__
-from scallop.io.trajectory import UNITS, read_record, write_trajectory
+from scallop.io.trajectory import UNITS, read_record, unit_of, write_trajectory
 from scallop.io.atomic import atomic_path
 from scallop.analysis.metrics import run_metrics
 from scallop.io.recording import ENTITIES, recording_ids, sample_counts, write_recording
@@ -20,10 +20,14 @@ def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
     metrics = run_metrics(asymmetric_run)
     write_trajectory(path, asymmetric_run, metrics)
     table = pq.read_table(path)
-    assert table.column_names == list(UNITS)
+    # The two-link columns in their order, then the link poses.
+    assert table.column_names[:len(UNITS)] == list(UNITS)
+    assert set(table.column_names) == set(asymmetric_run.columns)
+    assert "link_2_angle_rad" in table.column_names
     assert table.num_rows == 2001  # 20 Hz over 100 s, both ends included
     for field in table.schema:
-        assert field.metadata[b"unit"].decode() == UNITS[field.name]
+        assert field.metadata[b"unit"].decode() == unit_of(field.name)
+    assert unit_of("link_1_x_m") == "m" and unit_of("alphadot_2_rad_per_s") == "rad/s"
     record = read_record(path)
     assert record["scallop_version"] == __version__
     assert record["status"] == "ok"

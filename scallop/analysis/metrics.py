@@ -29,9 +29,15 @@ def settled(values: np.ndarray, skip: int) -> np.ndarray:
     return values[skip:] if values.size > skip else values
 
 
+def first_joint_angle(columns: dict[str, np.ndarray]) -> np.ndarray:
+    """The opening angle of joint 1 [rad]: alpha_rad for two links, alpha_1_rad for more."""
+    return columns["alpha_rad"] if "alpha_rad" in columns else columns["alpha_1_rad"]
+
+
 def run_metrics(traj: Trajectory) -> dict[str, float | int | str | None]:
-    """Every scalar a run reports, with its unit in its name."""
+    """Every scalar a run reports, with its unit in its name (alpha_*: joint 1)."""
     c = traj.columns
+    alpha = first_joint_angle(c)
     start = np.array([c["x_m"][0], c["y_m"][0]])
     end = np.array([c["x_m"][-1], c["y_m"][-1]])
     theta0 = traj.params.initial.theta_rad
@@ -57,9 +63,9 @@ def run_metrics(traj: Trajectory) -> dict[str, float | int | str | None]:
         "settled_speed_m_per_s": per_cycle_mean / traj.params.drive.period_s,
         "settled_cycles": int(per_cycle.size),
         "energy_per_cycle_J": float(work_cycle.mean()) if work_cycle.size else math.nan,
-        "alpha_min_rad": float(np.min(c["alpha_rad"])),
-        "alpha_max_rad": float(np.max(c["alpha_rad"])),
-        "alpha_range_rad": float(np.ptp(c["alpha_rad"])),
+        "alpha_min_rad": float(np.min(alpha)),
+        "alpha_max_rad": float(np.max(alpha)),
+        "alpha_range_rad": float(np.ptp(alpha)),
         "theta_drift_rad": float(np.max(np.abs(c["theta_rad"] - theta0))),
         "work_in_J": work,
         "dissipated_J": dissipated,

@@ -30,6 +30,21 @@ UNITS = {
 }
 
 
+#: Units of the columns a chain adds, by the end of their names.
+SUFFIX_UNITS = (("_rad_per_s", "rad/s"), ("_m_per_s", "m/s"), ("_N_m", "N m"), ("_rad", "rad"),
+                ("_m", "m"))
+
+
+def unit_of(name: str) -> str:
+    """The unit of a trajectory column, from UNITS or from the end of its name."""
+    if name in UNITS:
+        return UNITS[name]
+    for suffix, unit in SUFFIX_UNITS:
+        if name.endswith(suffix):
+            return unit
+    raise KeyError(f"no unit known for column {name!r}")
+
+
 def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> dict:
     """The JSON stored with a run; ``point`` says where it sits in a sweep."""
     from .. import __version__
@@ -48,10 +63,14 @@ def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> di
 
 
 def trajectory_table(traj: Trajectory, metrics: dict, point: dict | None = None) -> pa.Table:
-    fields = [pa.field(name, pa.float64(), metadata={"unit": UNITS[name]}) for name in UNITS]
+    # The two-link columns first, in their usual order, then those of longer chains and the
+    # link poses.
+    names = [n for n in UNITS if n in traj.columns]
+    names += [n for n in traj.columns if n not in UNITS]
+    fields = [pa.field(name, pa.float64(), metadata={"unit": unit_of(name)}) for name in names]
     record = json.dumps(run_record(traj, metrics, point))
     schema = pa.schema(fields, metadata={METADATA_KEY: record})
-    return pa.Table.from_pydict({name: traj.columns[name] for name in UNITS}, schema=schema)
+    return pa.Table.from_pydict({name: traj.columns[name] for name in names}, schema=schema)
 
 
 def write_trajectory(path: str | os.PathLike, traj: Trajectory, metrics: dict,

@@ -1,0 +1,53 @@
+"""The Lie-bracket rank test for chains of any length: the machinery on a system whose rank
+is known (a linear system, whose brackets are the Kalman directions), and the chain's fields:
+state dimension 2 (N + 2), one input per joint, each [0; M^-1 e_alpha_j]."""
+
+import jax.numpy as jnp
+import numpy as np
+
+from scallop.analysis.accessibility import bracket_vectors, control_fields, rank_report
+from scallop.analysis.lie import bracket_values, hall_basis, taylor_coefficients, word_name
+from scallop.model.chain import mass_matrix
+from scallop.model.motion import Model
+from tests.test_chain import chain_params
+
+
+def linear_fields(z, a, b):
+    """f0 = A z and one constant input field f1 = b."""
+    return jnp.stack([a @ z, b])
+
+
+def test_rank_of_a_linear_system_is_its_kalman_rank():
+    # x4 is driven by nothing and drives nothing: the controllable subspace has dimension 3.
+    a = np.array([[0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [-2.0, -3.0, -1.0, 0.0],
+                  [0.0, 0.0, 0.0, 0.5]])
+    b = np.array([0.0, 0.0, 1.0, 0.0])
+    words = hall_basis(2, 5)
+    z = np.array([0.3, -0.2, 0.1, 0.7])
+    vectors = bracket_values(taylor_coefficients(linear_fields, jnp.asarray(z), 4,
+                                                 jnp.asarray(a), jnp.asarray(b)), words)
+    report = rank_report(vectors, [word_name(w) for w in words])
+    kalman = np.linalg.matrix_rank(np.column_stack([np.linalg.matrix_power(a, k) @ b
+                                                    for k in range(4)]))
+    assert kalman == 3 and report.rank == 3 and report.dimension == 4
+    np.testing.assert_allclose(np.abs(report.missing[0]), [0, 0, 0, 1], atol=1e-12)
+
+
+def test_three_link_fields_and_rank():
+    params = chain_params(3)
+    fields = control_fields(params)
+    assert len(fields) == 3  # the drift and one torque per joint
+    state = np.array([1e-5, -2e-5, 0.3, 2.4, 3.9, 1e-5, 2e-5, 0.2, 0.5, -0.4])
+    mass = np.asarray(mass_matrix(Model.from_params(params).chain, jnp.asarray(state[:5])))
+    for j, field in enumerate(fields[1:]):
+        value = np.asarray(field(jnp.asarray(state)))
+        np.testing.assert_array_equal(value[:5], 0.0)
+        np.testing.assert_allclose(value[5:], np.linalg.solve(mass, np.eye(5)[3 + j]),
+                                   rtol=1e-12)
+    words = hall_basis(3, 3)
+    vectors = bracket_vectors(params, words, state)
+    assert vectors.shape == (10, len(words)) and np.all(np.isfinite(vectors))
+    report = rank_report(vectors, [word_name(w) for w in words])
+    assert report.dimension == 10
+    # The inputs and their first brackets with the drift are independent directions.
+    assert report.rank >= 4
