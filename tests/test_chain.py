@@ -45,9 +45,11 @@ def test_generalized_force_is_the_virtual_work_of_rft_at_walked_points(n_links, 
     chain, res = model.chain, model.resistance
     s, w = model.quad.nodes, model.quad.weights
     lengths = np.asarray(chain.length_m)
+    def points(qq):
+        return walked_points(qq, lengths, s)
+
     for q, qdot in random_states(3, seed=7, n_links=n_links):
         qdot = qdot * 0.3
-        points = lambda qq: walked_points(qq, lengths, s)  # noqa: E731
         velocities = jax.jvp(points, (q,), (qdot,))[1]
         ends = walked_points(q, lengths, jnp.array([0.0, 1.0]))
         total = np.zeros(n_links + 2)
@@ -87,7 +89,7 @@ def test_fluid_laws_limits():
     # Far above the regularising rate the power law is K gdot^(n-1): R ~ x^((n-1)/2).
     big = jnp.array([1e10, 1e12])
     ratio = viscosity_ratio("power_law", medium, big)
-    np.testing.assert_allclose(ratio[1] / ratio[0], 100.0 ** (medium.n - 1.0), rtol=1e-9)
+    np.testing.assert_allclose(ratio[1] / ratio[0], 100.0 ** ((medium.n - 1.0) / 2), rtol=1e-9)
     thick = Model.from_params(RunParams().with_overrides({"fluid.n": 1.5})).medium
     assert np.all(np.diff(viscosity_ratio("carreau", thick, x)) > 0)
     cross = viscosity_ratio("cross", medium, x)  # (1 + x^((1-n)/2))^-1
@@ -161,12 +163,14 @@ def test_three_links_agree_with_scipy_radau():
 # --- the overdamped limit ----------------------------------------------------------------
 
 def test_inertial_runs_approach_the_overdamped_limit_as_the_masses_vanish():
-    gait = {"geometry.shape": "filament", "drive.kind": "polygon", "drive.period_s": 1.0,
-            "drive.amplitude_rad": 0.8, "drive.timing": "smoothstep", "fluid.law": "newtonian",
-            "solver.t_end_s": 2.0, "solver.settle_cycles": 1}
+    # The paper's plates, whose inertial time t_v = m / (k b_perp L^2) is 0.07 s at their
+    # mass: 1e-2 and 1e-3 of it leave t_v far below the 1 s period.
+    gait = {"drive.kind": "polygon", "drive.period_s": 1.0, "drive.amplitude_rad": 0.8,
+            "drive.timing": "smoothstep", "fluid.law": "newtonian", "solver.t_end_s": 2.0,
+            "solver.settle_cycles": 1}
     overdamped = run_metrics(simulate(chain_params(3, **gait, **{"solver.dynamics": "overdamped"})))
     errors = []
-    for mass in (1e-11, 1e-12):
+    for mass in (61.76e-9 * 1e-2, 61.76e-9 * 1e-3):
         inertial = run_metrics(simulate(chain_params(3, **gait, **{"geometry.mass_kg": mass})))
         errors.append(abs(inertial["axial_displacement_per_cycle_m"]
                           - overdamped["axial_displacement_per_cycle_m"]))
@@ -178,6 +182,7 @@ def test_inertial_runs_approach_the_overdamped_limit_as_the_masses_vanish():
 
 @pytest.mark.parametrize("fluid", [
     {"law": "carreau", "n": 0.2, "lambda_s": 2.0},
+    {"law": "carreau", "n": 0.1, "lambda_s": 20.0},
     {"law": "power_law", "n": 0.5, "lambda_s": 1e3},
     {"law": "cross", "n": 0.4, "lambda_s": 0.5},
     {"law": "carreau", "n": 1.5, "lambda_s": 0.5},
@@ -191,8 +196,9 @@ def test_overdamped_body_velocity_balances_the_fluid_force(fluid):
     body = body_velocity(law, model, q, rates)
     loads = link_loads(law, model.medium, model.resistance, model.chain, model.quad, q,
                        jnp.concatenate([body, rates]))
-    scale = np.max(np.abs(np.asarray(loads.generalized_N[3:])))
-    assert np.max(np.abs(np.asarray(loads.generalized_N[:3]))) < 1e-12 * scale
+    force, torque = np.abs(np.asarray(loads.force_N)).max(), np.abs(np.asarray(loads.torque_N_m)).max()
+    assert np.abs(np.asarray(loads.generalized_N[:2])).max() < 1e-12 * force
+    assert abs(float(loads.generalized_N[2])) < 1e-12 * torque
 
 
 # --- parameters --------------------------------------------------------------------------

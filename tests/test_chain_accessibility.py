@@ -26,11 +26,15 @@ def test_rank_of_a_linear_system_is_its_kalman_rank():
     z = np.array([0.3, -0.2, 0.1, 0.7])
     vectors = bracket_values(taylor_coefficients(linear_fields, jnp.asarray(z), 4,
                                                  jnp.asarray(a), jnp.asarray(b)), words)
-    report = rank_report(vectors, [word_name(w) for w in words])
+    # Without the drift itself the brackets are +-A^k b: the Kalman directions.
+    ideal = [j for j, w in enumerate(words) if w != 0]
+    report = rank_report(vectors[:, ideal], [word_name(words[j]) for j in ideal])
     kalman = np.linalg.matrix_rank(np.column_stack([np.linalg.matrix_power(a, k) @ b
                                                     for k in range(4)]))
     assert kalman == 3 and report.rank == 3 and report.dimension == 4
     np.testing.assert_allclose(np.abs(report.missing[0]), [0, 0, 0, 1], atol=1e-12)
+    # The drift adds the uncontrollable direction wherever x4 != 0.
+    assert rank_report(vectors, [word_name(w) for w in words]).rank == 4
 
 
 def test_three_link_fields_and_rank():

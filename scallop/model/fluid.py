@@ -101,8 +101,11 @@ def shear_ratio(law: str, medium: Medium, res: Resistance, u_par: Array, u_perp:
 
 
 def link_loads(law: str, medium: Medium, res: Resistance, chain: Chain, quad: Quadrature,
-               q: Array, qdot: Array) -> LinkLoads:
-    """Fluid forces, torques, generalised force and dissipation for the state (q, qdot)."""
+               q: Array, qdot: Array, ratio: Array | None = None) -> LinkLoads:
+    """Fluid forces, torques, generalised force and dissipation for the state (q, qdot).
+
+    ``ratio`` (N, k), if given, replaces the law's R at the nodes (a frozen viscosity, which
+    makes the loads linear in qdot: the overdamped solve iterates on it)."""
     length = chain.length_m[:, None]
     s = length * quad.nodes  # (N, k) distance from each link's base point [m]
     ds = length * quad.weights  # (N, k) quadrature weights [m]
@@ -111,7 +114,7 @@ def link_loads(law: str, medium: Medium, res: Resistance, chain: Chain, quad: Qu
     pdot = base_velocities(chain, qdot, n, rates)
     u_par = jnp.sum(e * pdot, axis=1, keepdims=True)  # (N, 1): the same along a rigid link
     u_perp = jnp.sum(n * pdot, axis=1, keepdims=True) + s * rates[:, None]
-    r = shear_ratio(law, medium, res, u_par, u_perp)
+    r = shear_ratio(law, medium, res, u_par, u_perp) if ratio is None else ratio
     # Forces per unit length [N/m], opposing the motion (eq. 13 times the width).
     f_par = -r * (chain.drag_width * res.b_par_Pa_s)[:, None] * u_par
     f_perp = -r * (chain.drag_width * res.b_perp_Pa_s)[:, None] * u_perp
