@@ -196,7 +196,8 @@ def test_overdamped_body_velocity_balances_the_fluid_force(fluid):
     body = body_velocity(law, model, q, rates)
     loads = link_loads(law, model.medium, model.resistance, model.chain, model.quad, q,
                        jnp.concatenate([body, rates]))
-    force, torque = np.abs(np.asarray(loads.force_N)).max(), np.abs(np.asarray(loads.torque_N_m)).max()
+    force = np.abs(np.asarray(loads.force_N)).max()
+    torque = np.abs(np.asarray(loads.torque_N_m)).max()
     assert np.abs(np.asarray(loads.generalized_N[:2])).max() < 1e-12 * force
     assert abs(float(loads.generalized_N[2])) < 1e-12 * torque
 
