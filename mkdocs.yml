@@ -25,6 +25,7 @@ theme:
 nav:
   - Home: index.md
   - The model: physics.md
+  - Chains of N links: chain.md
   - Decisions: decisions.md
   - Validation: validation.md
   - Workflow: workflow.md

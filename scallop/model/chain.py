@@ -102,7 +102,7 @@ class Chain(NamedTuple):
     thickness_m: Array  #: (N,) thickness h [m]; RFT radius a = h / 2
     mass_kg: Array  #: (N,) mass m [kg]
     drag_width: Array  #: (N,) force per unit length = drag_width * R * b * u [dimensionless]
-    angle_jacobian: Array  #: (N, N+1) J: dphi_i / d(theta, alpha)
+    angle_jacobian: Array  #: (N, N) J: dphi_i / d(theta, alpha_1..alpha_{N-1})
     angle_offset_rad: Array  #: (N,) pi c_i [rad]
     base_map: Array  #: (N, N) A
     first_moment_kg_m: Array  #: (N,) mu = W^T m [kg m]

@@ -108,7 +108,7 @@ def example_arguments(key: ProgramKey):
     f64 = lambda *shape: jnp.zeros(lead + shape)  # noqa: E731
     n_links, joints = key.links, key.links - 1
     links = f64(n_links)
-    chain = Chain(links, links, links, links, f64(n_links, n_links + 1), links,
+    chain = Chain(links, links, links, links, f64(n_links, n_links), links,
                   f64(n_links, n_links), links, f64(n_links, n_links), links)
     model = Model(chain, Medium(f64(), f64(), f64(), f64(), f64()),
                   Resistance(links, links, links), Quadrature(f64(key.nodes), f64(key.nodes)))
