@@ -4,7 +4,8 @@ import dataclasses
 
 import yaml
 
-from scallop.params import Fluid, Geometry, Initial, PrescribedDrive, Solver, TorqueDrive
+from scallop.params import (Fluid, FourierGait, Geometry, Initial, PolygonGait, PrescribedDrive,
+                            Solver, TorqueDrive)
 from scallop.scenarios import SCENARIOS
 from scallop.pipeline.sweeps import DEFAULT_CHUNK_SIZE, build_plan
 from workflow_runs import ROOT, snakemake
@@ -12,7 +13,7 @@ from workflow_runs import ROOT, snakemake
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
 CONFIG = yaml.safe_load((ROOT / "config/config.yaml").read_text())
 SECTIONS = {"geometry": [Geometry], "fluid": [Fluid], "initial": [Initial], "solver": [Solver],
-            "drive": [TorqueDrive, PrescribedDrive]}
+            "drive": [TorqueDrive, PrescribedDrive, PolygonGait, FourierGait]}
 
 
 def test_schema_documents_every_parameter_with_the_package_default():

@@ -10,13 +10,23 @@ required: [scenarios]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
+  per_link:
+    description: "One number for every link (or joint), or a list of one per link (joint)."
+    oneOf:
+      - {type: "null"}
+      - {type: number}
+      - {type: array, items: {type: number}, minItems: 1}
+  matrix:
+    oneOf:
+      - {type: "null"}
+      - {type: array, items: {type: array, items: {type: number}, minItems: 1}, minItems: 1}
   dotted_changes:
     description: "Changes to the base case as dotted keys, e.g. {fluid.n: 0.2, drive.period_s: 6}."
     type: object
     propertyNames:
       pattern: "^(geometry|fluid|drive|initial|solver)\\.[A-Za-z][A-Za-z0-9_]*$"
     additionalProperties:
-      type: [number, string]
+      type: [number, string, array]
 
 properties:
   base:
@@ -38,6 +48,12 @@ properties:
           mass_1_kg: {$ref: "#/$defs/positive", default: 6.176e-8, description: "Mass of link 1 [kg]."}
           mass_2_kg: {$ref: "#/$defs/positive", default: 6.176e-8, description: "Mass of link 2 [kg]."}
           wave_number_per_m: {$ref: "#/$defs/positive", default: 1.0, description: "RFT sheet wave number k [1/m] (paper, Table I)."}
+          links: {type: integer, minimum: 2, maximum: 64, default: 2, description: "Number of links N, joined in a line by N - 1 hinges."}
+          shape: {type: string, enum: [plate, filament], default: plate, description: "plate (RFT force per area times the width) or filament (force per length)."}
+          length_m: {$ref: "#/$defs/per_link", default: null, description: "Per-link lengths [m]; replace the numbered keys; needed for N > 2."}
+          width_m: {$ref: "#/$defs/per_link", default: null, description: "Per-link plate widths [m]; null: square plates (width = length)."}
+          thickness_m: {$ref: "#/$defs/per_link", default: null, description: "Per-link thicknesses [m]; needed for N > 2."}
+          mass_kg: {$ref: "#/$defs/per_link", default: null, description: "Per-link masses [kg]; needed for N > 2."}
       fluid:
         description: "Carreau fluid, mu = mu_inf + (mu0 - mu_inf) (1 + (lambda g)^2)^((n-1)/2)."
         type: object
@@ -48,16 +64,21 @@ properties:
           n: {$ref: "#/$defs/positive", default: 0.3, description: "Carreau power index [dimensionless]; 1 is Newtonian."}
           lambda_s: {type: number, minimum: 0, default: 0.512, description: "Relaxation time [s]; 0 is Newtonian."}
           mu_inf_Pa_s: {type: number, minimum: 0, default: 0.0, description: "Infinite-shear viscosity [Pa s], below mu0_Pa_s."}
+          law: {type: string, enum: [newtonian, carreau, carreau_yasuda, cross, power_law], default: carreau, description: "Fluid law (docs/chain.md); carreau is the paper's."}
+          yasuda_a: {$ref: "#/$defs/positive", default: 2.0, description: "Carreau-Yasuda transition parameter a [dimensionless]; 2 is Carreau."}
+          b_par_Pa_s: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}], default: null, description: "Given RFT drag coefficient along a link [Pa s]; null: from the slenderness."}
+          b_perp_Pa_s: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}], default: null, description: "Given RFT drag coefficient across a link [Pa s]; null: from the slenderness."}
       drive:
         description: "Actuation. kind torque is the paper's square wave; kind prescribed imposes alpha(t)."
         type: object
         additionalProperties: false
         default: {}
         properties:
-          kind: {type: string, enum: [torque, prescribed], default: torque, description: "torque (square wave) or prescribed (imposed reciprocal gait)."}
+          kind: {type: string, enum: [torque, prescribed, polygon, fourier], default: torque, description: "torque (square waves at the joints), prescribed (the two-link reciprocal gait), polygon or fourier (imposed joint angles)."}
           period_s: {$ref: "#/$defs/positive", default: 4.0, description: "Actuation period T [s]."}
-          opening_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "Fraction of each period spent opening, in (0, 1)."}
-          tau_open_N_m: {$ref: "#/$defs/positive", default: 2.5e-14, description: "Opening torque [N m] (torque drive)."}
+          opening_fraction: {$ref: "#/$defs/per_link", default: 0.5, description: "Fraction of each period spent opening, in (0, 1); per joint for a torque drive."}
+          tau_open_N_m: {$ref: "#/$defs/per_link", default: 2.5e-14, description: "Opening torque [N m] (torque drive), per joint."}
+          phase: {$ref: "#/$defs/per_link", default: 0.0, description: "Delay of each joint's torque wave [fraction of a period], in [0, 1)."}
           tau_close_N_m:
             description: "Closing torque [N m] (torque drive): balanced (the periodic gait, root-solved), zero_mean, or a number >= 0."
             default: balanced
@@ -66,6 +87,14 @@ properties:
               - {type: number, minimum: 0}
           alpha_min_rad: {type: number, exclusiveMinimum: 0, default: 0.5618, description: "Closed angle of a prescribed gait [rad]."}
           alpha_max_rad: {type: number, exclusiveMinimum: 0, default: 1.2, description: "Open angle of a prescribed gait [rad]."}
+          amplitude_rad: {type: number, minimum: 0, default: 0.7853981633974483, description: "Half-side of the default square (polygon) or radius of the default circle (fourier) [rad]."}
+          centre_rad: {type: number, default: 3.141592653589793, description: "Centre of the default square or circle in joint angles [rad]; pi is straight."}
+          vertices_rad: {$ref: "#/$defs/matrix", default: null, description: "Polygon vertices, one list of joint angles each [rad]; null: the default square."}
+          side_fractions: {$ref: "#/$defs/per_link", default: null, description: "Share of the period per polygon side; null: equal."}
+          timing: {type: string, enum: [smoothstep, linear], default: smoothstep, description: "Polygon sides with a quintic smoothstep in time (C2) or at constant rate."}
+          mean_rad: {$ref: "#/$defs/per_link", default: null, description: "Fourier gait: mean joint angles [rad]; null: centre_rad."}
+          cos_rad: {$ref: "#/$defs/matrix", default: null, description: "Fourier gait: cosine coefficients, joints x harmonics [rad]."}
+          sin_rad: {$ref: "#/$defs/matrix", default: null, description: "Fourier gait: sine coefficients, joints x harmonics [rad]."}
       initial:
         description: "Initial configuration; the scallop starts at rest."
         type: object
@@ -76,6 +105,7 @@ properties:
           y_m: {type: number, default: 0.0, description: "Hinge y [m]."}
           theta_rad: {type: number, default: 0.523, description: "Body axis against the lab x axis [rad]."}
           alpha_rad: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 6.283185307179586, default: 0.5618, description: "Opening angle [rad], in (0, 2 pi)."}
+          joint_angles_rad: {$ref: "#/$defs/per_link", default: null, description: "Opening angle of each joint [rad]; null: alpha_rad at every joint."}
       solver:
         description: "Integration and output settings."
         type: object
@@ -90,6 +120,7 @@ properties:
           method: {type: string, enum: [dopri8, tsit5, kvaerno5], default: dopri8, description: "Integrator; kvaerno5 (implicit) for very light links."}
           max_steps: {type: integer, minimum: 1, default: 1000000, description: "Step budget; exceeding it fails the run."}
           settle_cycles: {type: integer, minimum: 0, default: 2, description: "Cycles discarded as transient before per-cycle metrics."}
+          dynamics: {type: string, enum: [inertial, overdamped], default: inertial, description: "inertial (Lagrangian) or overdamped (force and torque balance, no inertia)."}
   scenarios:
     description: "Named changes to the base; each is run once. The paper's five are required."
     type: object
