@@ -73,6 +73,21 @@ def test_cli_simulate_prints_summary(tmp_path):
     assert read_record(out)["params"]["solver"]["t_end_s"] == 8.0
 
 
+def test_cli_simulates_purcells_swimmer_with_every_link(tmp_path):
+    out, rrd = tmp_path / "p.parquet", tmp_path / "p.rrd"
+    proc = scallop("simulate", "--scenario", "purcell_square", "--set", "solver.t_end_s=2",
+                   "--out", str(out), "--rrd", str(rrd))
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("purcell_square: displacement ")
+    assert proc.stdout.strip().endswith("status ok")
+    table = pq.read_table(out)
+    for name in ("alpha_1_rad", "alpha_2_rad", "torque_2_N_m", "link_3_x_m", "link_3_angle_rad"):
+        assert name in table.column_names
+    counts = sample_counts(rrd)
+    assert {"/swimmer_um/links", "/plots/angle_rad/alpha_2"} <= set(counts)
+    assert read_record(out)["params"]["geometry"]["links"] == 3
+
+
 @pytest.mark.parametrize("args, needle", [
     (["--set", "fluid.mu0_Pa_s=-1"], "fluid.mu0_Pa_s"),
     (["--set", "fluid.viscosity=1"], "fluid.viscosity"),

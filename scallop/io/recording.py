@@ -64,19 +64,41 @@ def blueprint() -> rrb.Blueprint:
 
 
 def _link_strips_um(traj: Trajectory) -> np.ndarray:
-    """(N, 2, 2, 2): per row, per link, the hinge and the tip [um].
+    """(rows, N, 2, 2): per row, per link, its base point and its tip [um].
 
-    NumPy, not the model's JAX kinematics: an eager JAX call would recompile for every new
-    row count (every collided run), about 0.5 s each. Same convention as
-    ``geometry.link_angles``: link 1 at theta + alpha/2, link 2 at theta - alpha/2."""
+    From the trajectory's link pose columns (base point link_i_x_m, link_i_y_m and direction
+    link_i_angle_rad, docs/chain.md), so no JAX call: an eager one would recompile for every
+    new row count (every collided run), about 0.5 s each. Two links: both base points are
+    the hinge, link 1 at theta + alpha/2, link 2 at theta - alpha/2."""
     c, g = traj.columns, traj.params.geometry
-    hinge = np.column_stack([c["x_m"], c["y_m"]])
     strips = []
-    for side, length in ((1.0, g.length_1_m), (-1.0, g.length_2_m)):
-        phi = c["theta_rad"] + side * c["alpha_rad"] / 2
-        tip = hinge + length * np.column_stack([np.cos(phi), np.sin(phi)])
-        strips.append(np.stack([hinge, tip], axis=1))
+    for i, length in enumerate(g.per_link("length"), start=1):
+        base = np.column_stack([c[f"link_{i}_x_m"], c[f"link_{i}_y_m"]])
+        phi = c[f"link_{i}_angle_rad"]
+        tip = base + length * np.column_stack([np.cos(phi), np.sin(phi)])
+        strips.append(np.stack([base, tip], axis=1))
     return np.stack(strips, axis=1) * UM_PER_M
+
+
+def _series(columns: dict) -> dict[str, str]:
+    """Time-series entity -> column: SERIES for two links; every joint angle and torque for
+    longer chains."""
+    if "alpha_rad" in columns:
+        return SERIES
+    out = {k: v for k, v in SERIES.items() if v in columns}
+    joints = sorted(name for name in columns if name.startswith("alpha_") and
+                    name.endswith("_rad") and "dot" not in name)
+    for name in joints:
+        j = name.split("_")[1]
+        out[f"plots/angle_rad/alpha_{j}"] = name
+        out[f"plots/torque_N_m/joint_{j}"] = f"torque_{j}_N_m"
+    return out
+
+
+def _colours(count: int) -> list[list[int]]:
+    """Link 1 red, the last link blue, the ones between graded."""
+    return [[int(230 + (50 - 230) * u), int(80 + (120 - 80) * u), int(50 + (230 - 50) * u)]
+            for u in np.linspace(0.0, 1.0, count)]
 
 
 def _send(rec: rr.RecordingStream, traj: Trajectory) -> None:
@@ -92,11 +114,13 @@ def _send(rec: rr.RecordingStream, traj: Trajectory) -> None:
         rec.log(entity, archetype, static=True, strict=True)
 
     strips = _link_strips_um(traj)
-    style(LINKS, rr.LineStrips2D.from_fields(colors=[[230, 80, 50], [50, 120, 230]],
-                                             labels=["link 1", "link 2"],
+    links = strips.shape[1]
+    style(LINKS, rr.LineStrips2D.from_fields(colors=_colours(links),
+                                             labels=[f"link {i}" for i in range(1, links + 1)],
                                              radii=rr.Radius.ui_points(2.0)))
-    send(LINKS, rr.LineStrips2D.columns(strips=strips.reshape(2 * n, 2, 2)).partition(np.full(n, 2)))
-    hinge = strips[:, 0, 0, :]
+    send(LINKS, rr.LineStrips2D.columns(strips=strips.reshape(links * n, 2, 2))
+         .partition(np.full(n, links)))
+    hinge = np.column_stack([c["x_m"], c["y_m"]]) * UM_PER_M  # the base joint
     style(HINGE, rr.Points2D.from_fields(colors=[0, 0, 0], radii=rr.Radius.ui_points(4.0)))
     send(HINGE, rr.Points2D.columns(positions=hinge))
     # One segment per row, previous hinge to this one; the blueprint shows (-inf, cursor],
@@ -104,7 +128,7 @@ def _send(rec: rr.RecordingStream, traj: Trajectory) -> None:
     previous = np.vstack([hinge[:1], hinge[:-1]])
     style(TRAIL, rr.LineStrips2D.from_fields(colors=[120, 120, 120], radii=rr.Radius.ui_points(1.0)))
     send(TRAIL, rr.LineStrips2D.columns(strips=np.stack([previous, hinge], axis=1)))
-    for entity, column in SERIES.items():
+    for entity, column in _series(c).items():
         style(entity, rr.SeriesLines(names=column))
         send(entity, rr.Scalars.columns(scalars=c[column]))
 
