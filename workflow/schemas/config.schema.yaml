@@ -61,7 +61,7 @@ properties:
         default: {}
         properties:
           mu0_Pa_s: {$ref: "#/$defs/positive", default: 0.377, description: "Zero-shear viscosity [Pa s]."}
-          n: {$ref: "#/$defs/positive", default: 0.3, description: "Carreau power index [dimensionless]; 1 is Newtonian."}
+          n: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.3, description: "Carreau power index [dimensionless], in (0, 2]: below 1 shear-thinning, 1 Newtonian, above 1 shear-thickening."}
           lambda_s: {type: number, minimum: 0, default: 0.512, description: "Relaxation time [s]; 0 is Newtonian."}
           mu_inf_Pa_s: {type: number, minimum: 0, default: 0.0, description: "Infinite-shear viscosity [Pa s], below mu0_Pa_s."}
           law: {type: string, enum: [newtonian, carreau, carreau_yasuda, cross, power_law], default: carreau, description: "Fluid law (docs/chain.md); carreau is the paper's."}
@@ -101,9 +101,9 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          x_m: {type: number, default: 0.0, description: "Hinge x [m]."}
-          y_m: {type: number, default: 0.0, description: "Hinge y [m]."}
-          theta_rad: {type: number, default: 0.523, description: "Body axis against the lab x axis [rad]."}
+          x_m: {type: number, minimum: -1, maximum: 1, default: 0.0, description: "Hinge x [m], within 1 m of the origin."}
+          y_m: {type: number, minimum: -1, maximum: 1, default: 0.0, description: "Hinge y [m], within 1 m of the origin."}
+          theta_rad: {type: number, minimum: -1000, maximum: 1000, default: 0.523, description: "Body axis against the lab x axis [rad], |theta| <= 1000."}
           alpha_rad: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 6.283185307179586, default: 0.5618, description: "Opening angle [rad], in (0, 2 pi)."}
           joint_angles_rad: {$ref: "#/$defs/per_link", default: null, description: "Opening angle of each joint [rad]; null: alpha_rad at every joint."}
       solver:
@@ -118,7 +118,7 @@ properties:
           atol: {$ref: "#/$defs/positive", default: 1.0e-10, description: "Absolute tolerance on the scaled state (L, 1 rad, drag energy)."}
           quadrature_nodes: {type: integer, minimum: 2, maximum: 256, default: 16, description: "Gauss-Legendre nodes along each link."}
           method: {type: string, enum: [dopri8, tsit5, kvaerno5], default: dopri8, description: "Integrator; kvaerno5 (implicit) for very light links."}
-          max_steps: {type: integer, minimum: 1, default: 1000000, description: "Step budget; exceeding it fails the run."}
+          max_steps: {type: integer, minimum: 1, maximum: 1000000000, default: 1000000, description: "Step budget, at most 1e9; exceeding it fails the run."}
           settle_cycles: {type: integer, minimum: 0, default: 2, description: "Cycles discarded as transient before per-cycle metrics."}
           dynamics: {type: string, enum: [inertial, overdamped], default: inertial, description: "inertial (Lagrangian) or overdamped (force and torque balance, no inertia)."}
   scenarios:
