@@ -3,7 +3,8 @@ scenarios beyond the paper (Purcell's three-link swimmer), as changes to their o
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from .params import ParameterError, RunParams
 
@@ -56,14 +57,20 @@ CHAIN_SCENARIOS: dict[str, tuple[dict[str, Any], str]] = {
 
 
 def scenario_params(name: str, overrides: Mapping[str, Any] | None = None,
-                    base: RunParams | None = None) -> RunParams:
-    """The named scenario on ``base`` (default: the scenario family's base case: the paper's,
-    or the Purcell swimmer's for CHAIN_SCENARIOS), then ``overrides``."""
-    if name in CHAIN_SCENARIOS:
+                    base: RunParams | None = None,
+                    scenarios: Mapping[str, Mapping[str, Any]] | None = None) -> RunParams:
+    """The named scenario on ``base``, then ``overrides``.
+
+    ``scenarios`` maps names to dotted overrides of the base, as a workflow config declares
+    them; by default the paper's five (``SCENARIOS``, on the paper's base case) and the chain
+    scenarios (``CHAIN_SCENARIOS``, on the Purcell swimmer's base, ``PURCELL_BASE``)."""
+    if scenarios is None and name in CHAIN_SCENARIOS:
         changes = {**CHAIN_SCENARIOS[name][0], **dict(overrides or {})}
         return (base or RunParams.from_dict(PURCELL_BASE)).with_overrides(changes)
-    if name not in SCENARIOS:
-        known = sorted({*SCENARIOS, *CHAIN_SCENARIOS})
+    if scenarios is None:
+        scenarios = {key: changes for key, (changes, _) in SCENARIOS.items()}
+    if name not in scenarios:
+        known = sorted({*scenarios, *CHAIN_SCENARIOS})
         raise ParameterError("scenario", name, f"unknown scenario; known: {known}")
-    changes = {**SCENARIOS[name][0], **dict(overrides or {})}
+    changes = {**dict(scenarios[name] or {}), **dict(overrides or {})}
     return (base or RunParams()).with_overrides(changes)

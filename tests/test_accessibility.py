@@ -12,16 +12,31 @@ import pandas as pd
 import pytest
 
 from scallop.analysis.accessibility import (
-    FLUIDS, PAPER_SET, Case, accessibility_table, bracket_vectors, control_fields,
-    default_cases, dimensionless_fields, moving_state, rank_report, scales,
+    FLUIDS,
+    PAPER_SET,
+    Case,
+    accessibility_table,
+    bracket_vectors,
+    control_fields,
+    default_cases,
+    dimensionless_fields,
+    moving_state,
+    rank_report,
+    scales,
+)
+from scallop.analysis.lie import (
+    bracket_values,
+    hall_basis,
+    lie_bracket,
+    taylor_coefficients,
+    witt_dimension,
+    word_field,
+    word_length,
+    word_name,
 )
 from scallop.cli import main
 from scallop.model.chain import link_torque_forces, mass_matrix, velocity_terms
 from scallop.model.fluid import link_loads
-from scallop.analysis.lie import (
-    bracket_values, hall_basis, lie_bracket, taylor_coefficients, witt_dimension, word_field,
-    word_length, word_name,
-)
 from scallop.model.motion import STATE_NAMES, Model
 from scallop.params import ParameterError, RunParams
 
@@ -99,7 +114,7 @@ def test_brackets_of_linear_fields_are_matrix_commutators():
     rng = np.random.default_rng(3)
     mats = [rng.normal(size=(5, 5)) for _ in range(3)]
     z = rng.normal(size=5)
-    fields = [lambda z, a=jnp.asarray(a): a @ z for a in mats]
+    fields = [(lambda a: lambda z: a @ z)(jnp.asarray(m)) for m in mats]
     f, g = fields[0], fields[1]
     np.testing.assert_allclose(lie_bracket(f, g)(z), (mats[1] @ mats[0] - mats[0] @ mats[1]) @ z,
                                rtol=1e-12)
@@ -189,6 +204,7 @@ def _relative(a, b):
     return float(np.abs(np.asarray(a) - np.asarray(b)).max() / np.abs(np.asarray(b)).max())
 
 
+@pytest.mark.slow
 def test_antisymmetry_and_jacobi_on_the_model_fields(moving):
     f0, f1, f2 = dimensionless_fields(CARREAU)
     z = jnp.asarray(moving * scales(CARREAU).state)
@@ -202,6 +218,7 @@ def test_antisymmetry_and_jacobi_on_the_model_fields(moving):
     assert np.abs(np.asarray(sum(terms))).max() < 1e-12 * scale
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("params", [CARREAU, NEWTONIAN], ids=["carreau", "newtonian"])
 def test_jacobi_at_depth_four_on_the_model_fields(params, moving):
     # Triples whose brackets reach length 4, on the Taylor-coefficient path (any words).
@@ -220,6 +237,7 @@ def test_jacobi_at_depth_four_on_the_model_fields(params, moving):
     assert _relative(flipped[:, 0], -flipped[:, 1]) < 1e-14
 
 
+@pytest.mark.slow
 def test_taylor_path_equals_nested_closures_on_the_model_fields(moving):
     words = hall_basis(3, 3)
     fields = dimensionless_fields(CARREAU)
@@ -239,6 +257,7 @@ def _controls(word):
     return int(word != 0) if isinstance(word, int) else _controls(word[0]) + _controls(word[1])
 
 
+@pytest.mark.slow
 def test_dimensionless_brackets_are_the_dimensional_ones_rescaled(moving):
     # Z = S z, F0 = t S f0, F_i = t u S f_i: a word w rescales by t^len(w) u^(#controls) S.
     s = scales(CARREAU)
@@ -304,6 +323,7 @@ def test_paper_set_at_rest_misses_exactly_the_planar_translations(alpha):
     np.testing.assert_allclose(cosines, 1.0, atol=1e-10)
 
 
+@pytest.mark.slow
 def test_in_newtonian_fluid_f1_f0_f1_stays_in_the_span_of_the_controls(moving):
     # Linear drag has no second velocity derivative and inertia conserves planar momentum,
     # so [f1,[f0,f1]] lies in span(f1, f2) at every state: the paper's set has rank <= 6.

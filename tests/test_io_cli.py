@@ -8,13 +8,23 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+import rerun as rr
 
 from scallop import __version__
-from scallop.io.trajectory import UNITS, read_record, unit_of, write_trajectory
-from scallop.io.atomic import atomic_path
 from scallop.analysis.metrics import run_metrics
-from scallop.io.recording import ENTITIES, recording_ids, sample_counts, write_recording
 from scallop.cli import main
+from scallop.io.atomic import atomic_path
+from scallop.io.recording import (
+    ENTITIES,
+    HINGE,
+    LINKS,
+    SCENE,
+    SERIES,
+    recording_ids,
+    sample_counts,
+    write_recording,
+)
+from scallop.io.trajectory import UNITS, read_record, unit_of, write_trajectory
 
 
 def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
@@ -60,8 +70,70 @@ def test_recording_reads_back(tmp_path, asymmetric_run):
     assert list(tmp_path.iterdir()) == [path]
 
 
+def _columns(chunks, entity: str) -> dict[str, list]:
+    """Column name -> values of every chunk of ``entity``, static chunks included."""
+    out: dict[str, list] = {}
+    for chunk in chunks:
+        if chunk.entity_path == entity:
+            batch = chunk.to_record_batch()
+            for name in batch.schema.names:
+                out.setdefault(name, []).extend(batch.column(name).to_pylist())
+    return out
+
+
+def test_recording_draws_the_lab_frame_with_y_up(tmp_path, asymmetric_run):
+    """The scene holds lab coordinates in the plane z = 0 (not mirrored), its axes are
+    declared x right, y up, z towards the viewer, and the stored view's eye looks down -z
+    with +y as the screen's up, so that +x points right on the screen."""
+    path = write_recording(tmp_path / "a.rrd", asymmetric_run, application_id="a",
+                           recording_id="b")
+    reader = rr.chunk.RrdReader(path)
+    chunks = list(reader.stream())
+    hinge = np.array([row[0] for row in _columns(chunks, f"/{HINGE}")["Points3D:positions"]])
+    c = asymmetric_run.columns
+    np.testing.assert_allclose(hinge[:, 0], c["x_m"] * 1e6, rtol=1e-6, atol=1e-3)
+    np.testing.assert_allclose(hinge[:, 1], c["y_m"] * 1e6, rtol=1e-6, atol=1e-3)
+    assert np.all(hinge[:, 2] == 0)
+    assert hinge[-1, 1] > 0  # the run swims towards +y (theta0 = 0.523 rad): up on screen
+    [axes] = _columns(chunks, f"/{SCENE}")["ViewCoordinates:xyz"]
+    assert list(axes[0]) == [d.value for d in (rr.encodings.ViewDir.Right, rr.encodings.ViewDir.Up,
+                                               rr.encodings.ViewDir.Back)]
+    [blueprint] = reader.blueprints()
+    eye = {}
+    for chunk in reader.stream(store=blueprint):
+        if chunk.entity_path.endswith("/EyeControls3D"):
+            batch = chunk.to_record_batch()
+            eye = {name.split(":")[1]: np.array(batch.column(name).to_pylist()[0][0])
+                   for name in batch.schema.names if name.startswith("EyeControls3D:")}
+    forward = eye["look_target"] - eye["position"]
+    forward /= np.linalg.norm(forward)
+    up = eye["eye_up"] / np.linalg.norm(eye["eye_up"])
+    right = np.cross(forward, up)  # a camera's screen axes: right = forward x up
+    np.testing.assert_allclose(forward, [0, 0, -1], atol=1e-12)
+    np.testing.assert_allclose(up, [0, 1, 0], atol=1e-12)
+    np.testing.assert_allclose(right, [1, 0, 0], atol=1e-12)
+    # it looks at the trajectory: the target lies within a link length (800 um) of the path
+    for axis in (0, 1):
+        assert hinge[:, axis].min() - 800 <= eye["look_target"][axis] <= hinge[:, axis].max() + 800
+
+
+def test_recording_plots_in_readable_units(tmp_path, asymmetric_run):
+    path = write_recording(tmp_path / "a.rrd", asymmetric_run, application_id="a",
+                           recording_id="b")
+    chunks = list(rr.chunk.RrdReader(path).stream())
+    torque = np.array(_columns(chunks, "/plots/torque_nN_um")["Scalars:scalars"]).ravel()
+    # the opening torque 2.5e-14 N m reads 25 nN um
+    assert torque.max() == pytest.approx(asymmetric_run.params.drive.tau_open_N_m * 1e15)
+    x = np.array(_columns(chunks, "/plots/hinge_position_um/x")["Scalars:scalars"]).ravel()
+    np.testing.assert_allclose(x, asymmetric_run.columns["x_m"] * 1e6)
+    for entity, series in SERIES.items():
+        unit = series.name.split("[")[1].rstrip("]")
+        assert unit.replace(" ", "_").replace("/", "_per_") in entity or unit == "1", entity
+
+
 def scallop(*args):
-    return subprocess.run([sys.executable, "-m", "scallop.cli", *args], capture_output=True, text=True)
+    return subprocess.run([sys.executable, "-m", "scallop.cli", *args], capture_output=True,
+                          text=True)
 
 
 def test_cli_simulate_prints_summary(tmp_path):
@@ -86,7 +158,7 @@ def test_cli_simulates_purcells_swimmer_with_every_link(tmp_path):
     for name in ("alpha_1_rad", "alpha_2_rad", "torque_2_N_m", "link_3_x_m", "link_3_angle_rad"):
         assert name in table.column_names
     counts = sample_counts(rrd)
-    assert {"/swimmer_um/links", "/plots/angle_rad/alpha_2"} <= set(counts)
+    assert {f"/{LINKS}", "/plots/angle_rad/alpha_2", "/plots/torque_nN_um/joint_2"} <= set(counts)
     assert read_record(out)["params"]["geometry"]["links"] == 3
 
 
@@ -114,6 +186,18 @@ def test_cli_scenarios_and_help():
     helptext = scallop("simulate", "--help").stdout
     for option in ("--scenario", "--set", "--out", "--config", "--rrd"):
         assert option in helptext
+    # every parameter key is listed, found from the dataclasses independently of the text
+    from scallop.params import DRIVES, RunParams
+
+    keys = {key for section in RunParams().to_dict().values() for key in section}
+    keys |= {key for cls in DRIVES.values() for key in cls().to_dict() if key != "kind"}
+    for key in keys:
+        assert f"{key}=" in helptext, key
+
+
+def test_cli_version():
+    proc = scallop("--version")
+    assert proc.returncode == 0 and proc.stdout.strip() == f"scallop {__version__}"
 
 
 # --- bad input: one line naming the key or value, exit code 2, earlier results untouched ---
@@ -164,7 +248,8 @@ def test_cli_output_path_kind_is_checked(tmp_path, capsys, option, path, needle)
     out = tmp_path / "earlier.parquet"
     out.write_bytes(b"earlier result")
     argv = {"--out": str(out), "--rrd": None, option: str(tmp_path / path)}
-    args = ["simulate", "--out", argv["--out"]] + (["--rrd", argv["--rrd"]] if argv["--rrd"] else [])
+    rrd = ["--rrd", argv["--rrd"]] if argv["--rrd"] else []
+    args = ["simulate", "--out", argv["--out"], *rrd]
     assert main(args) == 2
     assert_one_line(capsys, option, needle)
     assert out.read_bytes() == b"earlier result"

@@ -20,9 +20,10 @@ whose columns are the bracket vectors at one state, with the tolerance ``RTOL * 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from functools import lru_cache, partial
-from typing import NamedTuple, Sequence
+from functools import cache, partial
+from typing import NamedTuple
 
 import jax.numpy as jnp
 import numpy as np
@@ -31,11 +32,17 @@ from jax import Array
 from ..model.chain import joint_torque_forces, link_torque_forces, mass_matrix
 from ..model.dynamics import accelerations, solve_spd
 from ..model.fluid import link_loads
-from .lie import (
-    VectorField, Word, bracket_values, hall_basis, taylor_coefficients, word_length, word_name,
-)
 from ..model.motion import STATE_NAMES, Model, state_names
-from ..params import ParameterError, RunParams
+from ..params import TWO_PI, ParameterError, RunParams
+from .lie import (
+    VectorField,
+    Word,
+    bracket_values,
+    hall_basis,
+    taylor_coefficients,
+    word_length,
+    word_name,
+)
 
 __all__ = [
     "PAPER_SET", "RTOL", "MAX_DEPTH", "FLUIDS", "Scales", "RankReport", "Case",
@@ -164,7 +171,7 @@ def _scaled_field(law: str, index: int, z: Array, system: _System) -> Array:
     return t * u * s * control(model, z_si, forces[index - 1])
 
 
-@lru_cache(maxsize=None)
+@cache
 def _stacked_fields(law: str):
     """z, system -> (m + 1, 2n) F0, F1, ... at z; one function per law, so that its
     derivatives compile once per law and shape."""
@@ -311,7 +318,7 @@ class Case:
                                  f"{', '.join(names)} (SI)")
         if not all(math.isfinite(v) for v in state):
             raise ParameterError("state", self.state, "must be finite")
-        if not all(0 < a < 2 * math.pi for a in state[3:links + 2]):
+        if not all(0 < a < TWO_PI for a in state[3:links + 2]):
             raise ParameterError("state", self.state,
                                  "the joint angles alpha (4th value on) must lie in (0, 2 pi)")
         object.__setattr__(self, "state", state)
@@ -325,8 +332,8 @@ def moving_state(base: RunParams | None = None, time_s: float = MOVING_TIME_S,
                  run_s: float = MOVING_RUN_S) -> np.ndarray:
     """(8,) the state of the asymmetric scenario (on ``base``) at ``time_s``, from a run of
     ``run_s`` seconds (closing torque as the scenario sets it, 'balanced' by default)."""
-    from ..scenarios import scenario_params
     from ..model.simulation import simulate
+    from ..scenarios import scenario_params
 
     params = scenario_params("asymmetric", {"solver.t_end_s": run_s}, base=base)
     columns = simulate(params).columns
@@ -365,21 +372,25 @@ def bracket_sets(depth: int) -> dict[str, tuple[Word, ...]]:
 
 
 def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
-                        rtol: float = RTOL, dimensionless: bool = True):
+                        rtol: float = RTOL, dimensionless: bool = True,
+                        progress: Callable[[Sequence[Case]], Iterable[Case]] = iter):
     """pandas.DataFrame, one row per case x bracket set ('paper', 'hall-<depth>').
 
     Columns: case, fluid, bracket_set, the state (x_m ... alphadot_rad_per_s), rank,
     dimension, spans, rank_by_depth (rank of the set's brackets of length <= 1, 2, ..., each
     with its own tolerance), singular_values, tolerance, rtol, gap, margin (smallest kept singular
     value / tolerance), spanning, n_brackets, brackets, missing (unit covectors annihilating
-    the span, in the coordinates of the matrix: Z, or z in SI), dimensionless."""
+    the span, in the coordinates of the matrix: Z, or z in SI), dimensionless.
+
+    ``progress`` wraps the list of cases (the command line passes a progress bar): each case
+    differentiates the fields to the depth's order, seconds each at depth 5 or 6."""
     import pandas as pd
 
     sets = bracket_sets(depth)
     cases = default_cases() if cases is None else list(cases)
     words = list(dict.fromkeys(w for ws in sets.values() for w in ws))
     rows = []
-    for case in cases:
+    for case in progress(cases):
         matrix = bracket_vectors(case.params, words, case.state, dimensionless=dimensionless)
         column = {w: j for j, w in enumerate(words)}
         for set_name, set_words in sets.items():

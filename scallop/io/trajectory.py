@@ -48,11 +48,11 @@ def unit_of(name: str) -> str:
 def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> dict:
     """The JSON stored with a run; ``point`` says where it sits in a sweep."""
     from .. import __version__
-    from ..pipeline.provenance import code_digest
+    from ..pipeline.provenance import simulation_digest
 
     record = {
         "scallop_version": __version__,
-        "scallop_code": code_digest(),
+        "scallop_code": simulation_digest(),  # the code that computes and writes a run
         "status": traj.status,
         "params": traj.params.to_dict(),
         "metrics": metrics,
@@ -85,5 +85,6 @@ def read_record(path: str | os.PathLike) -> dict:
     """The JSON record (params, metrics, status, version) of a trajectory file."""
     metadata = pq.read_schema(path).metadata or {}
     if METADATA_KEY not in metadata:
-        raise ValueError(f"{path} is not a scallop trajectory (no '{METADATA_KEY.decode()}' metadata)")
+        raise ValueError(f"{path} is not a scallop trajectory "
+                         f"(no '{METADATA_KEY.decode()}' metadata)")
     return json.loads(metadata[METADATA_KEY])

@@ -114,7 +114,7 @@ class Chain(NamedTuple):
         return self.length_m.shape[-1]
 
     @classmethod
-    def build(cls, length_m, thickness_m, mass_kg, drag_width) -> "Chain":
+    def build(cls, length_m, thickness_m, mass_kg, drag_width) -> Chain:
         """From per-link arrays (NumPy or JAX, shape (N,))."""
         length = jnp.asarray(length_m, dtype=float)
         mass = jnp.asarray(mass_kg, dtype=float)

@@ -17,9 +17,9 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
+from ..params import Fluid
 from .chain import Chain, base_velocities, link_angles, link_frames, link_rates
 from .fluid_laws import viscosity_ratio
-from ..params import Fluid
 
 
 class Medium(NamedTuple):
@@ -32,7 +32,7 @@ class Medium(NamedTuple):
     yasuda_a: Array  #: Carreau-Yasuda transition parameter a [dimensionless]
 
     @classmethod
-    def from_params(cls, f: Fluid) -> "Medium":
+    def from_params(cls, f: Fluid) -> Medium:
         return cls(*(jnp.asarray(float(v)) for v in
                      (f.mu0_Pa_s, f.n, f.lambda_s, f.mu_inf_Pa_s, f.yasuda_a)))
 
@@ -73,7 +73,7 @@ class Quadrature(NamedTuple):
     weights: Array  #: (k,), summing to 1
 
     @classmethod
-    def gauss_legendre(cls, k: int) -> "Quadrature":
+    def gauss_legendre(cls, k: int) -> Quadrature:
         x, w = np.polynomial.legendre.leggauss(k)
         return cls(jnp.asarray((x + 1) / 2), jnp.asarray(w / 2))
 

@@ -22,7 +22,7 @@ are written so that the derivative there is 0 instead of NaN.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import jax.numpy as jnp
 from jax import Array

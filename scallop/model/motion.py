@@ -10,21 +10,19 @@ integrated).
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import jax.numpy as jnp
 from jax import Array
 
+from ..params import TWO_PI, RunParams
 from .chain import Chain, kinetic_energy, link_poses
 from .drive import square_wave_torque
 from .dynamics import BODY, accelerations, accelerations_with_shape_imposed
 from .fluid import LinkLoads, Medium, Quadrature, Resistance, link_loads, resistance
 from .gaits import shape_motion
 from .overdamped import body_velocity, free_velocity
-from ..params import RunParams
 
-TWO_PI = 2.0 * math.pi
 #: Drive kinds as the program sees them: the two-link 'prescribed' gait is a polygon.
 PROGRAM_KINDS = {"torque": "torque", "prescribed": "polygon", "polygon": "polygon",
                  "fourier": "fourier"}
@@ -70,7 +68,7 @@ class Model(NamedTuple):
     quad: Quadrature
 
     @classmethod
-    def from_params(cls, params: RunParams) -> "Model":
+    def from_params(cls, params: RunParams) -> Model:
         g = params.geometry
         length = g.per_link("length")
         if g.shape == "plate":

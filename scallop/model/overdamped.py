@@ -12,7 +12,7 @@ the solve is one traced program. The balance makes the input power equal the dis
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import jax
 import jax.numpy as jnp

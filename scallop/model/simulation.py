@@ -15,13 +15,21 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..params import TWO_PI, FourierGait, PrescribedDrive, RunParams, TorqueDrive, gait_start
 from .chain import topology
 from .drive import SquareWave, joint_switch_times, pad_times
 from .gaits import Fourier, Polygon
 from .integrate import ProgramKey, run_program
-from .motion import (DISSIPATED, STATE_NAMES, TWO_PI, WORK, Diagnostics, Model, spec_of,
-                     state_names, work_index)
-from ..params import FourierGait, PrescribedDrive, RunParams, TorqueDrive, gait_start
+from .motion import (
+    DISSIPATED,
+    STATE_NAMES,
+    WORK,
+    Diagnostics,
+    Model,
+    spec_of,
+    state_names,
+    work_index,
+)
 
 __all__ = ["Trajectory", "SimulationError", "simulate", "STATE_NAMES", "WORK", "DISSIPATED"]
 
@@ -176,7 +184,7 @@ class Layout(NamedTuple):
     per_period: int = SAMPLES_PER_PERIOD  #: metric-grid instants per period (1: starts only)
 
     @classmethod
-    def for_params(cls, params: RunParams) -> "Layout":
+    def for_params(cls, params: RunParams) -> Layout:
         cycles = int(np.floor(params.solver.t_end_s / params.drive.period_s + 1e-12)) + 1
         # A phase shift can add one switch per joint beyond the whole cycles.
         joints = params.geometry.joints
@@ -185,7 +193,7 @@ class Layout(NamedTuple):
         return cls(len(output_times(params.solver)), _pad_size(cycles), _pad_size(switches))
 
     @classmethod
-    def covering(cls, runs: list[RunParams]) -> "Layout":
+    def covering(cls, runs: list[RunParams]) -> Layout:
         """One layout large enough for every run with the same output rows (e.g. a period
         sweep), so that they all use one compiled program."""
         layouts = {cls.for_params(p) for p in runs}
@@ -229,7 +237,8 @@ class _Call(NamedTuple):
     max_steps: int
 
 
-def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layout: Layout) -> _Call:
+def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float,
+             layout: Layout) -> _Call:
     drive, solver = params.drive, params.solver
     period = drive.period_s
     jump_ts = jump_times(params, t_end_s, layout.n_jump)

@@ -1,22 +1,22 @@
 """Many runs in one process: what a workflow job does with its chunk of points.
 
-Start-up (imports, loading the compiled integrator) costs seconds, a run tens of
-milliseconds, so a job simulates several points. Runs with the same number of output rows
+Start-up (imports, loading the compiled integrator) costs seconds, a warm 100 s run about
+0.1 s, so a job simulates several points. Runs with the same number of output rows
 share one array layout, hence one compiled program.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Callable, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
 
-from ..io.trajectory import write_trajectory
 from ..analysis.metrics import run_metrics
-from ..params import RunParams
+from ..io.trajectory import write_trajectory
 from ..model.simulation import Layout, simulate
+from ..params import RunParams
 
 
 @dataclass(frozen=True)

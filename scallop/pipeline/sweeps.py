@@ -13,10 +13,12 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 from ..params import ParameterError, RunParams
+from ..scenarios import scenario_params
 
 MODES = ("one_at_a_time", "product")
 #: Defaults of the workflow config's top-level keys (workflow/schemas/config.schema.yaml).
@@ -105,12 +107,6 @@ def partition_name(dotted: str) -> str:
     return dotted.rsplit(".", 1)[-1]
 
 
-def scenario_params(base: RunParams, scenarios: Mapping[str, Mapping[str, Any]], name: str) -> RunParams:
-    if name not in scenarios:
-        raise ParameterError("scenario", name, f"unknown scenario; known: {sorted(scenarios)}")
-    return base.with_overrides(scenarios[name])
-
-
 def expand_grid(grid: Mapping[str, list], mode: str) -> list[dict[str, Any]]:
     """The override dicts of a sweep, in a fixed order (``build_plan`` drops duplicates)."""
     if mode == "product":
@@ -182,19 +178,22 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
         try:
             return make()
         except ParameterError as err:
-            raise ParameterError(f"{where}: {err.name}", err.value, str(err).split(": ", 1)[-1]) from None
+            reason = str(err).split(": ", 1)[-1]
+            raise ParameterError(f"{where}: {err.name}", err.value, reason) from None
+
+    def named(scenario: str) -> RunParams:
+        return scenario_params(scenario, base=base, scenarios=scenarios)
 
     modes = {SCENARIO_SWEEP: "one_at_a_time"}
     sweeps: dict[str, tuple[Point, ...]] = {
         SCENARIO_SWEEP: tuple(
-            point(SCENARIO_SWEEP, name, checked(f"scenarios.{name}",
-                                                lambda n=name: scenario_params(base, scenarios, n)))
+            point(SCENARIO_SWEEP, name, checked(f"scenarios.{name}", lambda n=name: named(n)))
             for name in scenarios
         )
     }
     for name, sweep in sweeps_cfg.items():
         scenario = sweep.get("scenario")
-        start = checked(f"sweeps.{name}.scenario", lambda: scenario_params(base, scenarios, scenario))
+        start = checked(f"sweeps.{name}.scenario", lambda s=scenario: named(s))
         known = start.to_dict()
         for dotted in sweep.get("grid") or {}:
             section, _, key = dotted.partition(".")
@@ -209,7 +208,8 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
         points = []
         for overrides in expand_grid(sweep.get("grid") or {}, mode):
             label = ", ".join(f"{k}={v!r}" for k, v in overrides.items())
-            params = checked(f"sweeps.{name} ({label})", lambda o=overrides: start.with_overrides(o))
+            params = checked(f"sweeps.{name} ({label})",
+                             lambda o=overrides, s=start: s.with_overrides(o))
             points.append(point(name, scenario, params, overrides))
         sweeps[name] = tuple(_dedupe(points))
 
