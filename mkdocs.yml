@@ -28,6 +28,7 @@ nav:
   - Chains of N links: chain.md
   - Decisions: decisions.md
   - Validation: validation.md
+  - Gradients and optimisation: gradients.md
   - Workflow: workflow.md
   - Inputs and limits: inputs.md
   - API reference:

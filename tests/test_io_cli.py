@@ -24,7 +24,7 @@ from scallop.io.recording import (
     sample_counts,
     write_recording,
 )
-from scallop.io.trajectory import UNITS, read_record, unit_of, write_trajectory
+from scallop.io.trajectory import UNITS, parameter_fields, read_record, unit_of, write_trajectory
 
 
 def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
@@ -32,14 +32,23 @@ def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
     metrics = run_metrics(asymmetric_run)
     write_trajectory(path, asymmetric_run, metrics)
     table = pq.read_table(path)
-    # The two-link columns in their order, then the link poses.
-    assert table.column_names[:len(UNITS)] == list(UNITS)
-    assert set(table.column_names) == set(asymmetric_run.columns)
-    assert "link_2_angle_rad" in table.column_names
+    parameters = [f.name for f in parameter_fields()]
+    # The two-link columns in their order, then the link poses, then the parameters.
+    poses = [n for n in asymmetric_run.columns if n not in UNITS]
+    assert poses and all(n.startswith("link_") for n in poses)
+    assert table.column_names == list(UNITS) + poses + parameters
     assert table.num_rows == 2001  # 20 Hz over 100 s, both ends included
-    for field in table.schema:
-        assert field.metadata[b"unit"].decode() == unit_of(field.name)
+    for name in (*UNITS, *poses):
+        assert table.schema.field(name).metadata[b"unit"].decode() == unit_of(name)
     assert unit_of("link_1_x_m") == "m" and unit_of("alphadot_2_rad_per_s") == "rad/s"
+    # every parameter is a constant column, typed; a closing rule is null
+    params = asymmetric_run.params
+    assert set(table.column("fluid_n").to_pylist()) == {params.fluid.n}
+    assert set(table.column("solver_max_steps").to_pylist()) == {params.solver.max_steps}
+    assert table.schema.field("drive_tau_close_N_m").type == "double"
+    assert table.column("drive_tau_close_N_m").null_count == (
+        table.num_rows if isinstance(params.drive.tau_close_N_m, str) else 0)
+    assert table.column("drive_alpha_min_rad").null_count == table.num_rows  # torque drive
     record = read_record(path)
     assert record["scallop_version"] == __version__
     assert record["status"] == "ok"
@@ -332,3 +341,40 @@ def test_cli_accessibility_bad_state(capsys, state, needle):
 def test_cli_accessibility_rejects_keys_it_ignores(capsys, args, needle):
     assert main(["accessibility", *args]) == 2
     assert_one_line(capsys, needle, "is not used by accessibility")
+
+
+def test_cli_failed_run_writes_its_file_and_exits_1(tmp_path):
+    out = tmp_path / "run.parquet"
+    proc = scallop("simulate", "--scenario", "asymmetric", "--set", "solver.t_end_s=8",
+                   "--set", "solver.max_steps=10", "--out", str(out))
+    assert proc.returncode == 1, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "balanced-torque solve" in lines[0], proc.stderr
+    record = read_record(out)
+    assert record["status"] == "failed" and record["metrics"]["status"] == "failed"
+    assert "balanced-torque solve" in record["failure"] and "max_steps = 10" in record["failure"]
+
+
+def test_damaged_files_are_named_and_set_aside(tmp_path, asymmetric_run):
+    from scallop.pipeline.integrity import damage, set_aside_damaged
+
+    good, cut = tmp_path / "good.parquet", tmp_path / "cut.parquet"
+    metrics = run_metrics(asymmetric_run)
+    write_trajectory(good, asymmetric_run, metrics)
+    write_trajectory(cut, asymmetric_run, metrics)
+    rrd = write_recording(tmp_path / "cut.rrd", asymmetric_run, application_id="a",
+                          recording_id="b")
+    for path in (cut, rrd):
+        data = path.read_bytes()
+        path.write_bytes(data[: len(data) // 2])
+    plain = tmp_path / "plain.parquet"  # a Parquet file, but not a run
+    pq.write_table(pq.read_table(good).drop_columns(["x_m"]).replace_schema_metadata(), plain)
+    assert damage(good) is None and damage(tmp_path / "missing.parquet") is None
+    assert all(damage(p) is not None for p in (cut, rrd, plain))
+    lines = []
+    paths = [good, cut, rrd, plain, tmp_path / "missing.parquet"]
+    moved = set_aside_damaged(paths, log=lines.append)
+    assert len(lines) == 3 and all(len(line.splitlines()) == 1 for line in lines)
+    assert [p.name for p in moved] == [".cut.parquet.damaged", ".cut.rrd.damaged",
+                                       ".plain.parquet.damaged"]
+    assert good.is_file() and not cut.exists() and not rrd.exists()

@@ -2,14 +2,16 @@
 
 Rows are the saved instants; the schema metadata key ``scallop`` holds JSON with the run's
 parameters, metrics, status and the package version. Each column also carries its unit in
-the field metadata key ``unit``.
+the field metadata key ``unit``. Every parameter is also a constant column, ``fluid.n`` as
+``fluid_n``, with the same columns and types in every file (keys of the other drive kinds are
+null), so that a folder of runs reads as one table; a run of a sweep adds ``scenario``.
 """
 
 from __future__ import annotations
 
 import json
 import os
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import pyarrow as pa
 import pyarrow.parquet as pq
@@ -45,6 +47,46 @@ def unit_of(name: str) -> str:
     raise KeyError(f"no unit known for column {name!r}")
 
 
+def parameter_fields() -> list[pa.Field]:
+    """One typed column per parameter of every section (all drive kinds), in section order:
+    floats as float64, integers as int64, names (``drive.kind``, ``solver.method``) as strings;
+    a closing torque given as a rule ('balanced', ...) is null (the rule is in the record)."""
+    import dataclasses
+
+    from ..params import DRIVES, RunParams
+
+    # A chain's per-link and per-joint values (one number or a list) are stored as JSON text.
+    arrow = {"float": pa.float64(), "int": pa.int64(), "closing": pa.float64(),
+             "optional": pa.float64()}
+    fields: dict[str, pa.Field] = {}
+    for section in RunParams.SECTIONS:
+        classes = DRIVES.values() if section == "drive" else [type(getattr(RunParams(), section))]
+        for cls in classes:
+            for f in dataclasses.fields(cls):
+                name = f"{section}_{f.name}"
+                kind = "str" if f.name == "kind" else cls._NON_FLOAT.get(f.name, "float")
+                fields.setdefault(name, pa.field(name, arrow.get(kind, pa.string()),
+                                                 metadata={"parameter": f"{section}.{f.name}"}))
+    return list(fields.values())
+
+
+def parameter_values(params: dict) -> dict[str, object]:
+    """``RunParams.to_dict()`` flattened to the columns of ``parameter_fields`` (None where
+    the run has no such parameter or gives a rule instead of a number)."""
+    flat = {f"{section}_{key}": value for section, values in params.items()
+            for key, value in values.items()}
+
+    def value(f: pa.Field):
+        v = flat.get(f.name)
+        if pa.types.is_floating(f.type) and isinstance(v, str):
+            return None
+        if pa.types.is_string(f.type) and v is not None and not isinstance(v, str):
+            return json.dumps(v)
+        return v
+
+    return {f.name: value(f) for f in parameter_fields()}
+
+
 def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> dict:
     """The JSON stored with a run; ``point`` says where it sits in a sweep."""
     from .. import __version__
@@ -54,6 +96,7 @@ def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> di
         "scallop_version": __version__,
         "scallop_code": simulation_digest(),  # the code that computes and writes a run
         "status": traj.status,
+        "failure": traj.failure,
         "params": traj.params.to_dict(),
         "metrics": metrics,
     }
@@ -64,13 +107,21 @@ def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> di
 
 def trajectory_table(traj: Trajectory, metrics: dict, point: dict | None = None) -> pa.Table:
     # The two-link columns first, in their usual order, then those of longer chains and the
-    # link poses.
+    # link poses, then the parameters as constant columns.
     names = [n for n in UNITS if n in traj.columns]
     names += [n for n in traj.columns if n not in UNITS]
     fields = [pa.field(name, pa.float64(), metadata={"unit": unit_of(name)}) for name in names]
+    rows = traj.columns["time_s"].size
+    columns = {name: traj.columns[name] for name in names}
+    constants = parameter_values(traj.params.to_dict())
+    if point is not None:
+        fields.append(pa.field("scenario", pa.string()))
+        constants["scenario"] = point["scenario"]
+    fields += parameter_fields()
+    columns.update({name: [value] * rows for name, value in constants.items()})
     record = json.dumps(run_record(traj, metrics, point))
     schema = pa.schema(fields, metadata={METADATA_KEY: record})
-    return pa.Table.from_pydict({name: traj.columns[name] for name in names}, schema=schema)
+    return pa.Table.from_pydict(columns, schema=schema)
 
 
 def write_trajectory(path: str | os.PathLike, traj: Trajectory, metrics: dict,
@@ -81,9 +132,44 @@ def write_trajectory(path: str | os.PathLike, traj: Trajectory, metrics: dict,
         pq.write_table(table, tmp, compression="zstd")
 
 
+class SavedRun(NamedTuple):
+    """A trajectory read back: its columns and parameters (what a recording is made of)."""
+
+    columns: dict
+    params: object  #: RunParams
+    record: dict
+
+
+def read_saved(path: str | os.PathLike) -> SavedRun:
+    """The saved rows (numpy arrays, units in the names), parameters and record of a file."""
+    from ..params import RunParams
+
+    table = pq.read_table(path, columns=list(UNITS))
+    record = read_record(path)
+    columns = {name: table.column(name).to_numpy() for name in UNITS}
+    return SavedRun(columns, RunParams.from_dict(record["params"]), record)
+
+
+def damage(path: str | os.PathLike) -> str | None:
+    """Why the file at ``path`` is not a readable scallop trajectory, or None if it is.
+
+    Cheap: reads the Parquet footer and the record only (a file cut short has no footer)."""
+    try:
+        rows = pq.read_metadata(path).num_rows
+        record = read_record(path)
+    except (OSError, ValueError, pa.ArrowException) as err:  # ArrowInvalid is a ValueError
+        return f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
+    if not rows or "status" not in record:
+        return "no rows or no run status"
+    return None
+
+
 def read_record(path: str | os.PathLike) -> dict:
     """The JSON record (params, metrics, status, version) of a trajectory file."""
-    metadata = pq.read_schema(path).metadata or {}
+    try:
+        metadata = pq.read_schema(path).metadata or {}
+    except pa.ArrowInvalid as err:  # Arrow's message does not name the file
+        raise ValueError(f"{path} is not a readable Parquet file: {err}") from None
     if METADATA_KEY not in metadata:
         raise ValueError(f"{path} is not a scallop trajectory "
                          f"(no '{METADATA_KEY.decode()}' metadata)")

@@ -171,7 +171,7 @@ def collision_margin(t, y, args, **kwargs):
     links that are not neighbours touch (their distance exceeds their mean thickness); its
     zero is the collision. Joints in rad^2, contacts in units of link 1's length (y is scaled,
     angles integrated in radians)."""
-    model, _, scale = args
+    model, scale = args[0], args[2]  # (model, drive, scale, ...): any extra args ignored
     chain = model.chain
     n = chain.n_links + 2
     alpha = y[BODY:n]

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..analysis.metrics import run_metrics
+from ..analysis.sensitivity import swept_sensitivities
 from ..io.trajectory import write_trajectory
 from ..model.simulation import Layout, simulate
 from ..params import RunParams
@@ -28,7 +29,7 @@ class RunJob:
     recording_path: Path | None  #: None: no Rerun recording
     application_id: str  #: shared by the recordings of a sweep
     recording_id: str
-    point: dict | None = None  #: stored with the trajectory (sweep, scenario, partition)
+    point: dict | None = None  #: stored with the trajectory (sweep, point id, scenario)
 
 
 def shared_layouts(runs: Sequence[RunParams]) -> list[Layout]:
@@ -50,12 +51,16 @@ def _write(job: RunJob, traj, metrics: dict) -> None:
                         recording_id=job.recording_id)
 
 
-def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print) -> list[dict]:
-    """Simulate each job and write its files; returns the metrics, in order.
+def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print,
+             slopes: bool = True) -> list[dict]:
+    """Simulate each job and write its files; returns the metrics, in order. With ``slopes``,
+    each run's metrics also hold d(settled speed)/d(each key its point varies), by a
+    differentiated solve (about three runs' cost, and its compilation once per process).
 
     Files are written by one background thread while the next point integrates (JAX, Arrow
     and Rerun release the GIL), which hides most of the ~25 ms of writing per point. A run
-    that collides is a result like any other; a solver or writing failure raises."""
+    that collides or that the solver cannot finish (status ``failed``, its reason in the
+    file's metadata) is a result like any other; a writing failure raises."""
     results = []
     with ThreadPoolExecutor(max_workers=1) as writer:
         pending = []
@@ -63,9 +68,13 @@ def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print) -> list
             start = time.perf_counter()
             traj = simulate(job.params, layout=layout)
             metrics = run_metrics(traj)
+            if slopes:  # for the sweep table's d(settled speed)/d(varied key) columns
+                metrics.update(swept_sensitivities(
+                    job.params, (job.point or {}).get("varied", ()), traj))
             pending.append(writer.submit(_write, job, traj, metrics))
             log(f"{job.recording_id}: {metrics['status']}, displacement "
-                f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s")
+                f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s"
+                + (f"; {traj.failure}" if traj.failure else ""))
             results.append(metrics)
         for future in pending:
             future.result()  # re-raises a failed write
