@@ -8,9 +8,11 @@ from workflow_runs import ROOT, load_config, snakemake
 
 from scallop.params import (
     Fluid,
+    FourierGait,
     Geometry,
     Initial,
     ParameterError,
+    PolygonGait,
     PrescribedDrive,
     Solver,
     TorqueDrive,
@@ -22,7 +24,7 @@ from scallop.scenarios import SCENARIOS
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
 CONFIG = yaml.safe_load((ROOT / "config/config.yaml").read_text())
 SECTIONS = {"geometry": [Geometry], "fluid": [Fluid], "initial": [Initial], "solver": [Solver],
-            "drive": [TorqueDrive, PrescribedDrive]}
+            "drive": [TorqueDrive, PrescribedDrive, PolygonGait, FourierGait]}
 
 
 def test_schema_documents_every_parameter_with_the_package_default():

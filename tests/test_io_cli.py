@@ -17,13 +17,14 @@ from scallop.io.atomic import atomic_path
 from scallop.io.recording import (
     ENTITIES,
     HINGE,
+    LINKS,
     SCENE,
     SERIES,
     recording_ids,
     sample_counts,
     write_recording,
 )
-from scallop.io.trajectory import UNITS, parameter_fields, read_record, write_trajectory
+from scallop.io.trajectory import UNITS, parameter_fields, read_record, unit_of, write_trajectory
 
 
 def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
@@ -32,10 +33,14 @@ def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
     write_trajectory(path, asymmetric_run, metrics)
     table = pq.read_table(path)
     parameters = [f.name for f in parameter_fields()]
-    assert table.column_names == list(UNITS) + parameters
+    # The two-link columns in their order, then the link poses, then the parameters.
+    poses = [n for n in asymmetric_run.columns if n not in UNITS]
+    assert poses and all(n.startswith("link_") for n in poses)
+    assert table.column_names == list(UNITS) + poses + parameters
     assert table.num_rows == 2001  # 20 Hz over 100 s, both ends included
-    for name in UNITS:
-        assert table.schema.field(name).metadata[b"unit"].decode() == UNITS[name]
+    for name in (*UNITS, *poses):
+        assert table.schema.field(name).metadata[b"unit"].decode() == unit_of(name)
+    assert unit_of("link_1_x_m") == "m" and unit_of("alphadot_2_rad_per_s") == "rad/s"
     # every parameter is a constant column, typed; a closing rule is null
     params = asymmetric_run.params
     assert set(table.column("fluid_n").to_pylist()) == {params.fluid.n}
@@ -149,6 +154,21 @@ def test_cli_simulate_prints_summary(tmp_path):
     assert line.startswith("asymmetric: displacement ") and line.endswith("status ok")
     assert "um/s" in line
     assert read_record(out)["params"]["solver"]["t_end_s"] == 8.0
+
+
+def test_cli_simulates_purcells_swimmer_with_every_link(tmp_path):
+    out, rrd = tmp_path / "p.parquet", tmp_path / "p.rrd"
+    proc = scallop("simulate", "--scenario", "purcell_square", "--set", "solver.t_end_s=2",
+                   "--out", str(out), "--rrd", str(rrd))
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("purcell_square: displacement ")
+    assert proc.stdout.strip().endswith("status ok")
+    table = pq.read_table(out)
+    for name in ("alpha_1_rad", "alpha_2_rad", "torque_2_N_m", "link_3_x_m", "link_3_angle_rad"):
+        assert name in table.column_names
+    counts = sample_counts(rrd)
+    assert {f"/{LINKS}", "/plots/angle_rad/alpha_2", "/plots/torque_nN_um/joint_2"} <= set(counts)
+    assert read_record(out)["params"]["geometry"]["links"] == 3
 
 
 @pytest.mark.parametrize("args, needle", [

@@ -51,7 +51,7 @@ def transient_cycles(count: int, skip: int) -> int:
 
 
 def run_metrics(traj: Trajectory) -> dict[str, float | int | str | None]:
-    """Every scalar a run reports, with its unit in its name.
+    """Every scalar a run reports, with its unit in its name (alpha_*: joint 1).
 
     All of them come from the metric grid (``Trajectory.samples``: a fixed number of
     instants per period and the final instant) and the cycle starts, never from the output
@@ -70,7 +70,9 @@ def run_metrics(traj: Trajectory) -> dict[str, float | int | str | None]:
     work, dissipated = float(c["work_in_J"][-1]), float(c["dissipated_J"][-1])
     kinetic_change = float(c["kinetic_energy_J"][-1] - c["kinetic_energy_J"][0])
     scale = max(abs(work), abs(dissipated), np.finfo(float).tiny)
-    alpha_min, alpha_max = hermite_extremes(c["time_s"], c["alpha_rad"], c["alphadot_rad_per_s"])
+    joint = "alpha_rad" if "alpha_rad" in c else "alpha_1_rad"
+    rate = "alphadot_rad_per_s" if "alpha_rad" in c else "alphadot_1_rad_per_s"
+    alpha_min, alpha_max = hermite_extremes(c["time_s"], c[joint], c[rate])
     theta_min, theta_max = hermite_extremes(c["time_s"], c["theta_rad"], c["thetadot_rad_per_s"])
     return {
         "status": traj.status,

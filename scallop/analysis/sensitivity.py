@@ -36,11 +36,12 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..model import jaxconfig  # noqa: F401  (float64)
-from ..model.drive import Gait, SquareWave
-from ..model.fluid import Medium, Quadrature
-from ..model.geometry import Links
+from ..model.chain import Chain
+from ..model.drive import SquareWave
+from ..model.fluid import Medium, Quadrature, resistance
+from ..model.gaits import Polygon
 from ..model.integrate import solver_setup
-from ..model.motion import DISSIPATED, WORK, Model, state_scale, vector_field
+from ..model.motion import DISSIPATED, PROGRAM_KINDS, WORK, Model, Spec, state_scale, vector_field
 from ..model.simulation import SimulationError, Trajectory, initial_state, resolve_tau_close
 from ..params import RunParams, TorqueDrive
 
@@ -119,7 +120,8 @@ def rescaled_field(kind: str):
     instants are given in s (half-integers), so its torque is read at s; an imposed gait is
     read at t(s). floor(2 s) counts the switches passed exactly as the torque's own rule
     does, including at the instants just before and after a switch the controller steps to."""
-    field = vector_field(kind)
+    # The Carreau law whatever n: derivatives in n must see it even at n = 1 (two links).
+    field = vector_field(Spec(PROGRAM_KINDS[kind], "carreau", "inertial"))
 
     def rescaled(s, ys, args):
         model, drive, scale, period, d = args
@@ -151,14 +153,17 @@ def _assemble(kind: str, nodes: int, full, switches):
     FLUID_KEYS + DRIVE_KEYS[kind] + GEOMETRY_KEYS."""
     mu0, n, lam, mu_inf, period, d, a, b = (full[i] for i in range(8))
     length_1, length_2, thick_1, thick_2, mass_1, mass_2, k = (full[i] for i in range(8, 15))
-    links = Links(jnp.stack([length_1, length_2]), jnp.stack([thick_1, thick_2]),
-                  jnp.stack([mass_1, mass_2]), k)
-    quad = Quadrature.gauss_legendre(nodes)
-    model = Model(links, Medium(mu0, n, lam, mu_inf), quad)
+    length = jnp.stack([length_1, length_2])
+    chain = Chain.build(length, jnp.stack([thick_1, thick_2]), jnp.stack([mass_1, mass_2]),
+                        length * k)  # square plates: width = length
+    medium = Medium(mu0, n, lam, mu_inf, jnp.asarray(2.0))
+    model = Model(chain, medium, resistance(medium, chain), Quadrature.gauss_legendre(nodes))
     if kind == "torque":
-        drive = SquareWave(switches, a, b)
+        drive = SquareWave(switches[None, :], jnp.zeros(1, dtype=int), a[None], b[None])
     else:
-        drive = Gait(period, d, a, b)
+        # The two-link gait: up from alpha_min (a) to alpha_max (b) over d T, back over the rest.
+        drive = Polygon(period, jnp.stack([a, b])[:, None], jnp.stack([d, jnp.ones_like(d)]),
+                        jnp.asarray(1.0))
     return model, drive, period, d
 
 
@@ -169,7 +174,7 @@ def _cycle_states(key: GradKey, full, y0, save_s, n_cycles, rtol, atol):
     switches = 0.5 * jnp.arange(1, key.n_jump + 1, dtype=float)
     model, drive, period, d = _assemble(key.kind, key.nodes, full, switches)
     if key.kind == "prescribed":
-        y0 = y0.at[3].set(drive.alpha_min_rad)
+        y0 = y0.at[3].set(drive.vertices_rad[0, 0])
     scale = state_scale(model)
     solver, controller, event = solver_setup(key.method, rtol, atol, switches)
     sol = diffrax.diffeqsolve(
@@ -287,7 +292,9 @@ def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
     ``tau_close_N_m`` is the closing torque the run uses if already known (e.g. from its
     simulation, with ``closing_rule``; for a balanced run it must be the balanced root);
     otherwise it is resolved as ``simulate`` does. Raises SimulationError if the links
-    collide or the solver fails."""
+    collide or the solver fails. Two square plates in the Carreau fluid, inertial, as in the
+    paper: other chains, laws and the overdamped limit are refused (SimulationError)."""
+    _require_two_link_carreau(params)
     drive = params.drive
     keys = tuple(parameter_keys(params) if wrt is None else wrt)
     allowed = parameter_keys(params)
@@ -331,6 +338,19 @@ def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
         derivatives={m: {k: float(jac[i, j]) for j, k in enumerate(keys)}
                      for i, m in enumerate(METRICS + STROKE)},
     )
+
+
+def _require_two_link_carreau(params: RunParams) -> None:
+    g, f = params.geometry, params.fluid
+    if (g.links != 2 or g.shape != "plate" or any(
+            getattr(g, name) is not None for name in ("length_m", "width_m", "thickness_m",
+                                                     "mass_kg"))
+            or f.law != "carreau" or f.given_drag is not None
+            or params.solver.dynamics != "inertial"
+            or params.drive.kind not in ("torque", "prescribed")):
+        raise SimulationError("sensitivities are for the paper's two square plates in the "
+                              "Carreau fluid with inertia (numbered geometry keys, slenderness "
+                              "drag, a torque or the two-link prescribed drive)")
 
 
 def _check(result) -> None:

@@ -121,19 +121,43 @@ def blueprint(eye: Eye) -> rrb.Blueprint:
 
 
 def _link_strips_um(traj: Trajectory) -> np.ndarray:
-    """(N, 2, 2, 2): per row, per link, the hinge and the tip [um].
+    """(rows, N, 2, 2): per row, per link, its base point and its tip [um].
 
-    NumPy, not the model's JAX kinematics: an eager JAX call would recompile for every new
-    row count (every collided run), about 0.5 s each. Same convention as
-    ``geometry.link_angles``: link 1 at theta + alpha/2, link 2 at theta - alpha/2."""
+    From the trajectory's link pose columns (base point link_i_x_m, link_i_y_m and direction
+    link_i_angle_rad, docs/chain.md), so no JAX call: an eager one would recompile for every
+    new row count (every collided run), about 0.5 s each. Two links: both base points are
+    the hinge, link 1 at theta + alpha/2, link 2 at theta - alpha/2."""
     c, g = traj.columns, traj.params.geometry
-    hinge = np.column_stack([c["x_m"], c["y_m"]])
     strips = []
-    for side, length in ((1.0, g.length_1_m), (-1.0, g.length_2_m)):
-        phi = c["theta_rad"] + side * c["alpha_rad"] / 2
-        tip = hinge + length * np.column_stack([np.cos(phi), np.sin(phi)])
-        strips.append(np.stack([hinge, tip], axis=1))
+    for i, length in enumerate(g.per_link("length"), start=1):
+        base = np.column_stack([c[f"link_{i}_x_m"], c[f"link_{i}_y_m"]])
+        phi = c[f"link_{i}_angle_rad"]
+        tip = base + length * np.column_stack([np.cos(phi), np.sin(phi)])
+        strips.append(np.stack([base, tip], axis=1))
     return np.stack(strips, axis=1) * UM_PER_M
+
+
+def _series(columns: dict) -> dict[str, Series]:
+    """Time-series entity -> what it plots: SERIES for two links; for longer chains every
+    joint's angle and torque instead of alpha and the one torque."""
+    if "alpha_rad" in columns:
+        return SERIES
+    out = {k: v for k, v in SERIES.items() if v.column in columns}
+    joints = sorted((name for name in columns if name.startswith("alpha_")
+                     and name.endswith("_rad") and "dot" not in name),
+                    key=lambda name: int(name.split("_")[1]))
+    for name in joints:
+        j = name.split("_")[1]
+        out[f"plots/angle_rad/alpha_{j}"] = Series(name, 1.0, f"alpha_{j} [rad]")
+        out[f"plots/torque_nN_um/joint_{j}"] = Series(f"torque_{j}_N_m", NN_UM_PER_N_M,
+                                                      f"joint {j} torque [nN um]")
+    return out
+
+
+def _colours(count: int) -> list[list[int]]:
+    """Link 1 red, the last link blue, the ones between graded."""
+    return [[int(230 + (50 - 230) * u), int(80 + (120 - 80) * u), int(50 + (230 - 50) * u)]
+            for u in np.linspace(0.0, 1.0, count)]
 
 
 def _in_plane(points_um: np.ndarray) -> np.ndarray:
@@ -155,12 +179,13 @@ def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None
         rec.log(entity, archetype, static=True, strict=True)
 
     style(SCENE, SCENE_AXES)
-    style(LINKS, rr.LineStrips3D.from_fields(colors=[[230, 80, 50], [50, 120, 230]],
-                                             labels=["link 1", "link 2"],
+    links = strips.shape[1]
+    style(LINKS, rr.LineStrips3D.from_fields(colors=_colours(links),
+                                             labels=[f"link {i}" for i in range(1, links + 1)],
                                              radii=rr.Radius.ui_points(2.0)))
-    send(LINKS, rr.LineStrips3D.columns(strips=_in_plane(strips.reshape(2 * n, 2, 2)))
-         .partition(np.full(n, 2)))
-    hinge = _in_plane(strips[:, 0, 0, :])
+    send(LINKS, rr.LineStrips3D.columns(strips=_in_plane(strips.reshape(links * n, 2, 2)))
+         .partition(np.full(n, links)))
+    hinge = _in_plane(np.column_stack([c["x_m"], c["y_m"]]) * UM_PER_M)  # the base joint
     style(HINGE, rr.Points3D.from_fields(colors=[0, 0, 0], radii=rr.Radius.ui_points(4.0)))
     send(HINGE, rr.Points3D.columns(positions=hinge))
     # One segment per row, previous hinge to this one; the blueprint shows (-inf, cursor],
@@ -169,7 +194,7 @@ def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None
     style(TRAIL, rr.LineStrips3D.from_fields(colors=[120, 120, 120],
                                              radii=rr.Radius.ui_points(1.0)))
     send(TRAIL, rr.LineStrips3D.columns(strips=np.stack([previous, hinge], axis=1)))
-    for entity, series in SERIES.items():
+    for entity, series in _series(c).items():
         style(entity, rr.SeriesLines(names=series.name))
         send(entity, rr.Scalars.columns(scalars=c[series.column] * series.factor))
 

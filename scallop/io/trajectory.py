@@ -32,6 +32,21 @@ UNITS = {
 }
 
 
+#: Units of the columns a chain adds, by the end of their names.
+SUFFIX_UNITS = (("_rad_per_s", "rad/s"), ("_m_per_s", "m/s"), ("_N_m", "N m"), ("_rad", "rad"),
+                ("_m", "m"))
+
+
+def unit_of(name: str) -> str:
+    """The unit of a trajectory column, from UNITS or from the end of its name."""
+    if name in UNITS:
+        return UNITS[name]
+    for suffix, unit in SUFFIX_UNITS:
+        if name.endswith(suffix):
+            return unit
+    raise KeyError(f"no unit known for column {name!r}")
+
+
 def parameter_fields() -> list[pa.Field]:
     """One typed column per parameter of every section (all drive kinds), in section order:
     floats as float64, integers as int64, names (``drive.kind``, ``solver.method``) as strings;
@@ -40,7 +55,9 @@ def parameter_fields() -> list[pa.Field]:
 
     from ..params import DRIVES, RunParams
 
-    arrow = {"float": pa.float64(), "int": pa.int64(), "closing": pa.float64()}
+    # A chain's per-link and per-joint values (one number or a list) are stored as JSON text.
+    arrow = {"float": pa.float64(), "int": pa.int64(), "closing": pa.float64(),
+             "optional": pa.float64()}
     fields: dict[str, pa.Field] = {}
     for section in RunParams.SECTIONS:
         classes = DRIVES.values() if section == "drive" else [type(getattr(RunParams(), section))]
@@ -58,8 +75,16 @@ def parameter_values(params: dict) -> dict[str, object]:
     the run has no such parameter or gives a rule instead of a number)."""
     flat = {f"{section}_{key}": value for section, values in params.items()
             for key, value in values.items()}
-    return {f.name: None if pa.types.is_floating(f.type) and isinstance(flat.get(f.name), str)
-            else flat.get(f.name) for f in parameter_fields()}
+
+    def value(f: pa.Field):
+        v = flat.get(f.name)
+        if pa.types.is_floating(f.type) and isinstance(v, str):
+            return None
+        if pa.types.is_string(f.type) and v is not None and not isinstance(v, str):
+            return json.dumps(v)
+        return v
+
+    return {f.name: value(f) for f in parameter_fields()}
 
 
 def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> dict:
@@ -81,9 +106,13 @@ def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> di
 
 
 def trajectory_table(traj: Trajectory, metrics: dict, point: dict | None = None) -> pa.Table:
-    fields = [pa.field(name, pa.float64(), metadata={"unit": UNITS[name]}) for name in UNITS]
+    # The two-link columns first, in their usual order, then those of longer chains and the
+    # link poses, then the parameters as constant columns.
+    names = [n for n in UNITS if n in traj.columns]
+    names += [n for n in traj.columns if n not in UNITS]
+    fields = [pa.field(name, pa.float64(), metadata={"unit": unit_of(name)}) for name in names]
     rows = traj.columns["time_s"].size
-    columns = {name: traj.columns[name] for name in UNITS}
+    columns = {name: traj.columns[name] for name in names}
     constants = parameter_values(traj.params.to_dict())
     if point is not None:
         fields.append(pa.field("scenario", pa.string()))
