@@ -26,7 +26,8 @@ sweep: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check scallop tests workflow/scripts benchmarks
 
-test: lint
+# The README's test command: ruff, the documentation built strictly, then the whole suite.
+test: lint docs
 	$(BIN)/python -m pytest
 
 test-fast: lint
