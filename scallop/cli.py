@@ -146,8 +146,10 @@ def _parser() -> argparse.ArgumentParser:
     acc.add_argument("--depth", type=int, default=4, metavar="K",
                      help="longest bracket of the Hall basis, 1 to 6; default: 4")
     acc.add_argument("--state", metavar="X,Y,THETA,ALPHA,XDOT,YDOT,THETADOT,ALPHADOT",
-                     help="one state in SI units [m, rad, m/s, rad/s]; default: the default "
-                     "cases (four rest openings and a moving state of the asymmetric run)")
+                     help="one state in SI units [m, rad, m/s, rad/s]: 2 (N + 2) numbers for "
+                     "the chain of geometry.links = N (x, y, theta, the N - 1 joint angles, "
+                     "then their rates; 8 for two links); default: the default cases (four "
+                     "rest openings and a moving state of the asymmetric run)")
     acc.add_argument("--fluid", default="both", choices=("carreau", "newtonian", "both"),
                      help="carreau: the base (paper's) fluid; newtonian: the same with n = 1; "
                      "default: both")
@@ -238,23 +240,40 @@ def _simulate(args) -> int:
     return 0
 
 
-def _parse_state(text: str) -> tuple[float, ...]:
+def state_fields(links: int) -> tuple[tuple[str, str, float | None], ...]:
+    """(name, unit, bound) of each of the 2 (N + 2) numbers of an accessibility --state for a
+    chain of ``links``: x, y, theta, the joint angles, then their rates. Two links keep the
+    names alpha and alphadot; more number the joints alpha_1, alpha_2, ..."""
+    suffixes = [""] if links == 2 else [f"_{j}" for j in range(1, links)]
+    x, y, theta, alpha, xdot, ydot, thetadot, alphadot = zip(STATE_NAMES, STATE_UNITS,
+                                                             STATE_LIMITS)
+    return (x, y, theta, *((f"alpha{k}", *alpha[1:]) for k in suffixes), xdot, ydot, thetadot,
+            *((f"alphadot{k}", *alphadot[1:]) for k in suffixes))
+
+
+def _parse_state(text: str, links: int = 2) -> tuple[float, ...]:
+    """The 2 (N + 2) numbers of --state for a chain of ``links``, each checked."""
+    fields = state_fields(links)
+    count = len(fields)
     parts = [p.strip() for p in text.split(",")]
     try:
         values = tuple(float(p) for p in parts)
     except ValueError:
-        raise ParameterError("--state", text, "must be 8 comma-separated numbers") from None
-    if len(values) != 8:
-        raise ParameterError("--state", text, f"needs 8 comma-separated numbers, got {len(values)}"
-                             " (x, y, theta, alpha, xdot, ydot, thetadot, alphadot; SI)")
-    for name, unit, limit, value in zip(STATE_NAMES, STATE_UNITS, STATE_LIMITS, values):
+        raise ParameterError("--state", text, f"must be {count} comma-separated numbers "
+                             f"for {links} links") from None
+    if len(values) != count:
+        raise ParameterError("--state", text, f"needs {count} comma-separated numbers for "
+                             f"{links} links, got {len(values)} "
+                             f"({', '.join(name for name, _, _ in fields)}; SI)")
+    for (name, unit, limit), value in zip(fields, values):
         if not math.isfinite(value):
             raise ParameterError("--state", text, f"{name} = {value} must be finite")
         if limit is not None and abs(value) > limit:
             raise ParameterError("--state", text, f"{name} = {value:g} {unit} lies outside "
                                  f"[-{limit:g}, {limit:g}] {unit}")
-    if not 0 < values[3] < 2 * math.pi:
-        raise ParameterError("--state", text, "alpha (4th value) must lie in (0, 2 pi)")
+    for (name, _, _), value in zip(fields[3:links + 2], values[3:links + 2]):
+        if not 0 < value < 2 * math.pi:
+            raise ParameterError("--state", text, f"{name} = {value:g} rad must lie in (0, 2 pi)")
     return values
 
 
@@ -281,7 +300,12 @@ def _progress_bar(description: str, unit: str):
 def _accessibility(args) -> int:
     from .analysis.accessibility import FLUIDS, MAX_DEPTH, RTOL, Case, default_cases
 
-    base = RunParams().with_overrides(_accessibility_overrides(args))
+    overrides = _accessibility_overrides(args)
+    if args.state is not None and int(overrides.get("geometry.links", 2)) > 2:
+        # The fields at a given state do not read the drive; the default closing rule
+        # ('balanced') is defined for two links only, so a longer chain takes 'zero_mean'.
+        overrides = {"drive.tau_close_N_m": "zero_mean", **overrides}
+    base = RunParams().with_overrides(overrides)
     if not 1 <= args.depth <= MAX_DEPTH:
         raise ParameterError("--depth", args.depth, f"must lie in [1, {MAX_DEPTH}]")
     rtol = RTOL if args.rtol is None else args.rtol
@@ -290,7 +314,7 @@ def _accessibility(args) -> int:
     fluids = tuple(FLUIDS) if args.fluid == "both" else (args.fluid,)
     cases = None
     if args.state is not None:
-        state = _parse_state(args.state)
+        state = _parse_state(args.state, base.geometry.links)
         cases = [Case("given", fluid, state, base.with_overrides(FLUIDS[fluid]))
                  for fluid in fluids]
     from .analysis.accessibility import accessibility_table, format_table

@@ -331,6 +331,32 @@ def test_cli_accessibility_bad_state(capsys, state, needle):
     assert_one_line(capsys, "--state", needle)
 
 
+THREE_LINKS = ["--set", "geometry.links=3", "--set", "geometry.length_m=0.8e-3",
+               "--set", "geometry.thickness_m=0.1e-3", "--set", "geometry.mass_kg=61.76e-9"]
+
+
+def test_cli_accessibility_three_link_state(capsys):
+    # 2 (N + 2) = 10 numbers; at rest with one torque per joint the inputs alone give two
+    # directions, and the state dimension printed is the chain's.
+    state = "0,0,0.3,2.4,3.9,0,0,0,0,0"
+    assert main(["accessibility", *THREE_LINKS, "--depth", "1", "--fluid", "newtonian",
+                 "--state", state]) == 0
+    out = capsys.readouterr().out
+    assert "state z = (0, 0, 0.3, 2.4, 3.9, 0, 0, 0, 0, 0)" in out
+    assert "hall-1 (3 brackets" in out and "of 10:" in out
+
+
+@pytest.mark.parametrize("state", ["0,0,0.3,2.4,0,0,0,0", "0,0,0.3,2.4,3.9,0,0,0,0,0,0"])
+def test_cli_accessibility_three_link_state_of_wrong_count(capsys, state):
+    assert main(["accessibility", *THREE_LINKS, "--state", state]) == 2
+    assert_one_line(capsys, "--state", "needs 10 comma-separated numbers for 3 links")
+
+
+def test_cli_accessibility_three_link_joint_angle_out_of_range(capsys):
+    assert main(["accessibility", *THREE_LINKS, "--state", "0,0,0.3,2.4,7,0,0,0,0,0"]) == 2
+    assert_one_line(capsys, "--state", "alpha_2 = 7 rad must lie in (0, 2 pi)")
+
+
 @pytest.mark.parametrize("args, needle", [
     (["--set", "drive.kind=prescribed"], "drive.kind"),
     (["--set", "solver.output_rate_Hz=5"], "solver.output_rate_Hz"),

@@ -364,11 +364,13 @@ def default_cases(base: RunParams | None = None,
             for name, state in states.items() for fluid in fluids]
 
 
-def bracket_sets(depth: int) -> dict[str, tuple[Word, ...]]:
-    """'paper' (the paper's eight) and 'hall-<depth>' (the Philip Hall basis to ``depth``)."""
+def bracket_sets(depth: int, n_fields: int = 3) -> dict[str, tuple[Word, ...]]:
+    """'paper' (the paper's eight) and 'hall-<depth>' (the Philip Hall basis to ``depth``) of
+    ``n_fields`` fields f0, f1, ...: three for two links (a torque on each), N for a chain of
+    N > 2 links (one torque per joint). The paper's words name f0, f1 and f2 only."""
     if isinstance(depth, bool) or not isinstance(depth, int) or not 1 <= depth <= MAX_DEPTH:
         raise ParameterError("depth", depth, f"must be an integer in [1, {MAX_DEPTH}]")
-    return {"paper": PAPER_SET, f"hall-{depth}": tuple(hall_basis(3, depth))}
+    return {"paper": PAPER_SET, f"hall-{depth}": tuple(hall_basis(n_fields, depth))}
 
 
 def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
@@ -386,11 +388,11 @@ def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
     differentiates the fields to the depth's order, seconds each at depth 5 or 6."""
     import pandas as pd
 
-    sets = bracket_sets(depth)
     cases = default_cases() if cases is None else list(cases)
-    words = list(dict.fromkeys(w for ws in sets.values() for w in ws))
     rows = []
     for case in progress(cases):
+        sets = bracket_sets(depth, input_forces(case.params).shape[0] + 1)
+        words = list(dict.fromkeys(w for ws in sets.values() for w in ws))
         matrix = bracket_vectors(case.params, words, case.state, dimensionless=dimensionless)
         column = {w: j for j, w in enumerate(words)}
         for set_name, set_words in sets.items():
@@ -428,8 +430,19 @@ def _rank(vectors: np.ndarray, rtol: float) -> int:
 _COMPONENTS = ("X", "Y", "theta", "alpha", "Xdot", "Ydot", "thetadot", "alphadot")
 
 
+def _components(links: int, dimensionless: bool) -> tuple[str, ...]:
+    """Labels of the state's components: Z (dimensionless) or the SI names of z."""
+    if not dimensionless:
+        return state_names(links)
+    if links == 2:
+        return _COMPONENTS
+    joints = [f"alpha_{j}" for j in range(1, links)]
+    return ("X", "Y", "theta", *joints, "Xdot", "Ydot", "thetadot",
+            *(f"{name}dot" for name in joints))
+
+
 def _covector(c: Sequence[float], dimensionless: bool) -> str:
-    labels = _COMPONENTS if dimensionless else STATE_NAMES
+    labels = _components(len(c) // 2 - 2, dimensionless)
     terms = [f"{v:+.3f} d{label}" for v, label in zip(c, labels) if abs(v) >= 5e-4]
     return " ".join(terms)
 
@@ -438,7 +451,7 @@ def format_table(table) -> str:
     """The rows of ``accessibility_table`` as readable text, one block per row."""
     lines = []
     for row in table.itertuples(index=False):
-        state = ", ".join(f"{getattr(row, n):.4g}" for n in STATE_NAMES)
+        state = ", ".join(f"{getattr(row, n):.4g}" for n in state_names(row.dimension // 2 - 2))
         verdict = "spans" if row.spans else "does NOT span"
         units = "dimensionless" if row.dimensionless else "SI (not rescaled)"
         gap = "none dropped" if math.isinf(row.gap) else f"{row.gap:.3g}"
