@@ -1,4 +1,5 @@
-"""Figures: the paper's panels for one run, and displacement against swept parameters.
+"""Figures: the paper's panels for one run, a chain's gait as a loop in shape space, and
+displacement against swept parameters.
 
 Built on ``matplotlib.figure.Figure`` directly, never pyplot: no backend is selected, no
 figure is registered with a GUI, so importing this module changes nothing in the process
@@ -7,7 +8,9 @@ figure is registered with a GUI, so importing this module changes nothing in the
 
 from __future__ import annotations
 
+import json
 import os
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -37,6 +40,78 @@ def scenario_figure(trajectory: pd.DataFrame, title: str, path: str | os.PathLik
     fig.suptitle(title)
     fig.tight_layout()
     _save(fig, path)
+
+
+class CycleDisplacement(NamedTuple):
+    """Net displacement per gait cycle of a run."""
+
+    per_cycle_m: float  #: |r(k T) - r(0)| / k of the base joint over the k whole cycles [m]
+    body_lengths: float  #: the same in total body lengths (sum of the link lengths)
+    cycles: int  #: k, the whole cycles in the run
+    end_index: int  #: the row at t = k T
+    period_end_index: int  #: the row at t = T
+
+
+def total_length_m(trajectory: pd.DataFrame) -> float:
+    """Sum of the link lengths [m], from the run's parameter columns (``geometry_length_m``:
+    one number for every link or a JSON list; two links may give the numbered keys)."""
+    row = trajectory.iloc[0]
+    links = int(row["geometry_links"])
+    listed = row.get("geometry_length_m")
+    if isinstance(listed, str) or (listed is not None and np.isfinite(listed)):
+        value = json.loads(listed) if isinstance(listed, str) else listed
+        return float(np.sum(value) if isinstance(value, list) else links * float(value))
+    return float(row["geometry_length_1_m"] + row["geometry_length_2_m"])
+
+
+def cycle_displacement(trajectory: pd.DataFrame) -> CycleDisplacement:
+    """Net displacement per cycle over the run's whole gait cycles (period ``drive_period_s``).
+    After a whole cycle the shape is back where it started, so the base joint's displacement
+    is the body's (up to the net rotation, zero for the gaits drawn here)."""
+    t = trajectory["time_s"].to_numpy()
+    period = float(trajectory["drive_period_s"].iloc[0])
+    cycles = int(np.floor((t[-1] - t[0]) / period * (1 + 1e-9)))
+    if cycles < 1:
+        raise ValueError(f"the run lasts {t[-1] - t[0]:g} s, less than one period {period:g} s")
+    end = int(np.argmin(np.abs(t - (t[0] + cycles * period))))
+    first = int(np.argmin(np.abs(t - (t[0] + period))))
+    x, y = trajectory["x_m"].to_numpy(), trajectory["y_m"].to_numpy()
+    per_cycle = float(np.hypot(x[end] - x[0], y[end] - y[0])) / cycles
+    return CycleDisplacement(per_cycle, per_cycle / total_length_m(trajectory), cycles, end,
+                             first)
+
+
+def gait_loop_figure(trajectory: pd.DataFrame, title: str,
+                     path: str | os.PathLike | None = None) -> Figure:
+    """A chain's gait as a loop in shape space: joint angle 1 against joint angle 2 over the
+    first cycle (N >= 3; for N > 3 the first two joints), closed, with the net displacement
+    per cycle in total body lengths and in micrometres. Saved as PNG when ``path`` is given."""
+    links = int(trajectory["geometry_links"].iloc[0])
+    if links < 3:
+        raise ValueError(f"a loop in shape space needs two joints (N >= 3 links), got N = {links}")
+    shift = cycle_displacement(trajectory)
+    cycle = trajectory.iloc[:shift.period_end_index]
+    a1, a2 = cycle["alpha_1_rad"].to_numpy(), cycle["alpha_2_rad"].to_numpy()
+    label = (f"net displacement per cycle: {shift.body_lengths:.4g} body lengths "
+             f"({shift.per_cycle_m * 1e6:.4g} um; mean of {shift.cycles} cycles)")
+    fig = Figure(figsize=(6, 6.3))
+    ax = fig.subplots()
+    ax.plot(np.append(a1, a1[0]), np.append(a2, a2[0]), lw=1.2, label=label)
+    ax.plot(a1[:1], a2[:1], "o", color="k", label="t = 0")
+    if len(a1) > 1:  # the direction the loop is run in
+        ax.annotate("", xy=(a1[1], a2[1]), xytext=(a1[0], a2[0]),
+                    arrowprops={"arrowstyle": "->", "color": "k"})
+    ax.set_xlabel("joint angle alpha_1 [rad]")
+    ax.set_ylabel("joint angle alpha_2 [rad]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), fontsize=8, frameon=False)
+    fig.suptitle(f"{title}\n{shift.body_lengths:.4g} body lengths = "
+                 f"{shift.per_cycle_m * 1e6:.4g} um per cycle ({links} links)", fontsize=10)
+    fig.tight_layout()
+    if path is not None:
+        _save(fig, path)
+    return fig
 
 
 SWEEP_PANELS = (("axial_displacement_m", "axial displacement at t_end [um]"),
