@@ -85,8 +85,8 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--set", dest="assignments", action="append", default=[],
                      metavar="KEY=VALUE",
                      help="override one parameter, units in the key, e.g. fluid.n=0.2, "
-                     "drive.period_s=6, drive.tau_close_N_m=zero_mean, solver.t_end_s=20; "
-                     "repeatable")
+                     "drive.period_s=6, drive.tau_close_N_m=zero_mean, solver.t_end_s=20, "
+                     "geometry.length_m=[1e-3,2e-3,1e-3] (a list in brackets); repeatable")
     sim.add_argument("--out", type=Path, required=True, metavar="PATH.parquet",
                      help="trajectory file to write (atomically)")
     sim.add_argument("--rrd", type=Path, metavar="PATH.rrd",

@@ -9,6 +9,7 @@ full dotted name before any computation starts. The defaults are the paper's cas
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -696,8 +697,26 @@ def parse_value(text: str) -> Any:
 
 
 def parse_assignment(text: str) -> tuple[str, Any]:
-    """``'fluid.n=0.2'`` -> ``('fluid.n', 0.2)``."""
+    """``'fluid.n=0.2'`` -> ``('fluid.n', 0.2)``; a value in brackets is a list of numbers
+    (``'geometry.length_m=[1e-3, 2e-3, 1e-3]'``, nested for a matrix), read as JSON."""
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
         raise ParameterError(text, text, "expected key=value, e.g. fluid.n=0.2")
-    return key.strip(), parse_value(value.strip())
+    key, value = key.strip(), value.strip()
+    if not value.startswith("["):
+        return key, parse_value(value)
+    try:
+        listed = json.loads(value)
+    except ValueError:
+        listed = None
+    if not _number_list(listed):
+        raise ParameterError(key, value, "a list must be numbers in brackets, e.g. "
+                             "[1e-3, 2e-3, 1e-3] (a matrix: [[1, 2], [3, 4]])")
+    return key, listed
+
+
+def _number_list(value: Any) -> bool:
+    """A non-empty list of numbers, or of such lists."""
+    if isinstance(value, list):
+        return bool(value) and all(_number_list(v) for v in value)
+    return isinstance(value, (int, float)) and not isinstance(value, bool)

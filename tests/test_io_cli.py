@@ -331,6 +331,30 @@ def test_cli_accessibility_bad_state(capsys, state, needle):
     assert_one_line(capsys, "--state", needle)
 
 
+def test_cli_set_takes_a_list_in_brackets(tmp_path, capsys):
+    out = tmp_path / "p.parquet"
+    assert main(["simulate", "--scenario", "purcell_square", "--set", "solver.t_end_s=1",
+                 "--set", "geometry.length_m=[0.5e-3, 1e-3, 0.5e-3]", "--out", str(out)]) == 0
+    table = pq.read_table(out).to_pandas()
+    # The middle link is the one between the two joints: 1 mm from joint 1 to joint 2.
+    gap = np.hypot(table["link_3_x_m"] - table["link_2_x_m"],
+                   table["link_3_y_m"] - table["link_2_y_m"])
+    np.testing.assert_allclose(gap, 1e-3, rtol=1e-12)
+
+
+@pytest.mark.parametrize("value, needle", [
+    ("[1e-3, 2e-3", "a list must be numbers in brackets"),
+    ("[1e-3, x, 1e-3]", "a list must be numbers in brackets"),
+    ("[1e-3, 2e-3]", "must list 3 values, one per link"),
+])
+def test_cli_set_rejects_a_bad_list_naming_the_key(tmp_path, capsys, value, needle):
+    out = tmp_path / "p.parquet"
+    assert main(["simulate", "--scenario", "purcell_square",
+                 "--set", f"geometry.length_m={value}", "--out", str(out)]) == 2
+    assert_one_line(capsys, "geometry.length_m", needle)
+    assert not out.exists()
+
+
 THREE_LINKS = ["--set", "geometry.links=3", "--set", "geometry.length_m=0.8e-3",
                "--set", "geometry.thickness_m=0.1e-3", "--set", "geometry.mass_kg=61.76e-9"]
 

@@ -37,3 +37,61 @@ def test_a_point_id_changes_with_its_parameters_only():
     assert moved["asymmetric"] != kept["asymmetric"]
     assert {k: v for k, v in moved.items() if k != "asymmetric"} == \
         {k: v for k, v in kept.items() if k != "asymmetric"}
+
+
+def purcell_config(grid, t_end_s=1.0):
+    """A workflow config on the Purcell swimmer's base: its square-gait scenario and one sweep."""
+    from scallop.scenarios import CHAIN_SCENARIOS, PURCELL_BASE
+
+    base = copy.deepcopy(PURCELL_BASE)
+    base["solver"].update({"t_end_s": t_end_s, "rtol": 1e-10, "atol": 1e-12})
+    return {"base": base, "scenarios": {"purcell_square": CHAIN_SCENARIOS["purcell_square"][0]},
+            "sweeps": {"swept": {"scenario": "purcell_square", "grid": grid}}}
+
+
+def net_step(params):
+    """(|displacement| of the base joint in total body lengths, rotation [rad]) over the run."""
+    import numpy as np
+
+    from scallop.model.simulation import simulate
+
+    traj = simulate(params)
+    assert traj.status == "ok"
+    c = traj.columns
+    total = sum(params.geometry.per_link("length"))
+    return (float(np.hypot(c["x_m"][-1] - c["x_m"][0], c["y_m"][-1] - c["y_m"][0])) / total,
+            float(c["theta_rad"][-1] - c["theta_rad"][0]))
+
+
+def test_a_sweep_over_the_purcell_gait_amplitude_matches_the_reference_model():
+    import math
+
+    import numpy as np
+
+    from tests.reference import purcell_gsp as gsp
+
+    amplitudes = [math.pi / 6, math.pi / 4]
+    plan = build_plan(purcell_config({"drive.amplitude_rad": amplitudes}))
+    points = plan.sweeps["swept"]
+    assert [p.params.drive.amplitude_rad for p in points] == amplitudes
+    assert all(p.varied == ("drive.amplitude_rad",) for p in points)
+    for amplitude, p in zip(amplitudes, points):
+        step, turn = net_step(p.params)  # one cycle of three equal links, drag ratio 2
+        reference = gsp.integrate_gait(gsp.square_gait(amplitude), with_cost=False).net_pose
+        np.testing.assert_allclose(step, np.hypot(*reference[:2]), rtol=1e-7)
+        assert abs(turn) < 1e-9
+
+
+def test_a_sweep_over_the_arm_length_ratio_builds_and_swims_scale_free():
+    # Arms of half the middle link, at two sizes: with the drag coefficients given per unit
+    # length, an overdamped Newtonian chain twice as large moves twice as far per cycle, the
+    # same in body lengths; equal links swim differently.
+    lengths = [[0.5e-3, 1e-3, 0.5e-3], [1e-3, 2e-3, 1e-3], [1e-3, 1e-3, 1e-3]]
+    plan = build_plan(purcell_config({"geometry.length_m": lengths}))
+    points = plan.sweeps["swept"]
+    assert [list(p.params.geometry.per_link("length")) for p in points] == lengths
+    assert len({p.path for p in points}) == 3
+    (small, _), (large, _), (equal, _) = (net_step(p.params) for p in points)
+    assert small > 1e-3
+    assert abs(large - small) < 1e-7 * small
+    assert abs(equal - small) > 1e-3 * small
