@@ -13,7 +13,7 @@ import pytest
 
 from scallop.analysis.metrics import run_metrics
 from scallop.model.fluid import link_loads
-from scallop.model.motion import Model
+from scallop.model.motion import Model, state_names
 from scallop.model.simulation import simulate
 from scallop.params import RunParams
 from scallop.scenarios import scenario_params
@@ -186,6 +186,21 @@ def test_torque_driven_overdamped_run_balances_power_without_kinetic_energy():
     assert m["work_in_J"] > 0
     assert np.all(traj.columns["kinetic_energy_J"] == 0)
     assert abs(m["work_in_J"] - m["dissipated_J"]) < 1e-8 * m["work_in_J"]
+    # At recorded instants, the fluid's generalised force recomputed from the saved state
+    # cancels the joint torques and leaves no net force or torque on the body, and the
+    # torques' power tau . alphadot is the fluid's dissipation there.
+    params = traj.params
+    model = Model.from_params(params)
+    c = traj.columns
+    for row in np.linspace(1, len(c["time_s"]) - 1, 5).astype(int):
+        y = np.array([c[name][row] for name in state_names(3)])
+        loads = link_loads(params.fluid.effective_law, model.medium, model.resistance,
+                           model.chain, model.quad, jnp.asarray(y[:5]), jnp.asarray(y[5:]))
+        tau = np.array([c["torque_1_N_m"][row], c["torque_2_N_m"][row]])
+        q_fluid = np.asarray(loads.generalized_N)
+        assert np.max(np.abs(q_fluid[:3])) < 1e-9 * np.max(np.abs(tau))
+        np.testing.assert_allclose(q_fluid[3:], -tau, rtol=1e-9)
+        np.testing.assert_allclose(tau @ y[3 + 5:], float(loads.dissipation_W), rtol=1e-9)
 
 
 def test_torque_driven_inertial_runs_approach_the_overdamped_limit_as_the_masses_vanish():
