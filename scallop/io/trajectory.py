@@ -144,9 +144,13 @@ def read_saved(path: str | os.PathLike) -> SavedRun:
     """The saved rows (numpy arrays, units in the names), parameters and record of a file."""
     from ..params import RunParams
 
-    table = pq.read_table(path, columns=list(UNITS))
+    # Every saved column (the two-link ones, those of longer chains and the link poses), not
+    # the constant parameter columns.
+    constant = {f.name for f in parameter_fields()} | {"scenario"}
+    names = [name for name in pq.read_schema(path).names if name not in constant]
+    table = pq.read_table(path, columns=names)
     record = read_record(path)
-    columns = {name: table.column(name).to_numpy() for name in UNITS}
+    columns = {name: table.column(name).to_numpy() for name in names}
     return SavedRun(columns, RunParams.from_dict(record["params"]), record)
 
 
