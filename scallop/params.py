@@ -101,6 +101,12 @@ def _integer(section: str, name: str, value: Any) -> int:
     return value
 
 
+
+#: Field kind (a section's ``_NON_FLOAT`` value, 'float' by default) -> its coercion.
+_COERCIONS = {"float": _number, "int": _integer, "numbers": _numbers, "rows": _rows,
+              "optional": _optional_number, "str": _text}
+
+
 class _Section:
     """Shared machinery for a parameter section: coercion, checks and dict conversion."""
 
@@ -115,19 +121,9 @@ class _Section:
                 if value != f.default:
                     raise ParameterError(f"{self.SECTION}.kind", value, f"must be {f.default!r}")
                 continue
-            kind = self._NON_FLOAT.get(f.name, "float")
-            if kind == "float":
-                value = _number(self.SECTION, f.name, value)
-            elif kind == "int":
-                value = _integer(self.SECTION, f.name, value)
-            elif kind == "numbers":
-                value = _numbers(self.SECTION, f.name, value)
-            elif kind == "rows":
-                value = _rows(self.SECTION, f.name, value)
-            elif kind == "optional":
-                value = _optional_number(self.SECTION, f.name, value)
-            elif kind == "str":
-                value = _text(self.SECTION, f.name, value)
+            coerce = _COERCIONS.get(self._NON_FLOAT.get(f.name, "float"))
+            if coerce is not None:  # other kinds (e.g. 'closing') are checked by the section
+                value = coerce(self.SECTION, f.name, value)
             object.__setattr__(self, f.name, value)
         self._check()
 
