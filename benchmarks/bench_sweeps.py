@@ -16,12 +16,15 @@ against jax.vmap batches, and a cold `scallop simulate` process with and without
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -31,9 +34,11 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from benchmarks.numpy_model import simulate_numpy  # noqa: E402
+from scallop.pipeline.sweeps import build_plan, recording_file  # noqa: E402
 from scallop.scenarios import SCENARIOS, scenario_params  # noqa: E402
 
 BIN = Path(sys.executable).parent
+CORES = 2
 #: points -> the swept grids, each (first, last, count), around the asymmetric scenario
 GRIDS = {
     64: {"fluid.n": (0.2, 1.0, 8), "fluid.mu0_Pa_s": (0.3, 1.0, 8)},
@@ -42,25 +47,85 @@ GRIDS = {
 }
 
 
-def sweep_config(points: int, chunk_size: int) -> dict:
+def sweep_config(points: int, chunk_size: int, recording_chunk_size: int,
+                 slopes: bool) -> dict:
     grid = {key: [round(float(v), 4) for v in np.linspace(*spec)]
             for key, spec in GRIDS[points].items()}
     return {
         "scenarios": {name: changes for name, (changes, _) in SCENARIOS.items()},
         "sweeps": {"big": {"scenario": "asymmetric", "mode": "product", "grid": grid}},
         "chunk_size": chunk_size,
+        "recording_chunk_size": recording_chunk_size,
         "recordings": True,
+        "sweep_slopes": slopes,
     }
 
 
-def run_snakemake(workdir: Path, config: dict, *targets: str) -> float:
+class Run(NamedTuple):
+    """One `snakemake -c2` of a sweep: its wall time, when it started (Unix time), and the
+    timings each simulation and recording job wrote (scallop.pipeline.timing)."""
+
+    seconds: float
+    started_unix_s: float
+    jobs: list[dict]
+
+
+def run_snakemake(workdir: Path, config: dict, *targets: str) -> Run:
     (workdir / "config").mkdir(parents=True, exist_ok=True)
     (workdir / "config/config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
     env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ['PATH']}"}
-    start = time.perf_counter()
+    started, start = time.time(), time.perf_counter()
     subprocess.run([str(BIN / "snakemake"), "-s", str(ROOT / "Snakefile"), "-d", str(workdir),
-                    "-c2", *targets], check=True, env=env, capture_output=True)
-    return time.perf_counter() - start
+                    f"-c{CORES}", *targets], check=True, env=env, capture_output=True)
+    seconds = time.perf_counter() - start
+    jobs = [{"name": p.stem, **json.loads(p.read_text())}
+            for p in sorted((workdir / "logs/timings").glob("*.json"))]
+    return Run(seconds, started, jobs)
+
+
+#: Rows of the breakdown: (label, phases of scallop.pipeline.timing summed into it)
+BREAKDOWN = (
+    ("job start-up: interpreter, Snakemake preamble", ("startup",)),
+    ("job start-up: imports", ("imports",)),
+    ("job start-up: plan of the config", ("plan",)),
+    ("job start-up: programs (compile or load)", ("compile",)),
+    ("balanced root solve", ("balance",)),
+    ("integration", ("integration",)),
+    ("metrics", ("metrics",)),
+    ("sweep slopes (forward mode)", ("slopes",)),
+    ("Parquet (writer thread)", ("parquet",)),
+    ("Rerun: read the trajectory", ("read",)),
+    ("Rerun: write the recording", ("rerun",)),
+)
+
+
+def breakdown(run: Run, points: int) -> None:
+    """Per-point core-seconds by phase, summed over the jobs' timings, and the rest of the
+    2 x wall core-seconds: Snakemake's own overhead (planning, scheduling, the table and
+    figure jobs, idle cores)."""
+    total = {}
+    for job in run.jobs:
+        for phase, seconds in job["seconds"].items():
+            total[phase] = total.get(phase, 0.0) + seconds
+    job_wall = sum(j["ended_unix_s"] - j["started_unix_s"] for j in run.jobs)
+    core_seconds = CORES * run.seconds
+    # The writer thread's Parquet time overlaps the next point's integration: the phases
+    # can sum to more than the jobs' wall time; the jobs' wall time is what cores spent.
+    in_jobs = sum(total.values()) - total.get("writer_wait", 0.0)
+    rows = [(label, sum(total.get(p, 0.0) for p in phases)) for label, phases in BREAKDOWN]
+    rows.append(("in jobs, not in a phase (minus writer overlap)", job_wall - in_jobs))
+    rows.append((f"Snakemake and other jobs, idle cores ({CORES} x wall - job time)",
+                 core_seconds - job_wall))
+    print(f"  {'phase':58s} {'ms/point':>9s} {'share':>6s}")
+    for label, seconds in rows:
+        print(f"  {label:58s} {seconds / points * 1e3:9.1f} {seconds / core_seconds:6.1%}")
+    first = min(j["started_unix_s"] for j in run.jobs) - run.started_unix_s
+    last = run.started_unix_s + run.seconds - max(j["ended_unix_s"] for j in run.jobs)
+    compiled = sum(j["counts"].get("compiled", 0) for j in run.jobs)
+    sims = [j for j in run.jobs if j["name"].startswith("simulate_")]
+    print(f"  {len(sims)} simulation and {len(run.jobs) - len(sims)} recording jobs; "
+          f"first job {first:.1f} s after Snakemake started, the sweep's table and figure "
+          f"{last:.1f} s after the last one ended; programs compiled in jobs: {compiled}")
 
 
 def baseline_per_point(table: pd.DataFrame, sample: int = 6) -> float:
@@ -119,29 +184,51 @@ def cold_processes() -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, nargs="+", default=[64, 1000], choices=sorted(GRIDS))
-    parser.add_argument("--chunk-size", type=int, default=50,
-                        help="points per job for the sweeps (default 50)")
+    parser.add_argument("--chunk-size", type=int, default=None,
+                        help="points per simulation job (default: the points over twice the "
+                             "cores, so that each core starts two jobs)")
+    parser.add_argument("--recording-chunk-size", type=int, default=None,
+                        help="recordings per job (default: as --chunk-size)")
+    parser.add_argument("--slopes", choices=("off", "on"), nargs="+", default=["off", "on"],
+                        help="sweep_slopes settings to measure (default: both)")
+    parser.add_argument("--skip-in-process", action="store_true",
+                        help="skip the in-process loop/vmap and cold-process measurements")
     args = parser.parse_args()
 
-    print("in-process choices (32 points, n x mu0 x period):")
-    in_process_choices()
-    cold_processes()
-    targets = ("results/tables/big.csv", "results/figures/sweep_big.png")
+    if not args.skip_in_process:
+        print("in-process choices (32 points, n x mu0 x period):")
+        in_process_choices()
+        cold_processes()
+
+    def config(points: int, slopes: bool) -> dict:
+        chunk = args.chunk_size or math.ceil(points / (2 * CORES))
+        return sweep_config(points, chunk, args.recording_chunk_size or chunk, slopes)
+
+    def targets(cfg: dict) -> list[str]:  # the table, the figure and every recording
+        recordings = [recording_file(p) for p in build_plan(cfg).sweeps["big"]]
+        return ["results/tables/big.csv", "results/figures/sweep_big.png", *recordings]
+
     with tempfile.TemporaryDirectory() as tmp:
-        warm = run_snakemake(Path(tmp) / "warm-up", sweep_config(64, args.chunk_size), *targets)
-        print(f"warm-up (fills the compilation cache if empty): {warm:.1f} s")
+        cfg = config(64, "on" in args.slopes)
+        warm = run_snakemake(Path(tmp) / "warm-up", cfg, *targets(cfg))
+        print(f"warm-up (fills the compilation cache if empty): {warm.seconds:.1f} s")
     for points in args.points:
-        with tempfile.TemporaryDirectory() as tmp:
-            workdir = Path(tmp) / f"sweep{points}"
-            seconds = run_snakemake(workdir, sweep_config(points, args.chunk_size), *targets)
-            table = pd.read_parquet(workdir / "results/tables/big.parquet")
-            files = sum(1 for _ in (workdir / "results").rglob("*.rrd"))
-            base = baseline_per_point(table)
-        rate = len(table) / seconds
-        print(f"{points:5d}-point sweep: {seconds:6.1f} s for {len(table)} runs "
-              f"({files} recordings, {(table['status'] == 'collided').sum()} collided) = "
-              f"{rate:5.2f} points/s; scipy LSODA baseline {base:.2f} s/point = "
-              f"{1 / base:.2f} points/s on one core; ratio {rate * base:.1f}x")
+        for slopes in args.slopes:
+            with tempfile.TemporaryDirectory() as tmp:
+                workdir = Path(tmp) / f"sweep{points}"
+                cfg = config(points, slopes == "on")
+                run = run_snakemake(workdir, cfg, *targets(cfg))
+                table = pd.read_parquet(workdir / "results/tables/big.parquet")
+                files = sum(1 for _ in (workdir / "results").rglob("*.rrd"))
+                base = baseline_per_point(table)
+            rate = len(table) / run.seconds
+            print(f"{points:5d}-point sweep, slopes {slopes}, chunk_size {cfg['chunk_size']}, "
+                  f"recording_chunk_size {cfg['recording_chunk_size']} (load "
+                  f"{os.getloadavg()[0]:.1f}): {run.seconds:6.1f} s for {len(table)} runs "
+                  f"({files} recordings, {(table['status'] == 'collided').sum()} collided) = "
+                  f"{rate:5.2f} points/s; scipy LSODA baseline {base:.2f} s/point = "
+                  f"{1 / base:.2f} points/s on one core; ratio {rate * base:.1f}x")
+            breakdown(run, len(table))
 
 
 if __name__ == "__main__":

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
 import rerun.blueprint as rrb
 
@@ -165,6 +166,18 @@ def _in_plane(points_um: np.ndarray) -> np.ndarray:
     return np.concatenate([points_um, np.zeros(points_um.shape[:-1] + (1,))], axis=-1)
 
 
+def _strips(points_um: np.ndarray) -> pa.Array:
+    """(k, m, 3) points -> k line strips of m points each, as the Arrow array of Rerun's
+    LineStrip3D component, built from the flat points and their offsets: Rerun's own
+    conversion of a numpy array walks it strip by strip in Python (about 1.5 ms per
+    2,001 strips, twice per recording)."""
+    k, m = points_um.shape[:2]
+    inner = rr.components.Position3DBatch(points_um.reshape(-1, 3)).as_arrow_array()
+    offsets = pa.array(np.arange(k + 1, dtype=np.int32) * m, type=pa.int32())
+    return pa.ListArray.from_arrays(offsets, inner,
+                                    type=rr.components.LineStrip3DBatch._ARROW_DATATYPE)
+
+
 def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None:
     c = traj.columns
     n = c["time_s"].size
@@ -183,8 +196,8 @@ def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None
     style(LINKS, rr.LineStrips3D.from_fields(colors=_colours(links),
                                              labels=[f"link {i}" for i in range(1, links + 1)],
                                              radii=rr.Radius.ui_points(2.0)))
-    send(LINKS, rr.LineStrips3D.columns(strips=_in_plane(strips.reshape(links * n, 2, 2)))
-         .partition(np.full(n, links)))
+    link_strips = _strips(_in_plane(strips.reshape(links * n, 2, 2)))
+    send(LINKS, rr.LineStrips3D.columns(strips=link_strips).partition(np.full(n, links)))
     hinge = _in_plane(np.column_stack([c["x_m"], c["y_m"]]) * UM_PER_M)  # the base joint
     style(HINGE, rr.Points3D.from_fields(colors=[0, 0, 0], radii=rr.Radius.ui_points(4.0)))
     send(HINGE, rr.Points3D.columns(positions=hinge))
@@ -193,7 +206,7 @@ def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None
     previous = np.vstack([hinge[:1], hinge[:-1]])
     style(TRAIL, rr.LineStrips3D.from_fields(colors=[120, 120, 120],
                                              radii=rr.Radius.ui_points(1.0)))
-    send(TRAIL, rr.LineStrips3D.columns(strips=np.stack([previous, hinge], axis=1)))
+    send(TRAIL, rr.LineStrips3D.columns(strips=_strips(np.stack([previous, hinge], axis=1))))
     for entity, series in _series(c).items():
         style(entity, rr.SeriesLines(names=series.name))
         send(entity, rr.Scalars.columns(scalars=c[series.column] * series.factor))

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+from functools import cache
 from typing import TYPE_CHECKING, NamedTuple
 
 import pyarrow as pa
@@ -51,6 +52,11 @@ def parameter_fields() -> list[pa.Field]:
     """One typed column per parameter of every section (all drive kinds), in section order:
     floats as float64, integers as int64, names (``drive.kind``, ``solver.method``) as strings;
     a closing torque given as a rule ('balanced', ...) is null (the rule is in the record)."""
+    return list(_parameter_fields())
+
+
+@cache  # fixed by the code; building it takes about 1.5 ms, twice per trajectory written
+def _parameter_fields() -> tuple[pa.Field, ...]:
     import dataclasses
 
     from ..params import DRIVES, RunParams
@@ -67,7 +73,7 @@ def parameter_fields() -> list[pa.Field]:
                 kind = "str" if f.name == "kind" else cls._NON_FLOAT.get(f.name, "float")
                 fields.setdefault(name, pa.field(name, arrow.get(kind, pa.string()),
                                                  metadata={"parameter": f"{section}.{f.name}"}))
-    return list(fields.values())
+    return tuple(fields.values())
 
 
 def parameter_values(params: dict) -> dict[str, object]:
@@ -118,7 +124,11 @@ def trajectory_table(traj: Trajectory, metrics: dict, point: dict | None = None)
         fields.append(pa.field("scenario", pa.string()))
         constants["scenario"] = point["scenario"]
     fields += parameter_fields()
-    columns.update({name: [value] * rows for name, value in constants.items()})
+    # Constant columns as Arrow arrays of one repeated scalar: a Python list per column
+    # (about 40 columns of 2,001 rows) cost several ms per file.
+    types = {f.name: f.type for f in fields}
+    columns.update({name: pa.repeat(pa.scalar(value, type=types[name]), rows)
+                    for name, value in constants.items()})
     record = json.dumps(run_record(traj, metrics, point))
     schema = pa.schema(fields, metadata={METADATA_KEY: record})
     return pa.Table.from_pydict(columns, schema=schema)
@@ -128,8 +138,10 @@ def write_trajectory(path: str | os.PathLike, traj: Trajectory, metrics: dict,
                      point: dict | None = None) -> None:
     """Write the run to ``path`` (Parquet) atomically."""
     table = trajectory_table(traj, metrics, point)
+    # No dictionary encoding: the float columns have no repeats to gain from it and the
+    # constant ones compress as well without; it saves about a third of the writing time.
     with atomic_path(path) as tmp:
-        pq.write_table(table, tmp, compression="zstd")
+        pq.write_table(table, tmp, compression="zstd", use_dictionary=False)
 
 
 class SavedRun(NamedTuple):

@@ -426,11 +426,13 @@ def resolve_tau_close(params: RunParams) -> tuple[float | None, str]:
 
 
 def simulate(params: RunParams, tau_close_N_m: float | None = None,
-             layout: Layout | None = None) -> Trajectory:
+             layout: Layout | None = None, closing_rule: str = "given") -> Trajectory:
     """Run the model. ``tau_close_N_m`` overrides the closing rule (e.g. an already balanced
-    value, to skip the root solve); ``layout`` (default: the run's own) lets runs of a batch
-    share one compiled program."""
-    return simulate_many([params], [tau_close_N_m], layout or Layout.for_params(params))[0]
+    value, to skip the root solve), and ``closing_rule`` says how it was chosen (e.g. the
+    rule ``resolve_tau_close`` returned with it); ``layout`` (default: the run's own) lets
+    runs of a batch share one compiled program."""
+    traj = simulate_many([params], [tau_close_N_m], layout or Layout.for_params(params))[0]
+    return traj if tau_close_N_m is None else replace(traj, closing_rule=closing_rule)
 
 
 def simulate_many(runs: list[RunParams], tau_close_N_m: list[float | None] | None = None,

@@ -16,8 +16,9 @@ from pathlib import Path
 from ..analysis.metrics import run_metrics
 from ..analysis.sensitivity import swept_sensitivities
 from ..io.trajectory import write_trajectory
-from ..model.simulation import Layout, simulate
+from ..model.simulation import Layout, SimulationError, resolve_tau_close, simulate
 from ..params import RunParams
+from .timing import Stopwatch
 
 
 @dataclass(frozen=True)
@@ -42,40 +43,62 @@ def shared_layouts(runs: Sequence[RunParams]) -> list[Layout]:
     return [covering[n_out] for n_out in rows]
 
 
-def _write(job: RunJob, traj, metrics: dict) -> None:
-    write_trajectory(job.trajectory_path, traj, metrics, job.point)
+def _write(job: RunJob, traj, metrics: dict, watch: Stopwatch) -> None:
+    with watch.phase("parquet"):
+        write_trajectory(job.trajectory_path, traj, metrics, job.point)
     if job.recording_path is not None:
         from ..io.recording import write_recording
 
-        write_recording(job.recording_path, traj, application_id=job.application_id,
-                        recording_id=job.recording_id)
+        with watch.phase("rerun"):
+            write_recording(job.recording_path, traj, application_id=job.application_id,
+                            recording_id=job.recording_id)
+
+
+def _closing(params: RunParams) -> dict:
+    """``simulate``'s closing-torque arguments for ``params``, the root solve done here (so
+    that its time is counted apart); empty if that solve fails, so that ``simulate`` solves
+    again and reports the failure as a failed run."""
+    try:
+        tau, rule = resolve_tau_close(params)
+    except SimulationError:
+        return {}
+    return {"tau_close_N_m": tau, "closing_rule": rule} if tau is not None else {}
 
 
 def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print,
-             slopes: bool = True) -> list[dict]:
+             slopes: bool = True, watch: Stopwatch | None = None) -> list[dict]:
     """Simulate each job and write its files; returns the metrics, in order. With ``slopes``,
     each run's metrics also hold d(settled speed)/d(each key its point varies), by a
     differentiated solve (about three runs' cost, and its compilation once per process).
+    ``watch`` (default: a fresh one) accumulates the seconds of each phase (balanced root
+    solve, main integration, metrics, slopes, Parquet, Rerun) for the benchmarks.
 
     Files are written by one background thread while the next point integrates (JAX, Arrow
-    and Rerun release the GIL), which hides most of the ~25 ms of writing per point. A run
+    and Rerun release the GIL), which hides most of the writing. A run
     that collides or that the solver cannot finish (status ``failed``, its reason in the
     file's metadata) is a result like any other; a writing failure raises."""
+    watch = watch if watch is not None else Stopwatch()
     results = []
     with ThreadPoolExecutor(max_workers=1) as writer:
         pending = []
         for job, layout in zip(jobs, shared_layouts([j.params for j in jobs])):
             start = time.perf_counter()
-            traj = simulate(job.params, layout=layout)
-            metrics = run_metrics(traj)
+            with watch.phase("balance"):
+                closing = _closing(job.params)
+            with watch.phase("integration"):
+                traj = simulate(job.params, layout=layout, **closing)
+            with watch.phase("metrics"):
+                metrics = run_metrics(traj)
             if slopes:  # for the sweep table's d(settled speed)/d(varied key) columns
-                metrics.update(swept_sensitivities(
-                    job.params, (job.point or {}).get("varied", ()), traj))
-            pending.append(writer.submit(_write, job, traj, metrics))
+                with watch.phase("slopes"):
+                    metrics.update(swept_sensitivities(
+                        job.params, (job.point or {}).get("varied", ()), traj))
+            pending.append(writer.submit(_write, job, traj, metrics, watch))
             log(f"{job.recording_id}: {metrics['status']}, displacement "
                 f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s"
                 + (f"; {traj.failure}" if traj.failure else ""))
             results.append(metrics)
-        for future in pending:
-            future.result()  # re-raises a failed write
+        with watch.phase("writer_wait"):
+            for future in pending:
+                future.result()  # re-raises a failed write
     return results

@@ -155,6 +155,7 @@ def module_file(dotted: str) -> Path:
 SIMULATION_MODULES = ("scallop.pipeline.batch", "scallop.io.recording")
 
 
+@cache  # the files it reads are parsed once per process anyway (_parsed); 30 ms a call
 def simulation_digest() -> str:
     """Digest of the code that computes and writes a run (see ``SIMULATION_MODULES``)."""
     return code_digest(*(module_file(m) for m in SIMULATION_MODULES))

@@ -27,8 +27,9 @@ from ..scenarios import scenario_params
 MODES = ("one_at_a_time", "product")
 #: Defaults of the workflow config's top-level keys (workflow/schemas/config.schema.yaml).
 DEFAULT_CHUNK_SIZE = 8
-#: Points per recording job: fixed, so that changing chunk_size leaves the recordings alone.
-RECORDING_CHUNK_SIZE = 8
+#: Points per recording job (config key recording_chunk_size): its own key, so that changing
+#: chunk_size leaves the recordings alone.
+DEFAULT_RECORDING_CHUNK_SIZE = 8
 RUNS_DIR, RECORDINGS_DIR = "results/runs", "results/recordings"
 #: One row per point of the config, every sweep (the concatenated sweep tables): what
 #: ``scallop.io.dataset.runs_dataset`` reads as the list of current points.
@@ -118,7 +119,7 @@ class Plan:
     swept: dict[str, tuple[str, ...]]  #: sweep name -> its dotted grid keys
     modes: dict[str, str]  #: sweep name -> one_at_a_time or product
     chunks: tuple[Chunk, ...]  #: simulation jobs, chunk_size points each
-    recording_chunks: tuple[Chunk, ...]  #: recording jobs, RECORDING_CHUNK_SIZE points each
+    recording_chunks: tuple[Chunk, ...]  #: recording jobs, recording_chunk_size points each
 
     def points_by_path(self) -> dict[str, Point]:
         """Every point by its relative folder."""
@@ -164,6 +165,7 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
     scenarios = config.get("scenarios") or {}
     sweeps_cfg = config.get("sweeps") or {}
     chunk_size = int(config.get("chunk_size", DEFAULT_CHUNK_SIZE))
+    recording_chunk_size = int(config.get("recording_chunk_size", DEFAULT_RECORDING_CHUNK_SIZE))
     if SCENARIO_SWEEP in sweeps_cfg:
         raise ParameterError(f"sweeps.{SCENARIO_SWEEP}", SCENARIO_SWEEP,
                              "is reserved for the runs of the named scenarios")
@@ -216,7 +218,7 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
                    for chunk in split_chunks(name, points, chunk_size))
     recording_chunks = tuple(
         chunk for name, points in sweeps.items()
-        for chunk in split_chunks(name, points, RECORDING_CHUNK_SIZE, "record"))
+        for chunk in split_chunks(name, points, recording_chunk_size, "record"))
     swept[SCENARIO_SWEEP] = ()
     return Plan(sweeps, swept, modes, chunks, recording_chunks)
 

@@ -12,6 +12,7 @@ for _chunk in PLAN.chunks:
             [trajectory_file(p) for p in _chunk.points],
         log:
             f"logs/simulate/{_chunk.name}.log",
+            timings=f"logs/timings/simulate_{_chunk.name}.json",
         params:
             code=CODE["simulate_chunk"],
         resources:
@@ -35,6 +36,7 @@ for _chunk in PLAN.recording_chunks if RECORDINGS else ():
             [recording_file(p) for p in _chunk.points],
         log:
             f"logs/record/{_chunk.name}.log",
+            timings=f"logs/timings/record_{_chunk.name}.json",
         params:
             code=CODE["record_chunk"],
         resources:

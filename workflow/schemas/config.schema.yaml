@@ -159,6 +159,11 @@ properties:
     type: integer
     minimum: 1
     default: 8
+  recording_chunk_size:
+    description: "Recordings written by one job (a job starts in about a second, a recording takes about 20 ms); its own key, so that changing chunk_size re-records nothing."
+    type: integer
+    minimum: 1
+    default: 8
   recordings:
     description: "Write a Rerun recording (.rrd) for every run under results/recordings/."
     type: boolean

@@ -1,20 +1,29 @@
 """Simulate a chunk of sweep points and write each trajectory (Parquet).
 
-The points are those whose files are this job's outputs, looked up in the config's plan."""
+The points are those whose files are this job's outputs, looked up in the config's plan.
+The seconds of each phase go to the job's timings log (benchmarks/bench_sweeps.py)."""
 
 import sys
+import time
 from pathlib import Path
 
 from scallop.pipeline.lifetime import stop_with_parent
+from scallop.pipeline.timing import Stopwatch, process_age_s, write_timings
 
 
-def main(outputs, config, log, slopes):
-    from scallop.model.jaxconfig import enable_compilation_cache
-    from scallop.pipeline.batch import RunJob, run_jobs
-    from scallop.pipeline.sweeps import build_plan, trajectory_file
+def main(outputs, config, log, slopes, timings):
+    started = time.time() - process_age_s()
+    watch = Stopwatch()
+    watch.add("startup", process_age_s())  # the interpreter and Snakemake's script preamble
+    with watch.phase("imports"):
+        from scallop.model.jaxconfig import enable_compilation_cache
+        from scallop.pipeline.batch import RunJob, run_jobs
+        from scallop.pipeline.sweeps import build_plan, trajectory_file
 
-    enable_compilation_cache()
-    by_file = {trajectory_file(p): p for p in build_plan(config).points_by_path().values()}
+        enable_compilation_cache()
+    watch.watch_compilation()
+    with watch.phase("plan"):
+        by_file = {trajectory_file(p): p for p in build_plan(config).points_by_path().values()}
     run_jobs(
         [
             RunJob(
@@ -29,10 +38,12 @@ def main(outputs, config, log, slopes):
         ],
         log=lambda line: print(line, file=log, flush=True),
         slopes=slopes,
+        watch=watch,
     )
+    write_timings(timings, watch, points=len(outputs), started_unix_s=started)
 
 
 sys.stderr = open(snakemake.log[0], "w")
 stop_with_parent()  # no orphan job if Snakemake is killed (kill -9)
 main(list(snakemake.output), snakemake.config, sys.stderr,
-     snakemake.config.get("sweep_slopes", True))
+     snakemake.config.get("sweep_slopes", True), snakemake.log.timings)

@@ -1,0 +1,95 @@
+"""Where a workflow job's time goes: wall seconds per phase, written to a side file under
+``logs/`` for ``benchmarks/bench_sweeps.py``. Never part of a result: a result depends only on
+its parameters and code, and timings depend on the machine's load.
+
+The phases of a simulation job are those of ``PHASES``. JAX compilation (or loading a
+compiled program from the cache) happens inside the first call of each program, so it is
+counted apart (``compile``, and the number of programs actually compiled, ``compiled``) by
+JAX's own monitoring events and taken out of the phase it happened in.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+#: Phases of a job, in the order the benchmark prints them.
+PHASES = ("startup", "imports", "plan", "compile", "balance", "integration", "metrics", "slopes",
+          "parquet", "read", "rerun", "writer_wait")
+#: JAX's monitoring events whose durations are compilation or cache loading [s].
+COMPILE_EVENTS = ("/jax/core/compile/jaxpr_trace_duration",
+                  "/jax/core/compile/jaxpr_to_mlir_module_duration",
+                  "/jax/core/compile/backend_compile_duration")
+#: JAX's event for a compilation the persistent cache did not have.
+CACHE_MISS = "/jax/compilation_cache/cache_misses"
+
+
+@dataclass
+class Stopwatch:
+    """Seconds per phase and counters, accumulated over a job (one per process)."""
+
+    seconds: dict[str, float] = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
+    #: compilation seconds seen so far, so that a phase can leave out what it compiled
+    _compiling: list[float] = field(default_factory=lambda: [0.0])
+
+    def add(self, phase: str, seconds: float) -> None:
+        self.seconds[phase] = self.seconds.get(phase, 0.0) + seconds
+
+    def count(self, name: str, by: int = 1) -> None:
+        self.counts[name] = self.counts.get(name, 0) + by
+
+    @contextmanager
+    def phase(self, name: str) -> Iterator[None]:
+        """Time the block as ``name``, less the compilation seen during it."""
+        start, compiled = time.perf_counter(), self._compiling[0]
+        try:
+            yield
+        finally:
+            self.add(name, time.perf_counter() - start - (self._compiling[0] - compiled))
+
+    def watch_compilation(self) -> None:
+        """Count JAX's tracing, lowering and compilation (or cache loading) as ``compile``,
+        and each program the persistent cache lacked as ``compiled``. Registers listeners
+        for the rest of the process: call it once, in a job's own process."""
+        from jax import monitoring
+
+        def on_duration(event: str, seconds: float, **_) -> None:
+            if event in COMPILE_EVENTS:
+                self._compiling[0] += seconds
+                self.add("compile", seconds)
+
+        def on_event(event: str, **_) -> None:
+            if event == CACHE_MISS:
+                self.count("compiled")
+
+        monitoring.register_event_duration_secs_listener(on_duration)
+        monitoring.register_event_listener(on_event)
+
+
+def process_age_s() -> float:
+    """Seconds since this process started, to 10 ms (Linux: its start in clock ticks since
+    boot, /proc/self/stat, against the boot clock; elsewhere 0)."""
+    try:
+        fields = Path("/proc/self/stat").read_text().rsplit(")", 1)[1].split()
+        started_ticks = int(fields[19])  # field 22 of proc(5), counted after the name
+        now = time.clock_gettime(time.CLOCK_BOOTTIME)
+    except (OSError, IndexError, ValueError, AttributeError):
+        return 0.0
+    return now - started_ticks / os.sysconf("SC_CLK_TCK")
+
+
+def write_timings(path: str | os.PathLike, watch: Stopwatch, *, points: int,
+                  started_unix_s: float) -> None:
+    """The job's phases [s], counters, point count and its start and end instants (Unix
+    time [s], so that the benchmark can place jobs on the workflow's timeline)."""
+    from ..io.atomic import write_bytes_atomic
+
+    record = {"points": points, "started_unix_s": started_unix_s, "ended_unix_s": time.time(),
+              "cpu_s": time.process_time(), "seconds": watch.seconds, "counts": watch.counts}
+    write_bytes_atomic(path, json.dumps(record, indent=1).encode())
