@@ -18,7 +18,7 @@ from scallop.params import (
     TorqueDrive,
 )
 from scallop.pipeline.config import check_config
-from scallop.pipeline.sweeps import DEFAULT_CHUNK_SIZE, build_plan
+from scallop.pipeline.sweeps import DEFAULT_CHUNK_SIZE, DEFAULT_RECORDING_CHUNK_SIZE, build_plan
 from scallop.scenarios import SCENARIOS
 
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
@@ -48,6 +48,8 @@ def test_every_schema_key_has_a_description_and_default():
         if key != "scenarios":
             assert "default" in spec, key
     assert SCHEMA["properties"]["chunk_size"]["default"] == DEFAULT_CHUNK_SIZE
+    assert SCHEMA["properties"]["recording_chunk_size"]["default"] == \
+        DEFAULT_RECORDING_CHUNK_SIZE
 
 
 def test_config_holds_the_paper_scenarios_and_the_three_tables():

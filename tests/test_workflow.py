@@ -222,12 +222,6 @@ def test_bad_config_stops_before_any_job_and_keeps_results(complete, tmp_path, c
     assert checksums(workdir) == before
 
 
-def test_two_runs_give_identical_tables(complete, tmp_path):
-    again = make_workdir(tmp_path / "again", TINY)
-    snakemake(again)
-    assert tables(again) == tables(complete)
-
-
 def session_jobs(session: int) -> list[str]:
     """Command lines of the live processes of a session (zombies are dead)."""
     jobs = []
@@ -267,7 +261,24 @@ def test_snakemake_killed_hard_takes_its_jobs_along_and_resumes(complete, tmp_pa
     assert not (workdir / "results/tables/paper_scenarios.csv").exists()
     snakemake(workdir, "--unlock")  # a killed Snakemake leaves its lock, as after a power cut
     snakemake(workdir)
+    # Every point of this tree was simulated again, by the killed run or the resumed one, in
+    # other processes than the complete tree's: two runs give identical tables.
     assert tables(workdir) == tables(complete)
+
+
+def test_sweep_slopes_switch_adds_the_slope_columns(complete, tmp_path):
+    """Off (the tiny config): no slope column; on: d(settled speed)/d(varied key) per point,
+    finite for every run that ended ok (their values are test_sensitivity's)."""
+    name = "d_settled_speed_m_per_s/d_fluid.n"
+    assert name not in pd.read_parquet(complete / "results/tables/n.parquet").columns
+    workdir = make_workdir(tmp_path / "slopes", {**TINY, "sweep_slopes": True})
+    snakemake(workdir, "results/tables/n.parquet")
+    table = pd.read_parquet(workdir / "results/tables/n.parquet")
+    ok = table["status"] == "ok"
+    assert ok.any() and table.loc[ok, name].notna().all() and (table.loc[ok, name] != 0).all()
+    # the slopes change no other column
+    off = pd.read_parquet(complete / "results/tables/n.parquet")
+    pd.testing.assert_frame_equal(table.drop(columns=name), off)
 
 
 def with_config(workdir: Path, change) -> Path:

@@ -21,12 +21,26 @@ from pathlib import Path
 #: Phases of a job, in the order the benchmark prints them.
 PHASES = ("startup", "imports", "plan", "compile", "balance", "integration", "metrics", "slopes",
           "parquet", "read", "rerun", "writer_wait")
-#: JAX's monitoring events whose durations are compilation or cache loading [s].
+#: JAX's monitoring events that time tracing, lowering and compilation (or loading from the
+#: persistent cache). Traces nest (a jitted function traced inside another), so their spans
+#: are merged, never summed.
 COMPILE_EVENTS = ("/jax/core/compile/jaxpr_trace_duration",
                   "/jax/core/compile/jaxpr_to_mlir_module_duration",
                   "/jax/core/compile/backend_compile_duration")
-#: JAX's event for a compilation the persistent cache did not have.
-CACHE_MISS = "/jax/compilation_cache/cache_misses"
+#: JAX's events for a program the persistent cache lacked (compiled, then written) and for
+#: one it had.
+COUNTED_EVENTS = {"/jax/compilation_cache/cache_misses": "compiled",
+                  "/jax/compilation_cache/cache_hits": "loaded_from_cache"}
+
+
+def union_length(spans: list[tuple[float, float]]) -> float:
+    """Total length of the union of the intervals ``spans`` [s]."""
+    total, reach = 0.0, -float("inf")
+    for start, end in sorted(spans):
+        if end > reach:
+            total += end - max(start, reach)
+            reach = end
+    return total
 
 
 @dataclass
@@ -35,8 +49,8 @@ class Stopwatch:
 
     seconds: dict[str, float] = field(default_factory=dict)
     counts: dict[str, int] = field(default_factory=dict)
-    #: compilation seconds seen so far, so that a phase can leave out what it compiled
-    _compiling: list[float] = field(default_factory=lambda: [0.0])
+    #: (start, end) of every compilation event seen [Unix s]
+    spans: list[tuple[float, float]] = field(default_factory=list)
 
     def add(self, phase: str, seconds: float) -> None:
         self.seconds[phase] = self.seconds.get(phase, 0.0) + seconds
@@ -44,31 +58,36 @@ class Stopwatch:
     def count(self, name: str, by: int = 1) -> None:
         self.counts[name] = self.counts.get(name, 0) + by
 
+    def compiling_s(self) -> float:
+        """Seconds spent tracing, lowering, compiling or loading programs so far."""
+        return union_length(self.spans)
+
     @contextmanager
     def phase(self, name: str) -> Iterator[None]:
-        """Time the block as ``name``, less the compilation seen during it."""
-        start, compiled = time.perf_counter(), self._compiling[0]
+        """Time the block as ``name``, less the compilation seen during it (``compile``)."""
+        start, compiled = time.perf_counter(), self.compiling_s()
         try:
             yield
         finally:
-            self.add(name, time.perf_counter() - start - (self._compiling[0] - compiled))
+            elapsed, compiling = time.perf_counter() - start, self.compiling_s() - compiled
+            self.add(name, elapsed - compiling)
+            self.add("compile", compiling)
 
     def watch_compilation(self) -> None:
-        """Count JAX's tracing, lowering and compilation (or cache loading) as ``compile``,
-        and each program the persistent cache lacked as ``compiled``. Registers listeners
+        """Record JAX's tracing, lowering and compilation (or cache loading) spans, and count
+        the programs the persistent cache lacked (``compiled``) or had. Registers listeners
         for the rest of the process: call it once, in a job's own process."""
         from jax import monitoring
 
-        def on_duration(event: str, seconds: float, **_) -> None:
+        def on_span(event: str, start: float, end: float, **_) -> None:
             if event in COMPILE_EVENTS:
-                self._compiling[0] += seconds
-                self.add("compile", seconds)
+                self.spans.append((start, end))
 
         def on_event(event: str, **_) -> None:
-            if event == CACHE_MISS:
-                self.count("compiled")
+            if event in COUNTED_EVENTS:
+                self.count(COUNTED_EVENTS[event])
 
-        monitoring.register_event_duration_secs_listener(on_duration)
+        monitoring.register_event_time_span_listener(on_span)
         monitoring.register_event_listener(on_event)
 
 

@@ -20,7 +20,12 @@ sweeps:
     grid:
       fluid.n: [0.2, 0.5]
       fluid.mu0_Pa_s: [0.1, 0.6]
-chunk_size: 3
+# Two points of a sweep in one chunk and the rest alone would be as good a test as three
+# chunks, and each job's start-up (imports, loading programs) costs seconds.
+chunk_size: 6
 recordings: true
+# The slopes' differentiated solve compiles in every job that has one (about 15 s); one test
+# (test_workflow's slopes test) switches them on.
+sweep_slopes: false
 accessibility:
   depth: 2
