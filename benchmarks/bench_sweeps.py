@@ -19,6 +19,7 @@ import argparse
 import json
 import math
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -45,12 +46,17 @@ GRIDS = {
     1000: {"fluid.n": (0.2, 1.0, 10), "fluid.mu0_Pa_s": (0.3, 1.0, 10),
            "drive.period_s": (2.0, 6.5, 10)},
 }
+#: The warm-up: the 1,000-point grid's periods (a chunk's program is fixed by its longest
+#: padded cycle and switch counts), so that its chunks compile what the big sweep's load.
+WARM_UP = {"fluid.n": (0.2, 1.0, 2), "fluid.mu0_Pa_s": (0.3, 1.0, 2),
+           "drive.period_s": (2.0, 6.5, 10)}
 
 
 def sweep_config(points: int, chunk_size: int, recording_chunk_size: int,
                  slopes: bool) -> dict:
+    """The sweep of ``points`` points (0: the warm-up's 40)."""
     grid = {key: [round(float(v), 4) for v in np.linspace(*spec)]
-            for key, spec in GRIDS[points].items()}
+            for key, spec in (GRIDS[points] if points else WARM_UP).items()}
     return {
         "scenarios": {name: changes for name, (changes, _) in SCENARIOS.items()},
         "sweeps": {"big": {"scenario": "asymmetric", "mode": "product", "grid": grid}},
@@ -62,25 +68,32 @@ def sweep_config(points: int, chunk_size: int, recording_chunk_size: int,
 
 
 class Run(NamedTuple):
-    """One `snakemake -c2` of a sweep: its wall time, when it started (Unix time), and the
-    timings each simulation and recording job wrote (scallop.pipeline.timing)."""
+    """One `snakemake -c2` of a sweep: its wall time, when it started (Unix time), the CPU
+    time of Snakemake and all its jobs, and the timings each simulation and recording job
+    wrote (scallop.pipeline.timing)."""
 
     seconds: float
     started_unix_s: float
+    cpu_s: float
     jobs: list[dict]
+
+
+def children_cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
 
 
 def run_snakemake(workdir: Path, config: dict, *targets: str) -> Run:
     (workdir / "config").mkdir(parents=True, exist_ok=True)
     (workdir / "config/config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
     env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ['PATH']}"}
-    started, start = time.time(), time.perf_counter()
+    started, start, cpu = time.time(), time.perf_counter(), children_cpu_s()
     subprocess.run([str(BIN / "snakemake"), "-s", str(ROOT / "Snakefile"), "-d", str(workdir),
                     f"-c{CORES}", *targets], check=True, env=env, capture_output=True)
     seconds = time.perf_counter() - start
     jobs = [{"name": p.stem, **json.loads(p.read_text())}
             for p in sorted((workdir / "logs/timings").glob("*.json"))]
-    return Run(seconds, started, jobs)
+    return Run(seconds, started, children_cpu_s() - cpu, jobs)
 
 
 #: Rows of the breakdown: (label, phases of scallop.pipeline.timing summed into it)
@@ -100,32 +113,42 @@ BREAKDOWN = (
 
 
 def breakdown(run: Run, points: int) -> None:
-    """Per-point core-seconds by phase, summed over the jobs' timings, and the rest of the
+    """Per-point seconds by phase, summed over the jobs' timings: wall, and the process's
+    CPU (which does not grow when other processes share the cores); then the rest of the
     2 x wall core-seconds: Snakemake's own overhead (planning, scheduling, the table and
     figure jobs, idle cores)."""
-    total = {}
+    wall, cpu = {}, {}
     for job in run.jobs:
         for phase, seconds in job["seconds"].items():
-            total[phase] = total.get(phase, 0.0) + seconds
+            wall[phase] = wall.get(phase, 0.0) + seconds
+        for phase, seconds in job.get("cpu_seconds", {}).items():
+            cpu[phase] = cpu.get(phase, 0.0) + seconds
     job_wall = sum(j["ended_unix_s"] - j["started_unix_s"] for j in run.jobs)
+    job_cpu = sum(j["cpu_s"] for j in run.jobs)
     core_seconds = CORES * run.seconds
     # The writer thread's Parquet time overlaps the next point's integration: the phases
     # can sum to more than the jobs' wall time; the jobs' wall time is what cores spent.
-    in_jobs = sum(total.values()) - total.get("writer_wait", 0.0)
-    rows = [(label, sum(total.get(p, 0.0) for p in phases)) for label, phases in BREAKDOWN]
-    rows.append(("in jobs, not in a phase (minus writer overlap)", job_wall - in_jobs))
+    in_jobs = sum(wall.values()) - wall.get("writer_wait", 0.0)
+    rows = [(label, sum(wall.get(p, 0.0) for p in phases),
+             sum(cpu.get(p, 0.0) for p in phases) if phases[0] not in ("startup", "compile")
+             else math.nan) for label, phases in BREAKDOWN]
+    rows.append(("in jobs, not in a phase (minus writer overlap)", job_wall - in_jobs, math.nan))
+    rows.append(("all simulation and recording jobs", job_wall, job_cpu))
     rows.append((f"Snakemake and other jobs, idle cores ({CORES} x wall - job time)",
-                 core_seconds - job_wall))
-    print(f"  {'phase':58s} {'ms/point':>9s} {'share':>6s}")
-    for label, seconds in rows:
-        print(f"  {label:58s} {seconds / points * 1e3:9.1f} {seconds / core_seconds:6.1%}")
+                 core_seconds - job_wall, run.cpu_s - job_cpu))
+    print(f"  {'phase':58s} {'wall ms/pt':>10s} {'share':>6s} {'CPU ms/pt':>9s}")
+    for label, seconds, cpu_s in rows:
+        print(f"  {label:58s} {seconds / points * 1e3:10.1f} {seconds / core_seconds:6.1%} "
+              f"{cpu_s / points * 1e3:9.1f}")
     first = min(j["started_unix_s"] for j in run.jobs) - run.started_unix_s
     last = run.started_unix_s + run.seconds - max(j["ended_unix_s"] for j in run.jobs)
     compiled = sum(j["counts"].get("compiled", 0) for j in run.jobs)
     sims = [j for j in run.jobs if j["name"].startswith("simulate_")]
     print(f"  {len(sims)} simulation and {len(run.jobs) - len(sims)} recording jobs; "
           f"first job {first:.1f} s after Snakemake started, the sweep's table and figure "
-          f"{last:.1f} s after the last one ended; programs compiled in jobs: {compiled}")
+          f"{last:.1f} s after the last one ended; programs compiled in jobs: {compiled}; "
+          f"CPU of Snakemake and every job {run.cpu_s:.0f} s = {run.cpu_s / CORES:.0f} s on "
+          f"{CORES} idle cores")
 
 
 def baseline_per_point(table: pd.DataFrame, sample: int = 6) -> float:
@@ -181,6 +204,17 @@ def cold_processes() -> None:
         print(f"  cold `scallop simulate`, {label:38s} {seconds:5.2f} s")
 
 
+def snakemake_start_up() -> None:
+    """What every Snakemake start costs before it reads the Snakefile: importing its executor
+    plugins; the SLURM one asks ``scontrol show config`` when imported (up to its 10 s
+    timeout where the SLURM controller does not answer)."""
+    for module in ("snakemake.cli", "snakemake_executor_plugin_slurm"):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", f"import {module}"], check=False,
+                       capture_output=True)
+        print(f"  Snakemake start-up: import {module:32s} {time.perf_counter() - start:5.1f} s")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, nargs="+", default=[64, 1000], choices=sorted(GRIDS))
@@ -200,8 +234,10 @@ def main() -> None:
         in_process_choices()
         cold_processes()
 
+    snakemake_start_up()
+
     def config(points: int, slopes: bool) -> dict:
-        chunk = args.chunk_size or math.ceil(points / (2 * CORES))
+        chunk = args.chunk_size or math.ceil((points or 40) / (2 * CORES))
         return sweep_config(points, chunk, args.recording_chunk_size or chunk, slopes)
 
     def targets(cfg: dict) -> list[str]:  # the table, the figure and every recording
@@ -209,7 +245,7 @@ def main() -> None:
         return ["results/tables/big.csv", "results/figures/sweep_big.png", *recordings]
 
     with tempfile.TemporaryDirectory() as tmp:
-        cfg = config(64, "on" in args.slopes)
+        cfg = config(0, "on" in args.slopes)
         warm = run_snakemake(Path(tmp) / "warm-up", cfg, *targets(cfg))
         print(f"warm-up (fills the compilation cache if empty): {warm.seconds:.1f} s")
     for points in args.points:

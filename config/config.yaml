@@ -78,8 +78,10 @@ sweeps:
       fluid.mu0_Pa_s: [0.2, 0.377, 0.6, 1.0]
 
 # Points simulated by one job. Start-up (imports, loading the compiled integrator) costs
-# about 2 s, one run about 0.2 s, so a few points per job keep the cores busy on simulation.
-chunk_size: 8
+# about 3 s, and with sweep_slopes the differentiated solve's tracing about 15 s more, once
+# per job; one run costs about 0.1 s (0.4 s with slopes). 16 makes one job of each sweep
+# here, enough to keep both cores busy (logs/timings/ has each job's phases).
+chunk_size: 16
 
 # Write a Rerun recording (.rrd) per run under results/recordings/ (same folders as runs).
 recordings: true

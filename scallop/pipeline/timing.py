@@ -48,6 +48,9 @@ class Stopwatch:
     """Seconds per phase and counters, accumulated over a job (one per process)."""
 
     seconds: dict[str, float] = field(default_factory=dict)
+    #: the process's CPU seconds per phase (all its threads: XLA's, and the writer's while
+    #: it overlaps): what a phase costs when other processes share the cores
+    cpu_seconds: dict[str, float] = field(default_factory=dict)
     counts: dict[str, int] = field(default_factory=dict)
     #: (start, end) of every compilation event seen [Unix s]
     spans: list[tuple[float, float]] = field(default_factory=list)
@@ -65,13 +68,15 @@ class Stopwatch:
     @contextmanager
     def phase(self, name: str) -> Iterator[None]:
         """Time the block as ``name``, less the compilation seen during it (``compile``)."""
-        start, compiled = time.perf_counter(), self.compiling_s()
+        start, cpu, compiled = time.perf_counter(), time.process_time(), self.compiling_s()
         try:
             yield
         finally:
             elapsed, compiling = time.perf_counter() - start, self.compiling_s() - compiled
             self.add(name, elapsed - compiling)
             self.add("compile", compiling)
+            self.cpu_seconds[name] = (self.cpu_seconds.get(name, 0.0)
+                                      + time.process_time() - cpu)
 
     def watch_compilation(self) -> None:
         """Record JAX's tracing, lowering and compilation (or cache loading) spans, and count
@@ -105,10 +110,12 @@ def process_age_s() -> float:
 
 def write_timings(path: str | os.PathLike, watch: Stopwatch, *, points: int,
                   started_unix_s: float) -> None:
-    """The job's phases [s], counters, point count and its start and end instants (Unix
-    time [s], so that the benchmark can place jobs on the workflow's timeline)."""
+    """The job's phases [s] (wall, and the process's CPU), its CPU seconds in all, counters,
+    point count, and its start and end instants (Unix time [s], so that the benchmark can
+    place jobs on the workflow's timeline)."""
     from ..io.atomic import write_bytes_atomic
 
     record = {"points": points, "started_unix_s": started_unix_s, "ended_unix_s": time.time(),
-              "cpu_s": time.process_time(), "seconds": watch.seconds, "counts": watch.counts}
+              "cpu_s": time.process_time(), "seconds": watch.seconds,
+              "cpu_seconds": watch.cpu_seconds, "counts": watch.counts}
     write_bytes_atomic(path, json.dumps(record, indent=1).encode())
