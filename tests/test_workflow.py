@@ -5,6 +5,7 @@ metadata) and change one thing."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import signal
@@ -103,6 +104,15 @@ def test_complete_run_writes_every_output(complete):
     # one log per job
     assert len(list((complete / "logs/simulate").glob("*.log"))) == len(plan.chunks)
     assert len(list((complete / "logs/record").glob("*.log"))) == len(plan.recording_chunks)
+    # and its phase timings, under logs/ only: a result depends on its parameters and code
+    timings = complete / "logs/timings"
+    assert {p.stem for p in timings.glob("*.json")} == \
+        {f"simulate_{c.name}" for c in plan.chunks} | \
+        {f"record_{c.name}" for c in plan.recording_chunks}
+    for chunk in plan.chunks:
+        record = json.loads((timings / f"simulate_{chunk.name}.json").read_text())
+        assert record["points"] == len(chunk.points) and record["seconds"]["integration"] > 0
+    assert not list(results.rglob("*.json"))
     # no temporary files left anywhere
     assert not [p for p in results.rglob("*") if p.name.endswith(".tmp")]
 
