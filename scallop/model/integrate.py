@@ -53,9 +53,11 @@ class ProgramKey(NamedTuple):
         return Spec(self.kind, self.law, self.dynamics)
 
 
-def solver_setup(method: str, rtol, atol, jump_ts):
+def solver_setup(method: str, rtol, atol, jump_ts, norm=None):
     """(solver, step-size controller, collision event) of every integration: the one set-up
-    shared by the compiled programs and the differentiable solves of ``analysis``."""
+    shared by the compiled programs and the differentiable solves of ``analysis``. ``norm``
+    (default diffrax's RMS norm over the whole state) measures the scaled local error: a solve
+    that carries extra components (sensitivities) controls the step on the state alone."""
     import diffrax
     import optimistix as optx
 
@@ -67,9 +69,9 @@ def solver_setup(method: str, rtol, atol, jump_ts):
         solver = diffrax.Kvaerno5(root_finder=diffrax.VeryChord(rtol=rtol, atol=atol, kappa=0.5))
     else:
         solver = {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5}[method]()
-    controller = diffrax.ClipStepSizeController(
-        diffrax.PIDController(rtol=rtol, atol=atol), jump_ts=jump_ts
-    )
+    pid = (diffrax.PIDController(rtol=rtol, atol=atol) if norm is None
+           else diffrax.PIDController(rtol=rtol, atol=atol, norm=norm))
+    controller = diffrax.ClipStepSizeController(pid, jump_ts=jump_ts)
     # Bisection, not Newton: when the links close fast, Newton's iteration on the dense
     # interpolant can fail to converge and the run would be lost; bisection always brackets
     # the collision instant (to 1e-12 s, once per run).
