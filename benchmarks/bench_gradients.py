@@ -2,27 +2,37 @@
 
     python benchmarks/bench_gradients.py
 
-The paper's asymmetric 100 s run (balanced closing torque, rtol 1e-8): the derivatives of its
-settled metrics with respect to 10 parameters (the four of the fluid, period, opening
-fraction and opening torque, and link 1's length, thickness and mass) by forward-mode
-differentiation through the solver, including the implicit derivative of the balanced
-closing torque, against
-- one warm forward run of the simulator (20 Hz output, the compiled program), and
-- the same rescaled-time solve without derivatives (the metrics only).
-Target: the gradient costs at most 5 forward runs. Every timing is the best of several warm
-calls, after a first call that compiles, in CPU time of the process (the machine is
-shared, and CPU time is what a busy neighbour disturbs least); wall times are printed too.
+The paper's asymmetric 100 s run (balanced closing torque, rtol 1e-8): the derivative of its
+settled speed with respect to 10 parameters (the four of the fluid, period, opening fraction
+and opening torque, and link 1's length, thickness and mass), through the balanced closing
+torque, by
+
+- forward sensitivities (the package's way, ``analysis.sensitivity``): 10 directions and the
+  torque's, integrated with the state in one solve; every metric's derivatives at once;
+- reverse mode, for comparison: ``jax.grad`` of the settled speed alone through the same
+  rescaled solve (diffrax ``RecursiveCheckpointAdjoint``, CHECKPOINTS checkpoints), and of
+  the balance residual through a two-period solve for the implicit derivative of the torque;
+
+against one warm forward run of the simulator (20 Hz output, the compiled program). Also the
+cost of a sweep point's slope (one swept key and the torque's direction). Target: the
+gradient costs at most 5 forward runs. Every timing is the best of several warm calls, after
+a first call that compiles, in CPU time of the process (the machine is shared, and CPU time
+is what a busy neighbour disturbs least); wall times are printed too, and the load.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from scallop.analysis import sensitivity as sens_module  # noqa: E402
 from scallop.analysis.sensitivity import sensitivities  # noqa: E402
 from scallop.model.simulation import resolve_tau_close, simulate  # noqa: E402
 from scallop.scenarios import scenario_params  # noqa: E402
@@ -30,6 +40,9 @@ from scallop.scenarios import scenario_params  # noqa: E402
 WRT = ("fluid.mu0_Pa_s", "fluid.n", "fluid.lambda_s", "fluid.mu_inf_Pa_s", "drive.period_s",
        "drive.opening_fraction", "drive.tau_open_N_m", "geometry.length_1_m",
        "geometry.thickness_1_m", "geometry.mass_1_kg")
+#: Checkpoints of the reverse pass: about the solve's 1300 steps rounded up (512 recomputes
+#: more, 4096 stores more; both were slower).
+CHECKPOINTS = 2048
 
 
 def best_of(call, repeats: int = 5) -> tuple[float, float]:
@@ -44,21 +57,72 @@ def best_of(call, repeats: int = 5) -> tuple[float, float]:
     return min(cpu), min(wall)
 
 
+def reverse_gradient(params, tau: float):
+    """A function returning d(settled speed)/d(WRT) by reverse mode (module docstring)."""
+    import diffrax
+    import jax
+    import jax.numpy as jnp
+
+    from scallop.model.integrate import solver_setup
+    from scallop.model.motion import state_scale
+
+    st, args = sens_module._setup(params, WRT, tau, "balanced")
+    vec, dirs, y0, fixed, jump_s, save_s, pick, skip, n_cycles, theta0, rtol, atol = args
+    field = sens_module._rescaled_field(st)
+    adjoint = diffrax.RecursiveCheckpointAdjoint(checkpoints=CHECKPOINTS)
+
+    def rows(v, t1, ts):
+        a = sens_module._arguments(st, v)
+        scale = jax.lax.stop_gradient(state_scale(sens_module._model(st, a)))
+        solver, controller, _ = solver_setup(st.method, rtol, atol, jump_s)
+        sol = diffrax.diffeqsolve(
+            diffrax.ODETerm(lambda s, z, aa: field(s, z, aa, fixed, scale, jump_s)), solver,
+            t0=0.0, t1=t1, dt0=None, y0=y0 / scale, args=a, saveat=diffrax.SaveAt(ts=ts),
+            stepsize_controller=controller, max_steps=st.max_steps, adjoint=adjoint)
+        return sol.ys * scale, a
+
+    def speed(v):
+        ys, a = rows(v, n_cycles, save_s)
+        return sens_module._row_metrics(st, ys[pick], a, skip, n_cycles, theta0)[0]
+
+    def residual(v):
+        ys, _ = rows(v, 2.0, jnp.array([1.0, 2.0]))
+        return ys[1, 3] - ys[0, 3]
+
+    @jax.jit
+    def gradient(v):
+        g_speed, g_res = jax.grad(speed)(v), jax.grad(residual)(v)
+        d_speed, d_res = dirs @ g_speed, dirs @ g_res  # the torque's direction last
+        return d_speed[:-1] - d_speed[-1] * d_res[:-1] / d_res[-1]
+
+    return lambda: np.asarray(gradient(vec))
+
+
 def main() -> None:
     params = scenario_params("asymmetric")
     tau, rule = resolve_tau_close(params)
     forward = best_of(lambda: simulate(params, tau_close_N_m=tau))
-    metrics_only = best_of(lambda: sensitivities(params, wrt=WRT[:1], tau_close_N_m=tau,
-                                                 closing_rule=rule))
-    gradient = best_of(lambda: sensitivities(params, wrt=WRT, tau_close_N_m=tau,
-                                             closing_rule=rule))
-    rows = (("forward run (100 s, 20 Hz output)", forward),
-            ("one derivative (rescaled solve, 1 tangent + IFT)", metrics_only),
-            (f"gradient, {len(WRT)} parameters ({len(WRT)} tangents + IFT)", gradient))
+    reference = sensitivities(params, wrt=WRT, tau_close_N_m=tau, closing_rule=rule)
+    reverse = reverse_gradient(params, tau)
+    ad = np.array([reference.derivatives["settled_speed_m_per_s"][k] for k in WRT])
+    agreement = float(np.max(np.abs(reverse() - ad) / np.abs(ad)))
+    rows = (
+        ("forward run (100 s, 20 Hz output)", forward),
+        (f"gradient, forward sensitivities ({len(WRT)} + torque directions)",
+         best_of(lambda: sensitivities(params, wrt=WRT, tau_close_N_m=tau,
+                                       closing_rule=rule))),
+        (f"gradient, reverse mode ({CHECKPOINTS} checkpoints + two-period residual)",
+         best_of(reverse)),
+        ("sweep slope (1 key + torque direction)",
+         best_of(lambda: sensitivities(params, wrt=WRT[1:2], tau_close_N_m=tau,
+                                       closing_rule=rule))),
+    )
+    print(f"load average {os.getloadavg()[0]:.2f} (2 cores)")
     for name, (cpu, wall) in rows:
-        print(f"{name:52s} cpu {cpu * 1e3:8.1f} ms   wall {wall * 1e3:8.1f} ms")
-    print(f"gradient / forward run: {gradient[0] / forward[0]:.2f} in CPU time, "
-          f"{gradient[1] / forward[1]:.2f} in wall time (target <= 5)")
+        print(f"{name:62s} cpu {cpu * 1e3:7.1f} ms  wall {wall * 1e3:7.1f} ms  "
+              f"= {cpu / forward[0]:5.2f} forward runs (cpu), {wall / forward[1]:5.2f} (wall)")
+    print(f"reverse mode against forward sensitivities: {agreement:.1e} relative (largest)")
+    print("target: the gradient <= 5 forward runs")
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Derivatives of the settled metrics by forward-mode differentiation through the rescaled
+"""Derivatives of the settled metrics by the sensitivity equations integrated with the rescaled
 solve, against central finite differences of the simulator's own metrics (another code path:
 the production integrator in physical time, with the balanced closing torque root-solved
 afresh at every perturbed point)."""
@@ -27,9 +27,11 @@ STEP = 1e-4  #: relative finite-difference step: truncation error ~ STEP^2 = 1e-
 RTOL = 1e-5
 
 #: Three different points: the paper's asymmetric stroke; a milder, faster fluid with unequal
-#: links; a given (not balanced) closing torque with a longer period. Each runs three and a
-#: half periods (so that a perturbed period keeps three whole cycles), the first discarded as
-#: transient. mu_inf > 0 so that both sides of it are valid fluids.
+#: links; a given (not balanced) closing torque with a longer period. Each runs two and a half
+#: periods (so that a perturbed period keeps two whole cycles), the first discarded as
+#: transient, with six output rows whatever the period (so that the runs share one compiled
+#: program; the metrics do not read the rows). mu_inf > 0 so that both sides of it are valid
+#: fluids.
 POINTS = {
     "asymmetric": {"drive.opening_fraction": 0.75, "fluid.mu_inf_Pa_s": 0.02},
     "unequal_links": {"fluid.n": 0.5, "fluid.lambda_s": 1.0, "fluid.mu_inf_Pa_s": 0.05,
@@ -40,13 +42,24 @@ POINTS = {
                       "drive.period_s": 5.0, "drive.opening_fraction": 0.7,
                       "drive.tau_close_N_m": 5e-14},
 }
+#: Beyond the paper, in one run: three links with phase-shifted joints and a zero-mean closing
+#: torque, in the Cross fluid with given drag coefficients.
+GENERAL = {
+    "three_links_cross": {
+        "geometry.links": 3, "geometry.length_m": 0.8e-3, "geometry.thickness_m": 0.1e-3,
+        "geometry.mass_kg": 61.76e-9, "initial.joint_angles_rad": [2.5, 2.5],
+        "drive.phase": [0.0, 0.3], "drive.opening_fraction": 0.6,
+        "drive.tau_close_N_m": "zero_mean", "fluid.law": "cross", "fluid.mu_inf_Pa_s": 0.02,
+        "fluid.b_par_Pa_s": 1.0, "fluid.b_perp_Pa_s": 2.0, "drive.tau_open_N_m": 1.5e-14},
+}
 
 
 def _point(name: str, solver: dict) -> RunParams:
-    changes = POINTS[name]
+    changes = {**POINTS, **GENERAL}[name]
     period = changes.get("drive.period_s", 4.0)
     return RunParams().with_overrides(
-        {**changes, **solver, "solver.t_end_s": 3.5 * period, "solver.settle_cycles": 1})
+        {**changes, **solver, "solver.t_end_s": 2.5 * period, "solver.settle_cycles": 1,
+         "solver.output_rate_Hz": 2.0 / period})
 
 
 def _simulated_metrics(params: RunParams) -> np.ndarray:
@@ -72,19 +85,38 @@ def _central_differences(params: RunParams, keys) -> dict[str, np.ndarray]:
     return out
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", list(POINTS))
-def test_gradient_matches_central_differences(name):
-    ad_params = _point(name, AD_SOLVER)
-    sens = sensitivities(ad_params)
-    fd = _central_differences(_point(name, FD_SOLVER), parameter_keys(ad_params))
+def _check_against_differences(sens, fd) -> float:
     worst = 0.0
     for key, column in fd.items():
         ad = np.array([sens.derivatives[m][key] for m in METRICS])
         error = np.abs(ad - column) / np.abs(column)
         worst = max(worst, float(error.max()))
         assert np.all(error <= RTOL), (key, dict(zip(METRICS, error)))
-    print(f"{name}: worst relative difference {worst:.2e}")
+    return worst
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(POINTS) + list(GENERAL))
+def test_gradient_matches_central_differences(name):
+    ad_params = _point(name, AD_SOLVER)
+    sens = sensitivities(ad_params)
+    fd = _central_differences(_point(name, FD_SOLVER), parameter_keys(ad_params))
+    print(f"{name}: worst relative difference {_check_against_differences(sens, fd):.2e}")
+
+
+def test_keys_follow_the_chain_and_the_law():
+    """A law's keys are the parameters it depends on; one number for every link is one key;
+    lists and phases are held fixed; a balanced closing torque is not a parameter."""
+    keys = parameter_keys(_point("three_links_cross", {}))
+    assert "geometry.length_m" in keys and "geometry.length_1_m" not in keys
+    assert "drive.phase" not in keys and "drive.tau_close_N_m" not in keys
+    assert {"fluid.b_par_Pa_s", "fluid.b_perp_Pa_s", "fluid.n"} <= set(keys)
+    newtonian = parameter_keys(RunParams().with_overrides({"fluid.law": "newtonian"}))
+    assert "fluid.n" not in newtonian and "fluid.lambda_s" not in newtonian
+    listed = RunParams().with_overrides({"geometry.links": 3, "geometry.length_m": [1e-3] * 3,
+                                         "geometry.thickness_m": 1e-4, "geometry.mass_kg": 6e-8,
+                                         "drive.tau_close_N_m": 5e-14})
+    assert not any(k.startswith("geometry.length") for k in parameter_keys(listed))
 
 
 def test_metrics_agree_with_the_simulator():
@@ -129,8 +161,9 @@ def test_invariances_of_the_derivatives():
 def test_simulate_prints_the_sensitivity_table(tmp_path, capsys):
     from scallop.cli import main
 
-    code = main(["simulate", "--set", "solver.t_end_s=8", "--set", "solver.settle_cycles=1",
-                 "--out", str(tmp_path / "a.parquet"), "--sensitivities"])
+    code = main(["simulate", "--set", "solver.t_end_s=10", "--set", "solver.settle_cycles=1",
+                 "--set", "solver.output_rate_Hz=0.5", "--out", str(tmp_path / "a.parquet"),
+                 "--sensitivities"])
     assert code == 0
     lines = capsys.readouterr().out.splitlines()
     rows = {line.split()[0]: line.split() for line in lines[3:]}
@@ -148,9 +181,9 @@ def test_sweep_table_slope_matches_its_neighbours(tmp_path):
     from scallop.pipeline.batch import RunJob, run_jobs
     from scallop.pipeline.tables import sweep_table
 
-    base = RunParams().with_overrides({"drive.opening_fraction": 0.75, "solver.t_end_s": 14.0,
+    base = RunParams().with_overrides({"drive.opening_fraction": 0.75, "solver.t_end_s": 10.0,
                                        "solver.settle_cycles": 1, "solver.rtol": 1e-10,
-                                       "solver.atol": 1e-12})
+                                       "solver.atol": 1e-12, "solver.output_rate_Hz": 0.5})
     h = 1e-3  # secant error ~ h^2 = 1e-6 relative; integration noise ~ 1e-10 / h = 1e-7
     jobs = [RunJob(base.with_overrides({"fluid.n": n}), tmp_path / f"{i}.parquet", None,
                    "test", str(i), {"sweep": "n", "point": f"p{i}", "scenario": "asymmetric",
@@ -189,19 +222,14 @@ def test_sweep_figure_draws_the_local_slopes(tmp_path, monkeypatch):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("changes, keys", [
-    # The zero-mean closing torque tau_open d / (1 - d), differentiated as that formula.
-    ({"drive.opening_fraction": 0.6, "drive.tau_close_N_m": "zero_mean"},
-     ("drive.opening_fraction", "drive.tau_open_N_m", "fluid.lambda_s")),
     # An imposed gait: its period and fraction move the strokes, its angles set alpha(0).
+    # (The zero-mean closing torque is differentiated as its formula at the three-link point.)
     ({"drive.kind": "prescribed", "drive.period_s": 4.0, "drive.opening_fraction": 0.7},
      ("drive.period_s", "drive.opening_fraction", "drive.alpha_min_rad",
       "drive.alpha_max_rad", "fluid.n")),
-], ids=["zero_mean", "prescribed"])
+], ids=["prescribed"])
 def test_other_drives_match_central_differences(changes, keys):
-    base = RunParams().with_overrides({**changes, "solver.t_end_s": 14.0,
-                                       "solver.settle_cycles": 1})
+    base = RunParams().with_overrides({**changes, "solver.t_end_s": 2.5 * 4.0,
+                                       "solver.settle_cycles": 1, "solver.output_rate_Hz": 0.5})
     sens = sensitivities(base.with_overrides(AD_SOLVER), keys)
-    fd = _central_differences(base.with_overrides(FD_SOLVER), keys)
-    for key, column in fd.items():
-        ad = np.array([sens.derivatives[m][key] for m in METRICS])
-        assert np.all(np.abs(ad - column) <= RTOL * np.abs(column)), key
+    _check_against_differences(sens, _central_differences(base.with_overrides(FD_SOLVER), keys))

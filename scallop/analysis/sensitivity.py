@@ -560,24 +560,10 @@ def _closing(params: RunParams, tau_close_N_m, closing_rule):
     return tau_close_N_m, closing_rule, closing
 
 
-def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
-                  tau_close_N_m: float | None = None, closing_rule: str | None = None
-                  ) -> Sensitivities:
-    """Metrics of METRICS (then STROKE) and their derivatives with respect to ``wrt``
-    (default: every key of ``parameter_keys``).
-
-    ``tau_close_N_m`` is the closing torque the run uses if already known (e.g. from its
-    simulation, with ``closing_rule``; for a balanced run it must be the balanced root);
-    otherwise it is resolved as ``simulate`` does. Raises SimulationError if the links
-    collide or the solver fails. Any chain, fluid law and dynamics; a torque drive or the
-    two-link imposed gait (DRIVE_FORMS)."""
-    allowed = parameter_keys(params)
-    keys = tuple(allowed if wrt is None else wrt)
-    for k in keys:
-        if k not in allowed:
-            raise ValueError(f"cannot differentiate by {k!r} for this run; choose from {allowed}")
+def _setup(params: RunParams, keys: Sequence[str], tau_close_N_m, closing: str):
+    """The compiled program's Structure and its arguments (``_program``) for the derivatives
+    by ``keys`` (and, for a balanced closing torque, along the torque last)."""
     drive, solver, g = params.drive, params.solver, params.geometry
-    tau_close_N_m, closing_rule, closing = _closing(params, tau_close_N_m, closing_rule)
     n_cycles = int(np.floor(solver.t_end_s / drive.period_s + 1e-12))
     if n_cycles < 1 or (closing == "balanced" and n_cycles < 2):
         raise SimulationError("sensitivities need at least one whole period before t_end_s "
@@ -602,11 +588,31 @@ def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
     fixed = DRIVE_FORMS[drive.kind].fixed(params, segments, m, n_cycles, n_jump)
     save = _save_points(segments, m, skip, n_cycles)
     order = np.argsort(save, kind="stable")
-    metric_values, jac, result = _program(st)(
-        jnp.asarray([entries.values[n] for n in names]), jnp.asarray(dirs),
-        jnp.asarray(initial_state(params)), fixed, jnp.asarray(pad_times(jump, n_jump)),
-        jnp.asarray(save[order]), jnp.asarray(np.argsort(order)), float(skip),
-        float(n_cycles), float(params.initial.theta_rad), solver.rtol, solver.atol)
+    return st, (jnp.asarray([entries.values[n] for n in names]), jnp.asarray(dirs),
+                jnp.asarray(initial_state(params)), fixed, jnp.asarray(pad_times(jump, n_jump)),
+                jnp.asarray(save[order]), jnp.asarray(np.argsort(order)), float(skip),
+                float(n_cycles), float(params.initial.theta_rad), solver.rtol, solver.atol)
+
+
+def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
+                  tau_close_N_m: float | None = None, closing_rule: str | None = None
+                  ) -> Sensitivities:
+    """Metrics of METRICS (then STROKE) and their derivatives with respect to ``wrt``
+    (default: every key of ``parameter_keys``).
+
+    ``tau_close_N_m`` is the closing torque the run uses if already known (e.g. from its
+    simulation, with ``closing_rule``; for a balanced run it must be the balanced root);
+    otherwise it is resolved as ``simulate`` does. Raises SimulationError if the links
+    collide or the solver fails. Any chain, fluid law and dynamics; a torque drive or the
+    two-link imposed gait (DRIVE_FORMS)."""
+    allowed = parameter_keys(params)
+    keys = tuple(allowed if wrt is None else wrt)
+    for k in keys:
+        if k not in allowed:
+            raise ValueError(f"cannot differentiate by {k!r} for this run; choose from {allowed}")
+    tau_close_N_m, closing_rule, closing = _closing(params, tau_close_N_m, closing_rule)
+    st, args = _setup(params, keys, tau_close_N_m, closing)
+    metric_values, jac, result = _program(st)(*args)
     _check(result)
     metric_values, jac = np.asarray(metric_values), np.asarray(jac)
     if not (np.all(np.isfinite(metric_values)) and np.all(np.isfinite(jac))):
