@@ -30,8 +30,9 @@ step controlled on z alone. An explicit Runge-Kutta scheme applied to these equa
 the steps of z is the derivative of the discretised solution at those steps, so this is what
 forward-mode differentiation through the solver gives, without differentiating the solver's
 loop: only the vector field is (one ``jax.jvp`` per direction, batched, the primal evaluated
-once). On the paper's 100 s run this costs 2.2 rescaled solves for 11 directions, where
-diffrax's ``ForwardMode`` cost 3.7 for one and 9.8 for 11 (docs/gradients.md).
+once), and what it reads that depends on the parameters is built with its derivatives once per
+solve. On the paper's 100 s run, 10 parameters and the torque's direction cost 6.6 forward
+runs of CPU time where diffrax's ``ForwardMode`` cost 9.3 (benchmarks/bench_gradients.py).
 
 A balanced closing torque tau_c(p) makes the gait periodic: r(tau_c, p) = alpha(2 T) - alpha(T)
 = 0. The first two periods of the run are the two-period solve of the root search, so r and
@@ -663,12 +664,29 @@ def format_table(sens: Sensitivities, metrics: Sequence[str] = METRICS) -> str:
     return f"{closing}{values}\n" + "\n".join(lines) + "\n"
 
 
+#: A sweep point's slope is integrated at this many times the run's tolerances (at most
+#: rtol 1e-6): on the paper's asymmetric 100 s run its slopes by n, mu0 and the period move by
+#: at most 2e-7 relative (1e-5 at 1000 times), and it costs 2.3 forward runs instead of 3.6.
+SLOPE_LOOSENING = 100.0
+SLOPE_RTOL_MAX = 1e-6
+
+
+def slope_solver(params: RunParams) -> dict[str, float]:
+    """The tolerances of a sweep point's slope solve, as overrides (SLOPE_LOOSENING)."""
+    rtol = params.solver.rtol
+    loose = min(SLOPE_LOOSENING * rtol, max(rtol, SLOPE_RTOL_MAX))
+    return {"solver.rtol": loose, "solver.atol": params.solver.atol * loose / rtol}
+
+
 def swept_sensitivities(params: RunParams, swept: Sequence[str], traj: Trajectory
                         ) -> dict[str, float]:
     """d(settled speed)/d(swept key) for each differentiable swept key of a sweep point,
-    under the names of ``derivative_name`` (for the run's metrics record). Keys that are not
-    differentiable (e.g. the solver's) give nothing; a run that did not end ``ok``, or whose
+    under the names of ``derivative_name`` (for the run's metrics record), at the looser
+    tolerances of ``slope_solver``. Keys that are not differentiable (e.g. the solver's), and
+    drives without a rescaled form, give nothing; a run that did not end ``ok``, or whose
     differentiated solve fails, gives NaN (its metrics are not settled values)."""
+    if params.drive.kind not in DRIVE_FORMS:
+        return {}
     keys = [k for k in swept if k in parameter_keys(params)]
     metric = "settled_speed_m_per_s"
     names = [derivative_name(metric, k) for k in keys]
@@ -676,7 +694,8 @@ def swept_sensitivities(params: RunParams, swept: Sequence[str], traj: Trajector
         return {}
     if traj.status == "ok":
         try:
-            sens = sensitivities(params, keys, traj.tau_close_N_m, traj.closing_rule)
+            sens = sensitivities(params.with_overrides(slope_solver(params)), keys,
+                                 traj.tau_close_N_m, traj.closing_rule)
             return {n: sens.derivatives[metric][k] for n, k in zip(names, keys)}
         except SimulationError:
             pass
