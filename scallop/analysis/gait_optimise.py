@@ -1,0 +1,459 @@
+"""The best imposed gait of an overdamped N-link chain: Fourier coefficients of the joint
+angles by gradient-based search (docs/gradients.md, imposed gaits).
+
+One cycle of the gait is integrated with the simulator's own overdamped closure
+(``model.motion.respond``: the body velocity from the fluid's force and torque balance at
+each instant, any fluid law) by diffrax, at a fixed number of Dopri8 steps per period, so
+the metrics are smooth functions of the coefficients and their forward-mode derivatives
+(``jax.jacfwd`` under diffrax's ``ForwardMode``) are the exact derivatives of what is
+computed. Beside the pose (x, y, theta) the solve carries three quadratures: the dissipated
+energy int P dt [J], the gait's length in the power metric int sqrt(P) dt [sqrt(J s)], and
+int (cos psi, sin psi) dt, psi being the body's mean direction (the length-weighted mean
+heading of the links, tail to head, link 1 the tail).
+
+Metrics of one cycle (period T fixed by the base parameters):
+
+- displacement [m]: the length-weighted centroid of the links' centres moves by d over the
+  cycle; its component along the cycle-averaged mean direction u = int (cos psi, sin psi) dt
+  normalised. For a gait without net rotation (every gait of the 'odd' family) every point
+  of the body moves by d, and neither d nor u depends on where in the loop t = 0 is put.
+- efficiency [m/J]: displacement / dissipated energy per cycle, the project's measure, which
+  depends on the pacing along the loop at the fixed period;
+- metric efficiency [m / sqrt(J s)]: displacement / metric length, the measure of
+  geometric-mechanics codes, independent of the pacing; ``gsp_efficiency`` is it made
+  dimensionless with the total length L and the drag b_par of link 1,
+  (d / L) / (int sqrt(P) dt / sqrt(b_par L^3)).
+
+Variables: the cosine and sine coefficients of each joint's angle (rad); family 'odd'
+(default) keeps harmonics 1, 3, ..., 2K - 1 about the straight shape (mean pi), which makes
+the second half of every cycle the mirror image of the first (no net rotation, no sideways
+drift); family 'full' has the mean and harmonics 1..K. Constraints, explicit: |pi - alpha_j(t)|
+<= the bound at ``samples`` instants per period, as (bound^2 - beta^2) / (2 bound) >= 0 [rad].
+SLSQP (scipy) fed by the JAX derivatives, from several starts; every iteration logged.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..model.chain import link_angles, link_poses, topology
+from ..model.dynamics import BODY
+from ..model.gaits import Fourier, fourier_shape
+from ..model.motion import Model, Spec, respond
+from ..params import ParameterError, RunParams
+
+#: objective name -> metric maximised
+OBJECTIVES = {"displacement": "displacement_m", "efficiency": "efficiency_m_per_J",
+              "gsp_efficiency": "gsp_efficiency"}
+FAMILIES = ("odd", "full")
+#: Dopri8 steps per period: on GeometricSystemPlotter's stored optimal gaits (harmonics up to
+#: 5) 64 steps give the displacement per cycle, the dissipation and the metric length within
+#: 4e-12 relative of the reference's tolerance-controlled solve (rtol 1e-11), as 128 do.
+STEPS_PER_PERIOD = 64
+
+# GeometricSystemPlotter's stored optimal gaits of Purcell's swimmer (UserFiles/GenericUser/
+# Shape_Changes/shchf_LowRe_MaxDisplacement.m and shchf_LowRe_MaxEfficiency.m): in its
+# relative angles beta = pi - alpha, beta(t) = R45 [sum a_k cos(k t'); sum b_k sin(k t')],
+# t' = -2 pi t / T, k = 1, 3, 5, R45 the rotation by 45 degrees; stored as (a1 b1 a3 b3 a5 b5).
+GSP_STORED_GAITS = {
+    "gsp_max_displacement": (2.017955906441066, 1.353385144748382, 0.013112519773635,
+                             0.263823759269392, -0.031456173657342, -0.003626287235861),
+    "gsp_max_efficiency": (1.495398722861924, 1.326600886340017, 0.083253854456986,
+                           0.089227148110158, -0.034695750579259, -0.044759551791058),
+}
+
+
+def gsp_coefficients(stored: Sequence[float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A stored gait of GeometricSystemPlotter (a1 b1 a3 b3 ...) as this package's Fourier
+    coefficients for two joints: (mean (2,), cos (2, K), sin (2, K)) with harmonics 1..K,
+    K = 2 x the stored harmonics - 1 (the even ones zero). With s = sqrt(2) / 2,
+    alpha_1 = pi - s (a cos + b sin) and alpha_2 = pi - s (a cos - b sin) per harmonic."""
+    a, b = np.asarray(stored[0::2], float), np.asarray(stored[1::2], float)
+    k_max = 2 * a.size - 1
+    cos, sin = np.zeros((2, k_max)), np.zeros((2, k_max))
+    s = math.sqrt(2.0) / 2.0
+    odd = np.arange(0, k_max, 2)
+    cos[0, odd], sin[0, odd] = -s * a, -s * b
+    cos[1, odd], sin[1, odd] = -s * a, s * b
+    return np.full(2, math.pi), cos, sin
+
+
+def harmonic_numbers(family: str, harmonics: int) -> np.ndarray:
+    """The harmonics (1-based) the variables of a family set."""
+    if family == "odd":
+        return np.arange(1, 2 * harmonics, 2)
+    return np.arange(1, harmonics + 1)
+
+
+def dense_coefficients(x, family: str, joints: int, harmonics: int) -> tuple:
+    """(mean (J,), cos (J, K'), sin (J, K')) of the variables x, harmonics 1..K' dense
+    (NumPy or JAX, as x is)."""
+    lib = jnp if isinstance(x, jax.Array) else np
+    j, k = joints, harmonics
+    if family == "full":
+        return x[:j], x[j: j + j * k].reshape(j, k), x[j + j * k:].reshape(j, k)
+    numbers = harmonic_numbers(family, harmonics)
+    cos, sin = x[: j * k].reshape(j, k), x[j * k:].reshape(j, k)
+    dense = lib.zeros((j, int(numbers[-1])))
+    index = numbers - 1
+    if lib is jnp:
+        return jnp.full(j, jnp.pi), dense.at[:, index].set(cos), dense.at[:, index].set(sin)
+    dense_cos, dense_sin = dense.copy(), dense.copy()
+    dense_cos[:, index], dense_sin[:, index] = cos, sin
+    return np.full(j, math.pi), dense_cos, dense_sin
+
+
+@dataclass(frozen=True)
+class GaitProblem:
+    """What is optimised, for which chain and fluid, under which bound."""
+
+    base: RunParams  #: the chain, the fluid and the period (drive.period_s) [SI]
+    objective: str = "displacement"  #: a key of OBJECTIVES
+    harmonics: int = 3  #: K: odd harmonics 1..2K-1 ('odd') or harmonics 1..K ('full')
+    family: str = "odd"  #: see the module docstring
+    bound_rad: float = 2.0  #: |pi - alpha_j(t)| <= bound [rad]; 2 pi / 3 closes a "C" of 3
+    samples: int = 128  #: instants per period where the bound is imposed
+    steps: int = STEPS_PER_PERIOD  #: Dopri8 steps per period
+    #: displacement per cycle >= this [total lengths], or None. The 'efficiency' objective
+    #: needs it: in a Newtonian fluid displacement and dissipation both scale as the square
+    #: of a small loop's size, and their ratio is largest for a vanishing loop about the
+    #: straight shape (Purcell's swimmer: 3.4e7 m/J at T = 1 s, against 1.5e7 m/J for
+    #: GeometricSystemPlotter's most efficient stored gait), so without a required
+    #: displacement the optimum is to stand still.
+    min_body_lengths: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.harmonics < 1:
+            raise ParameterError("harmonics", self.harmonics, "must be >= 1")
+        checks = (("objective", self.objective in OBJECTIVES, f"must be one of {list(OBJECTIVES)}"),
+                  ("family", self.family in FAMILIES, f"must be one of {list(FAMILIES)}"),
+                  ("bound_rad", 0 < self.bound_rad < math.pi, "must lie in (0, pi)"),
+                  ("samples", self.samples >= 4 * self.highest_harmonic,
+                   "must be >= 4 x the highest harmonic"),
+                  ("steps", self.steps >= 8, "must be >= 8"),
+                  ("min_body_lengths", self.min_body_lengths is not None
+                   or self.objective != "efficiency",
+                   "the efficiency objective needs a required displacement per cycle"),
+                  ("min_body_lengths", self.min_body_lengths is None
+                   or self.min_body_lengths > 0, "must be > 0"))
+        for key, ok, why in checks:
+            if not ok:
+                raise ParameterError(key, getattr(self, key), why)
+        if self.base.solver.dynamics != "overdamped":
+            raise ParameterError("solver.dynamics", self.base.solver.dynamics,
+                                 "the gait optimisation needs the overdamped model")
+        if self.base.geometry.links < 3:
+            raise ParameterError("geometry.links", self.base.geometry.links,
+                                 "a loop in shape space needs N >= 3 links")
+
+    @property
+    def joints(self) -> int:
+        return self.base.geometry.joints
+
+    @property
+    def harmonic_numbers(self) -> np.ndarray:
+        """The harmonics the variables set (1-based)."""
+        return harmonic_numbers(self.family, self.harmonics)
+
+    @property
+    def highest_harmonic(self) -> int:
+        return int(self.harmonic_numbers[-1])
+
+    @property
+    def size(self) -> int:
+        """Number of variables: cos and sin per joint and harmonic (and the means, 'full')."""
+        per = 2 * self.harmonics + (1 if self.family == "full" else 0)
+        return self.joints * per
+
+    def variable_names(self) -> list[str]:
+        names = []
+        if self.family == "full":
+            names += [f"mean_{j}_rad" for j in range(1, self.joints + 1)]
+        for part in ("cos", "sin"):
+            names += [f"{part}_{j}_{k}_rad" for j in range(1, self.joints + 1)
+                      for k in self.harmonic_numbers]
+        return names
+
+    def coefficients(self, x) -> tuple:
+        """(mean (J,), cos (J, K'), sin (J, K')) of the variables x (``dense_coefficients``)."""
+        return dense_coefficients(x, self.family, self.joints, self.harmonics)
+
+    def variables(self, mean, cos, sin) -> np.ndarray:
+        """The inverse of ``coefficients``: x from dense coefficients (harmonics 1..K'); a
+        harmonic outside the family must be zero, and in 'odd' the mean pi."""
+        mean, cos, sin = (np.asarray(v, float) for v in (mean, cos, sin))
+        cos, sin = (np.pad(v, ((0, 0), (0, max(0, self.highest_harmonic - v.shape[1]))))
+                    for v in (cos, sin))
+        index = self.harmonic_numbers - 1
+        outside = np.setdiff1d(np.arange(cos.shape[1]), index)
+        if np.any(cos[:, outside]) or np.any(sin[:, outside]):
+            raise ValueError(f"harmonics {outside + 1} are not in the {self.family} family of "
+                             f"{self.harmonics} harmonics")
+        if self.family == "odd":
+            if not np.allclose(mean, math.pi):
+                raise ValueError("the odd family has its mean at pi (straight)")
+            return np.concatenate([cos[:, index].ravel(), sin[:, index].ravel()])
+        return np.concatenate([mean, cos[:, index].ravel(), sin[:, index].ravel()])
+
+    def drive_overrides(self, x) -> dict:
+        """The run parameters of the gait x (a Fourier gait of the base's period)."""
+        mean, cos, sin = self.coefficients(np.asarray(x, float))
+        return {"drive.kind": "fourier", "drive.period_s": self.base.drive.period_s,
+                "drive.mean_rad": [float(v) for v in mean],
+                "drive.cos_rad": cos.tolist(), "drive.sin_rad": sin.tolist()}
+
+    def params(self, x, cycles: int = 1) -> RunParams:
+        """The simulator's parameters running the gait x for ``cycles`` periods."""
+        return self.base.with_overrides({**self.drive_overrides(x), "solver.t_end_s":
+                                         cycles * self.base.drive.period_s})
+
+    def start(self, radius_rad: float, lag_rad: float = math.pi / 2) -> np.ndarray:
+        """A generic start: alpha_j(t) = pi - radius cos(w t + (j - 1) lag), first harmonic
+        only (a circle in joints 1 and 2 for lag pi / 2): for 0 < lag < pi each joint leads
+        the one before it, a wave running from head to tail, which swims head first."""
+        mean = np.full(self.joints, math.pi)
+        cos, sin = np.zeros((self.joints, self.highest_harmonic)), np.zeros(
+            (self.joints, self.highest_harmonic))
+        phase = np.arange(self.joints) * lag_rad
+        cos[:, 0], sin[:, 0] = -radius_rad * np.cos(phase), radius_rad * np.sin(phase)
+        return self.variables(mean, cos, sin)
+
+
+class CycleMetrics(NamedTuple):
+    """One cycle of a gait (JAX scalars)."""
+
+    displacement_m: jax.Array  #: along the cycle-averaged mean direction [m]
+    lateral_m: jax.Array  #: across it, positive to the left [m]
+    rotation_rad: jax.Array  #: net rotation of the body [rad]
+    dissipated_J: jax.Array  #: fluid dissipation over the cycle [J]
+    metric_length: jax.Array  #: int sqrt(P) dt [sqrt(J s)]
+    efficiency_m_per_J: jax.Array  #: displacement / dissipation
+    metric_efficiency: jax.Array  #: displacement / metric length [m / sqrt(J s)]
+    gsp_efficiency: jax.Array  #: the same made dimensionless (module docstring)
+    body_lengths: jax.Array  #: displacement / total length
+
+
+def _heading_weights(model: Model) -> tuple[jax.Array, jax.Array]:
+    """(N,) weights L_i / sum L and (N,) offsets making link i's direction phi_i its heading
+    from tail (link 1's free end) to head, unwrapped so that all headings agree on the
+    straight chain: links b+1..N point away from the base joint b, towards the head, and
+    their phi_i is the heading; links 1..b point towards the tail, phi_i carries pi c_i, and
+    their heading is phi_i - pi (1 + 2 c_i)."""
+    n_links = model.chain.n_links
+    topo = topology(n_links)
+    length = model.chain.length_m
+    tail_side = np.arange(1, n_links + 1) <= topo.base_joint
+    offset = np.where(tail_side, -np.pi * (1.0 + 2.0 * topo.angle_offset), 0.0)
+    return length / jnp.sum(length), jnp.asarray(offset)
+
+
+def link_headings(model: Model, q: jax.Array) -> jax.Array:
+    """(N,) heading of each link, tail to head [rad], unwrapped (``_heading_weights``)."""
+    return link_angles(model.chain, q) + _heading_weights(model)[1]
+
+
+def _centroid_and_heading(model: Model, q: jax.Array) -> tuple[jax.Array, jax.Array]:
+    """Length-weighted centroid of the link centres (2,) [m] and mean heading psi [rad]."""
+    weight, _ = _heading_weights(model)
+    poses = link_poses(model.chain, q)
+    centres = (poses.base_m + poses.tip_m) / 2.0
+    return weight @ centres, weight @ link_headings(model, q)
+
+
+def cycle_metrics(law: str, model: Model, gait: Fourier, steps: int) -> CycleMetrics:
+    """Integrate one period of the imposed gait (overdamped) from x = y = theta = 0."""
+    import diffrax
+
+    spec = Spec("fourier", law, "overdamped")
+    n = model.chain.n_links + 2
+
+    def full_q(t, pose):
+        return jnp.concatenate([pose, fourier_shape(gait, t)])
+
+    def field(t, y, args):
+        r = respond(spec, model, gait, t, full_q(t, y[:BODY]), jnp.zeros(n))
+        power = r.loads.dissipation_W
+        # sqrt is not differentiable at 0 (a gait at rest): its value there is 0 either way.
+        root = jnp.where(power > 0, jnp.sqrt(jnp.where(power > 0, power, 1.0)), 0.0)
+        _, psi = _centroid_and_heading(model, r.q)
+        return jnp.concatenate([r.qdot[:BODY], jnp.stack([power, root, jnp.cos(psi),
+                                                          jnp.sin(psi)])])
+
+    period = gait.period_s
+    sol = diffrax.diffeqsolve(
+        diffrax.ODETerm(field), diffrax.Dopri8(), t0=0.0, t1=period, dt0=period / steps,
+        y0=jnp.zeros(BODY + 4), stepsize_controller=diffrax.ConstantStepSize(),
+        saveat=diffrax.SaveAt(t1=True), max_steps=steps, adjoint=diffrax.ForwardMode())
+    end = sol.ys[-1]
+    start_c, _ = _centroid_and_heading(model, full_q(0.0, jnp.zeros(BODY)))
+    end_c, _ = _centroid_and_heading(model, full_q(period, end[:BODY]))
+    axis = end[BODY + 2:] / jnp.linalg.norm(end[BODY + 2:])
+    shift = end_c - start_c
+    along = shift @ axis
+    across = axis[0] * shift[1] - axis[1] * shift[0]
+    total = jnp.sum(model.chain.length_m)
+    drag = model.chain.drag_width[0] * model.resistance.b_par_Pa_s[0]
+    energy, length = end[BODY], end[BODY + 1]
+    metric = along / length
+    return CycleMetrics(along, across, end[2], energy, length, along / energy, metric,
+                        metric * jnp.sqrt(drag * total), along / total)
+
+
+def shape_samples(gait: Fourier, samples: int) -> jax.Array:
+    """(samples, J) joint angles at k T / samples [rad]."""
+    ts = gait.period_s * jnp.arange(samples) / samples
+    return jax.vmap(lambda t: fourier_shape(gait, t))(ts)
+
+
+class Evaluation(NamedTuple):
+    """One point: the metrics, the objective and the constraints with their derivatives by
+    the variables."""
+
+    x: np.ndarray  #: the variables [rad]
+    metrics: dict[str, float]  #: CycleMetrics by name
+    objective: float  #: the metric maximised
+    objective_gradient: np.ndarray
+    #: (samples x J,) each >= 0 within the bound [rad]; then, if a displacement per cycle is
+    #: required, the displacement above it [total lengths]
+    constraints: np.ndarray
+    constraint_jacobian: np.ndarray  #: (constraint, variable)
+    metric_gradients: dict[str, np.ndarray]  #: every metric's gradient by the variables
+
+
+@lru_cache(maxsize=8)
+def _program(law: str, family: str, joints: int, harmonics: int, samples: int, steps: int):
+    """Compiled (metrics, their Jacobian, constraints, their Jacobian) of the variables."""
+
+    def run(x, model, period, bound):
+        def gait_of(v):
+            return Fourier(period, *dense_coefficients(v, family, joints, harmonics))
+
+        def metrics(v):
+            return jnp.stack(cycle_metrics(law, model, gait_of(v), steps))
+
+        def constraints(v):
+            beta = jnp.pi - shape_samples(gait_of(v), samples)
+            return ((bound**2 - beta**2) / (2 * bound)).ravel()
+
+        return metrics(x), jax.jacfwd(metrics)(x), constraints(x), jax.jacfwd(constraints)(x)
+
+    return jax.jit(run)
+
+
+def evaluate(problem: GaitProblem, x: Sequence[float]) -> Evaluation:
+    """Metrics, objective and constraints of the gait x, with their derivatives."""
+    law = problem.base.fluid.effective_law
+    run = _program(law, problem.family, problem.joints, problem.harmonics, problem.samples,
+                   problem.steps)
+    model = Model.from_params(problem.base)
+    values, jac, cons, cons_jac = (np.asarray(v) for v in run(
+        jnp.asarray(np.asarray(x, float)), model, jnp.asarray(problem.base.drive.period_s),
+        jnp.asarray(problem.bound_rad)))
+    metrics = dict(zip(CycleMetrics._fields, map(float, values)))
+    row = CycleMetrics._fields.index(OBJECTIVES[problem.objective])
+    if problem.min_body_lengths is not None:
+        # in total lengths, so that the rows are of order one like the angle margins
+        here = CycleMetrics._fields.index("body_lengths")
+        cons = np.append(cons, values[here] - problem.min_body_lengths)
+        cons_jac = np.vstack([cons_jac, jac[here]])
+    return Evaluation(np.asarray(x, float), metrics, float(values[row]), jac[row], cons,
+                      cons_jac, dict(zip(CycleMetrics._fields, jac)))
+
+
+def projected_gradient(gradient: np.ndarray, active_normals: Sequence[np.ndarray]) -> float:
+    """min over lambda >= 0 of |grad f + sum_i lambda_i grad g_i|, the active constraints
+    g_i >= 0 of a maximum of f: zero at a first-order (KKT) point."""
+    from scipy.optimize import nnls
+
+    if not len(active_normals):
+        return float(np.linalg.norm(gradient))
+    _, residual = nnls(np.array(active_normals).T, -np.asarray(gradient))
+    return float(residual)
+
+
+def kkt_residual(ev: Evaluation, tol: float = 1e-6) -> float:
+    """``projected_gradient`` at ``ev`` (constraints within ``tol`` of zero active) relative
+    to the objective [1/rad]: the relative gain per radian of the coefficients still open.
+    Relative to |f|, not to |grad f|, which vanishes at an interior optimum."""
+    active = [row for g, row in zip(ev.constraints, ev.constraint_jacobian) if g <= tol]
+    return projected_gradient(ev.objective_gradient, active) / abs(ev.objective)
+
+
+class GaitOptimum(NamedTuple):
+    problem: GaitProblem
+    evaluation: Evaluation  #: at the best feasible end
+    history: list[dict]  #: one row per iteration of every start
+    starts: list[dict]  #: one row per start: where from, where to, success, message
+    kkt_residual: float  #: projected gradient at the optimum (``kkt_residual``)
+    max_excursion_rad: float  #: max |pi - alpha_j(t)| of the optimum on 4096 instants
+
+
+def max_excursion(problem: GaitProblem, x: Sequence[float], samples: int = 4096) -> float:
+    """max over j and t of |pi - alpha_j(t)| [rad], sampled densely."""
+    mean, cos, sin = problem.coefficients(np.asarray(x, float))
+    gait = Fourier(jnp.asarray(1.0), *(jnp.asarray(v) for v in (mean, cos, sin)))
+    return float(jnp.max(jnp.abs(jnp.pi - shape_samples(gait, samples))))
+
+
+def optimise_gait(problem: GaitProblem, starts: Sequence[Sequence[float]],
+                  progress: Callable[[dict], None] | None = None,
+                  max_iterations: int = 200) -> GaitOptimum:
+    """Maximise the objective from each start (variables [rad]); the best feasible end wins.
+    ``progress`` receives each history row as it is logged."""
+    from scipy.optimize import minimize
+
+    cache: dict[bytes, Evaluation] = {}
+
+    def at(x: np.ndarray) -> Evaluation:
+        x = np.asarray(x, float)
+        key = x.tobytes()
+        if key not in cache:
+            cache[key] = evaluate(problem, x)
+        return cache[key]
+
+    history, rows, best = [], [], None
+    for index, start in enumerate(starts):
+        x0 = np.asarray(start, float)
+        scale = abs(at(x0).objective) or 1.0
+        state = {"iteration": 0, "previous": x0}
+
+        def log(x, start=index, state=state):
+            ev = at(x)
+            state["iteration"] += 1
+            row = {"start": start, "iteration": state["iteration"], "objective": ev.objective,
+                   "min_constraint": float(ev.constraints.min()),
+                   "step_rad": float(np.linalg.norm(np.asarray(x) - state["previous"])),
+                   **{f"metric_{k}": v for k, v in ev.metrics.items()}}
+            state["previous"] = np.asarray(x, float).copy()
+            history.append(row)
+            if progress is not None:
+                progress(row)
+
+        result = minimize(
+            lambda x, s=scale: (-at(x).objective / s, -at(x).objective_gradient / s),
+            x0, jac=True, method="SLSQP",
+            constraints=[{"type": "ineq", "fun": lambda x: at(x).constraints,
+                          "jac": lambda x: at(x).constraint_jacobian}],
+            options={"maxiter": max_iterations, "ftol": 1e-12}, callback=log)
+        end = at(result.x)
+        feasible = bool(np.all(end.constraints >= -1e-8))
+        rows.append({"start": index, "start_objective": at(x0).objective,
+                     "objective": end.objective, "feasible": feasible,
+                     "success": bool(result.success), "message": str(result.message),
+                     "iterations": int(result.nit), "kkt_residual": kkt_residual(end),
+                     **{f"start_{n}": float(v) for n, v in zip(problem.variable_names(), x0)},
+                     **dict(zip(problem.variable_names(), map(float, end.x)))})
+        if feasible and (best is None or end.objective > best.objective):
+            best = end
+    if best is None:
+        raise RuntimeError("no start ended within the joint-angle bound")
+    return GaitOptimum(problem, best, history, rows, kkt_residual(best),
+                       max_excursion(problem, best.x))
