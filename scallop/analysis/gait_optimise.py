@@ -403,6 +403,18 @@ def max_excursion(problem: GaitProblem, x: Sequence[float], samples: int = 4096)
     return float(jnp.max(jnp.abs(jnp.pi - shape_samples(gait, samples))))
 
 
+def loop_winding(problem: GaitProblem, x: Sequence[float], samples: int = 4096) -> int:
+    """How many times the loop of joints 1 and 2 winds round the straight shape per period,
+    clockwise in (alpha_1, alpha_2) positive (the sense of the forward-swimming starts): a
+    gait that runs its loop k times per period moves about k times as far per cycle."""
+    mean, cos, sin = problem.coefficients(np.asarray(x, float))
+    gait = Fourier(jnp.asarray(1.0), *(jnp.asarray(v) for v in (mean, cos, sin)))
+    beta = np.pi - np.asarray(shape_samples(gait, samples))[:, :2]
+    turn = np.unwrap(np.arctan2(beta[:, 1], beta[:, 0]))
+    closing = np.angle(np.exp(1j * (np.arctan2(beta[0, 1], beta[0, 0]) - turn[-1])))
+    return -int(round((turn[-1] - turn[0] + closing) / (2 * np.pi)))  # clockwise positive
+
+
 def optimise_gait(problem: GaitProblem, starts: Sequence[Sequence[float]],
                   progress: Callable[[dict], None] | None = None,
                   max_iterations: int = 200) -> GaitOptimum:
@@ -449,6 +461,7 @@ def optimise_gait(problem: GaitProblem, starts: Sequence[Sequence[float]],
                      "objective": end.objective, "feasible": feasible,
                      "success": bool(result.success), "message": str(result.message),
                      "iterations": int(result.nit), "kkt_residual": kkt_residual(end),
+                     "winding": loop_winding(problem, end.x),
                      **{f"start_{n}": float(v) for n, v in zip(problem.variable_names(), x0)},
                      **dict(zip(problem.variable_names(), map(float, end.x)))})
         if feasible and (best is None or end.objective > best.objective):
