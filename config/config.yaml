@@ -102,3 +102,15 @@ optimise:
   objectives: [speed, efficiency]
   fluids: [carreau, newtonian]
   peak_torque_N_m: 6.0e-14     # just above the paper's asymmetric stroke (5.85e-14 N m)
+  # Imposed gaits of an overdamped chain (results/optimise/gait/<objective>/), the target
+  # `optimise_gait`: Fourier coefficients of the joint angles with the largest displacement
+  # per cycle, efficiency per dissipated energy (at a required displacement per cycle) or
+  # GeometricSystemPlotter's efficiency (per metric length), |pi - alpha_j| <= the bound.
+  gait:
+    scenario: purcell_circle   # a chain scenario: the chain, the fluid and the period
+    links: 3
+    objectives: [displacement, efficiency, gsp_efficiency]
+    harmonics: 3               # odd harmonics 1, 3, 5 (family odd) or 1..K (full)
+    family: odd
+    angle_bound_rad: 2.0       # a three-link "C" closes at 2 pi / 3
+    min_displacement_body_lengths: 0.08   # required by the efficiency objective

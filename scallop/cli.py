@@ -423,6 +423,8 @@ def _optimise_gait(args) -> int:
     objective = args.objective or "displacement"
     overrides = dict(parse_assignment(a) for a in args.assignments)
     if args.links is not None:
+        if args.links < 3:
+            raise ParameterError("--links", args.links, "a loop in shape space needs N >= 3")
         overrides["geometry.links"] = args.links
     base = scenario_params(args.scenario, overrides)
     try:

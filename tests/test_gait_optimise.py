@@ -166,3 +166,32 @@ def test_a_bad_problem_is_refused_naming_the_key(changes, key):
 
     with pytest.raises(ParameterError, match=key):
         problem(**changes)
+
+
+def test_optimise_help_documents_the_gait_problem(capsys):
+    from scallop.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main(["optimise", "--help"])
+    assert done.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    for words in ("--problem gait", "displacement per cycle", "dissipated energy",
+                  "GeometricSystemPlotter efficiency", "--angle-bound-rad", "--harmonics",
+                  "--min-displacement-body-lengths", "SLSQP"):
+        assert words in text, words
+
+
+@pytest.mark.parametrize("argv, option", [
+    (["--angle-bound-rad", "4"], "--angle-bound-rad"), (["--links", "2"], "--links"),
+    (["--objective", "speed"], "--objective"), (["--harmonics", "0"], "--harmonics"),
+    (["--objective", "efficiency"], "--min-displacement-body-lengths"),
+    (["--scenario", "asymmetric"], "--scenario"),
+])
+def test_the_gait_problem_refuses_bad_options_before_computing(tmp_path, capsys, argv, option):
+    from scallop.cli import main
+
+    out = tmp_path / "out"
+    assert main(["optimise", "--problem", "gait", *argv, "--out-dir", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert option in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()

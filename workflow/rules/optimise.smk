@@ -44,3 +44,49 @@ rule optimise_stroke:
         "../envs/scallop.yaml"
     script:
         "../scripts/optimise.py"
+
+
+# The imposed-gait optimisation of an overdamped chain: its own target
+# (`snakemake -c2 optimise_gait`), part of neither `all` nor `optimise`.
+OPTIMISE_GAIT = OPTIMISE.get("gait", {})
+
+
+rule optimise_gait:
+    input:
+        expand("results/optimise/gait/{objective}/optimum.parquet",
+               objective=OPTIMISE_GAIT.get("objectives",
+                                           ["displacement", "efficiency", "gsp_efficiency"])),
+
+
+rule optimise_gait_objective:
+    output:
+        optimum=report(
+            "results/optimise/gait/{objective}/optimum.parquet",
+            caption="../report/optimise_gait.rst",
+            category="Gait optimisation",
+            labels=lambda w: {"objective": w.objective, "type": "optimum"},
+        ),
+        history="results/optimise/gait/{objective}/history.parquet",
+        starts="results/optimise/gait/{objective}/starts.parquet",
+        figures=report(
+            ["results/optimise/gait/{objective}/loop.png",
+             "results/optimise/gait/{objective}/loops.png"],
+            caption="../report/optimise_gait.rst",
+            category="Gait optimisation",
+            labels=lambda w: {"objective": w.objective, "type": "loop figures"},
+        ),
+        recordings=(["results/optimise/gait/{objective}/optimum.rrd"] if RECORDINGS else []),
+    log:
+        "logs/optimise/gait_{objective}.log",
+    wildcard_constraints:
+        objective="displacement|efficiency|gsp_efficiency",
+    params:
+        gait=OPTIMISE_GAIT,
+        recordings=RECORDINGS,
+        code=CODE,
+    resources:
+        **job_resources(runtime=30, mem_mb=3000),
+    conda:
+        "../envs/scallop.yaml"
+    script:
+        "../scripts/optimise_gait.py"

@@ -204,6 +204,50 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 6.0e-14
+      gait:
+        description: "Imposed-gait optimisation of an overdamped chain, run by the target `optimise_gait` only."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          scenario:
+            description: "Chain scenario giving the chain, the fluid and the period."
+            type: string
+            enum: [purcell_circle, purcell_square]
+            default: purcell_circle
+          links:
+            description: "Number of links N (>= 3)."
+            type: integer
+            minimum: 3
+            default: 3
+          objectives:
+            description: "displacement (per cycle), efficiency (per dissipated energy, at the required displacement) and/or gsp_efficiency (per metric length)."
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [displacement, efficiency, gsp_efficiency]}
+            default: [displacement, efficiency, gsp_efficiency]
+          harmonics:
+            description: "K: harmonics 1, 3, ..., 2K-1 (family odd) or 1..K (full)."
+            type: integer
+            minimum: 1
+            default: 3
+          family:
+            description: "odd: about the straight shape, no net rotation; full: the means and every harmonic."
+            type: string
+            enum: [odd, full]
+            default: odd
+          angle_bound_rad:
+            description: "Bound on |pi - alpha_j(t)| [rad]."
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 3.141592653589793
+            default: 2.0
+          min_displacement_body_lengths:
+            description: "Displacement per cycle required by the efficiency objective [total lengths]."
+            type: number
+            exclusiveMinimum: 0
+            default: 0.08
   slurm_partition:
     description: "SLURM partition for every job when run with --workflow-profile workflow/profiles/slurm; empty: the cluster's default partition."
     type: string
