@@ -195,3 +195,23 @@ def test_the_gait_problem_refuses_bad_options_before_computing(tmp_path, capsys,
     err = capsys.readouterr().err
     assert option in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+@pytest.mark.slow  # an optimisation, a simulated run, two figures and a recording
+def test_the_gait_optimisation_writes_its_table_figures_and_recording(tmp_path):
+    from scallop.io.recording import sample_counts
+    from scallop.pipeline.gait_optimisation import run_gait_optimisation
+
+    table = run_gait_optimisation(problem(objective="gsp_efficiency"), tmp_path,
+                                  starts=[(0.5, math.pi / 2)])
+    assert list(table["gait"]) == ["optimum", "best start", "gsp_max_displacement",
+                                   "gsp_max_efficiency"]
+    best = table.set_index("gait")
+    assert best.loc["optimum", "run_status"] == "ok"
+    assert best.loc["optimum", "gsp_efficiency"] >= best.loc["gsp_max_efficiency",
+                                                             "gsp_efficiency"]
+    assert (best["winding"] == 1).all()
+    for name in ("optimum.parquet", "history.parquet", "starts.parquet", "loop.png",
+                 "loops.png", "optimum.rrd"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    assert sum(sample_counts(tmp_path / "optimum.rrd").values()) > 0

@@ -107,7 +107,8 @@ def run_gait_optimisation(problem: GaitProblem, out_dir: str | os.PathLike,
                           recordings: bool = True) -> pd.DataFrame:
     """Optimise the gait from each start and write, under ``out_dir``: optimum.parquet (one
     row per gait: the optimum, the best start, GeometricSystemPlotter's stored gaits for
-    three links; metrics, KKT residual, coefficients), history.parquet (every iteration),
+    three links; metrics, KKT residual, coefficients, the status of the optimum's simulated
+    run), history.parquet (every iteration),
     starts.parquet, loop.png (the optimum's loop from a simulated run, ``gait_loop_figure``),
     loops.png (every gait of the table; an optimum whose loop winds more than once per
     period comes with the best end that winds once) and, if ``recordings``, optimum.rrd. Returns the
@@ -141,10 +142,13 @@ def run_gait_optimisation(problem: GaitProblem, out_dir: str | os.PathLike,
     table["min_body_lengths"] = (math.nan if problem.min_body_lengths is None
                                  else problem.min_body_lengths)
     table["wall_time_s"] = wall_s
+    # The simulator's run of the optimum: 'collided' if two links touch on the way (the
+    # bound keeps the joints from folding, not the links from meeting).
+    traj = simulate(problem.params(opt.evaluation.x, cycles=SHOWN_CYCLES))
+    table["run_status"] = [traj.status if label == "optimum" else None for label in gaits]
     _write_parquet(table, out / "optimum.parquet")
     _write_parquet(pd.DataFrame(opt.history), out / "history.parquet")
     _write_parquet(pd.DataFrame(opt.starts), out / "starts.parquet")
-    traj = simulate(problem.params(opt.evaluation.x, cycles=SHOWN_CYCLES))
     frame = trajectory_table(traj, run_metrics(traj)).to_pandas()
     gait_loop_figure(frame, f"optimal gait: largest {problem.objective}", out / "loop.png")
     loops_figure(problem, gaits, f"largest {problem.objective}, {problem.harmonics} "
