@@ -343,9 +343,23 @@ def _program(law: str, family: str, joints: int, harmonics: int, samples: int, s
             beta = jnp.pi - shape_samples(gait_of(v), samples)
             return ((bound**2 - beta**2) / (2 * bound)).ravel()
 
-        return metrics(x), jax.jacfwd(metrics)(x), constraints(x), jax.jacfwd(constraints)(x)
+        def with_value(f):  # one solve gives the value and the Jacobian
+            def twice(v):
+                y = f(v)
+                return y, y
+
+            return jax.jacfwd(twice, has_aux=True)(x)
+
+        (jac, values), (cons_jac, cons) = with_value(metrics), with_value(constraints)
+        return values, jac, cons, cons_jac
 
     return jax.jit(run)
+
+
+@lru_cache(maxsize=8)
+def _model(base: RunParams) -> Model:
+    """The chain, fluid and quadrature as arrays (built once per base: about 10 ms)."""
+    return Model.from_params(base)
 
 
 def evaluate(problem: GaitProblem, x: Sequence[float]) -> Evaluation:
@@ -353,7 +367,7 @@ def evaluate(problem: GaitProblem, x: Sequence[float]) -> Evaluation:
     law = problem.base.fluid.effective_law
     run = _program(law, problem.family, problem.joints, problem.harmonics, problem.samples,
                    problem.steps)
-    model = Model.from_params(problem.base)
+    model = _model(problem.base)
     values, jac, cons, cons_jac = (np.asarray(v) for v in run(
         jnp.asarray(np.asarray(x, float)), model, jnp.asarray(problem.base.drive.period_s),
         jnp.asarray(problem.bound_rad)))
@@ -415,6 +429,11 @@ def loop_winding(problem: GaitProblem, x: Sequence[float], samples: int = 4096) 
     return -int(round((turn[-1] - turn[0] + closing) / (2 * np.pi)))  # clockwise positive
 
 
+#: SLSQP's stopping tolerance on the scaled objective (1 at the start): 1e-10 stops within
+#: 1e-9 relative of the optimum, at a KKT residual of about 1e-6 per radian.
+FTOL = 1e-10
+
+
 def optimise_gait(problem: GaitProblem, starts: Sequence[Sequence[float]],
                   progress: Callable[[dict], None] | None = None,
                   max_iterations: int = 200) -> GaitOptimum:
@@ -454,7 +473,7 @@ def optimise_gait(problem: GaitProblem, starts: Sequence[Sequence[float]],
             x0, jac=True, method="SLSQP",
             constraints=[{"type": "ineq", "fun": lambda x: at(x).constraints,
                           "jac": lambda x: at(x).constraint_jacobian}],
-            options={"maxiter": max_iterations, "ftol": 1e-12}, callback=log)
+            options={"maxiter": max_iterations, "ftol": FTOL}, callback=log)
         end = at(result.x)
         feasible = bool(np.all(end.constraints >= -1e-8))
         rows.append({"start": index, "start_objective": at(x0).objective,
