@@ -14,6 +14,7 @@ import pytest
 from scallop.analysis import gait_optimise as go
 from scallop.model.motion import Model
 from scallop.model.simulation import simulate
+from scallop.pipeline.gait_optimisation import SHOWN_CYCLES
 from scallop.scenarios import scenario_params
 from tests.reference import purcell_gsp as gsp
 
@@ -133,14 +134,16 @@ def test_the_optimal_gait_runs_the_same_in_the_simulator():
     prob = problem(objective="gsp_efficiency")
     x = stored_x("gsp_max_efficiency", prob) * 1.05  # any gait of the family
     ours = go.evaluate(prob, x).metrics
-    traj = simulate(prob.params(x, cycles=1).with_overrides(
+    # as many cycles as the pipeline simulates, so that both share one compiled program
+    traj = simulate(prob.params(x, cycles=SHOWN_CYCLES).with_overrides(
         {"solver.rtol": 1e-10, "solver.atol": 1e-12}))
     assert traj.status == "ok"
     c = traj.columns
-    shift = np.hypot(c["x_m"][-1] - c["x_m"][0], c["y_m"][-1] - c["y_m"][0])
+    # without net rotation the body moves by the same vector every cycle
+    shift = np.hypot(c["x_m"][-1] - c["x_m"][0], c["y_m"][-1] - c["y_m"][0]) / SHOWN_CYCLES
     assert shift == pytest.approx(math.hypot(ours["displacement_m"], ours["lateral_m"]),
                                   rel=1e-7)
-    assert c["dissipated_J"][-1] == pytest.approx(ours["dissipated_J"], rel=1e-7)
+    assert c["dissipated_J"][-1] / SHOWN_CYCLES == pytest.approx(ours["dissipated_J"], rel=1e-7)
 
 
 def test_headings_are_unwrapped_along_any_chain():
