@@ -218,3 +218,21 @@ def test_the_gait_optimisation_writes_its_table_figures_and_recording(tmp_path):
                  "loops.png", "optimum.rrd"):
         assert (tmp_path / name).stat().st_size > 0, name
     assert sum(sample_counts(tmp_path / "optimum.rrd").values()) > 0
+
+
+@pytest.mark.parametrize("family", ["odd", "full"])
+def test_variables_and_coefficients_are_inverse_in_numpy_and_jax(family):
+    import jax.numpy as jnp
+
+    prob = problem(family=family, harmonics=3)
+    x = np.random.default_rng(1).standard_normal(prob.size)
+    dense = prob.coefficients(x)
+    np.testing.assert_array_equal(prob.variables(*dense), x)
+    for a, b in zip(dense, prob.coefficients(jnp.asarray(x))):
+        np.testing.assert_allclose(np.asarray(b), a, atol=0)
+    if family == "odd":  # an even harmonic, or a bent mean, is outside the family
+        mean, cos, sin = dense
+        with pytest.raises(ValueError, match="harmonics"):
+            prob.variables(mean, cos + np.eye(2, cos.shape[1], 1), sin)
+        with pytest.raises(ValueError, match="mean"):
+            prob.variables(mean + 0.1, cos, sin)
