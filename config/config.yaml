@@ -50,10 +50,20 @@ scenarios:
   high_mu0: {drive.opening_fraction: 0.75, fluid.mu0_Pa_s: 0.6}
   low_n: {drive.opening_fraction: 0.75, fluid.n: 0.2}
   long_period: {drive.opening_fraction: 0.75, drive.period_s: 6.0}
+  # Chains beyond the paper. `from` starts a scenario from one of the package's scenarios, on
+  # that scenario's own base (the base above does not apply): Purcell's three-link swimmer,
+  # equal slender links in a Newtonian fluid with b_perp / b_par = 2, overdamped, 10 gait
+  # cycles of 1 s (docs/chain.md). Each gets its gait as a loop in shape space with the net
+  # displacement per cycle (results/figures/gait_loop_<name>.png).
+  purcell_square: {from: purcell_square}      # square stroke of half-side pi/3
+  purcell_circle: {from: purcell_circle}      # circle of radius 1 rad
+  travelling_wave: {from: travelling_wave}    # each joint a quarter period behind; any N
 
 # Sweeps: a scenario plus grids over dotted parameters. mode one_at_a_time varies each grid
 # alone around the scenario; mode product runs every combination. Each sweep gets a table
 # (results/tables/<name>.parquet and .csv) and a figure (results/figures/sweep_<name>.png).
+# A per-link key takes lists (one number per link); geometry.links changes N where the
+# scenario gives the links and the drive for any N (equal links, a travelling wave).
 sweeps:
   n:                          # displacement versus the power index
     scenario: asymmetric
@@ -76,6 +86,20 @@ sweeps:
     grid:
       fluid.n: [0.2, 0.3, 0.5, 0.8]
       fluid.mu0_Pa_s: [0.2, 0.377, 0.6, 1.0]
+  links:                      # chains of N equal links swimming by a travelling wave
+    scenario: travelling_wave
+    grid:
+      geometry.links: [2, 3, 4, 5]
+  purcell_amplitude:          # Purcell's square stroke, half-side pi/12 ... pi/3
+    scenario: purcell_square
+    grid:
+      drive.amplitude_rad: [0.2617993877991494, 0.5235987755982988, 0.7853981633974483,
+                            1.0471975511965976]
+  arm_ratio:                  # outer links 0.5, 1 and 1.5 times the middle one
+    scenario: purcell_square
+    grid:
+      geometry.length_m: [[0.5e-3, 1.0e-3, 0.5e-3], [1.0e-3, 1.0e-3, 1.0e-3],
+                          [1.5e-3, 1.0e-3, 1.5e-3]]
 
 # Points simulated by one job. Start-up (imports, loading the compiled integrator) costs
 # about 2 s, one run about 0.2 s, so a few points per job keep the cores busy on simulation.

@@ -438,11 +438,14 @@ class FourierGait(_Section):
     """Imposed joint angles as Fourier series in time, the form geometric-mechanics codes store
     gaits in: alpha_j(t) = mean_j + sum_k [cos_jk cos(k w t) + sin_jk sin(k w t)], w = 2 pi / T.
     Without coefficients: a circle of radius ``amplitude_rad`` about ``centre_rad`` in joints 1
-    and 2 (alpha_1 = c - a cos w t, alpha_2 = c - a sin w t), further joints at the centre."""
+    and 2 (alpha_1 = c - a cos w t, alpha_2 = c - a sin w t), further joints at the centre; or,
+    with ``phase_lag``, a travelling wave defined for any number of joints, each joint lagging
+    the one before by ``phase_lag`` of a period: alpha_j = c - a cos(w t - 2 pi (j - 1) lag)
+    (lag 1/4 with two joints is the circle; one joint flaps reciprocally)."""
 
     SECTION: ClassVar[str] = "drive"
     _NON_FLOAT: ClassVar[dict[str, str]] = {
-        "mean_rad": "numbers", "cos_rad": "rows", "sin_rad": "rows"}
+        "mean_rad": "numbers", "cos_rad": "rows", "sin_rad": "rows", "phase_lag": "optional"}
     kind: str = "fourier"
     period_s: float = 1.0  #: gait period T [s]
     amplitude_rad: float = math.pi / 4  #: radius of the default circle [rad]
@@ -450,10 +453,17 @@ class FourierGait(_Section):
     mean_rad: float | tuple[float, ...] | None = None  #: mean angle per joint [rad]
     cos_rad: tuple[tuple[float, ...], ...] | None = None  #: joints x harmonics [rad]
     sin_rad: tuple[tuple[float, ...], ...] | None = None  #: joints x harmonics [rad]
+    #: delay of each joint's wave behind the one before [fraction of a period], in [0, 1)
+    phase_lag: float | None = None
 
     def _check(self) -> None:
         self._require("period_s", self.period_s > 0, "must be > 0")
         self._require("amplitude_rad", self.amplitude_rad >= 0, "must be >= 0")
+        if self.phase_lag is not None:
+            self._require("phase_lag", 0 <= self.phase_lag < 1,
+                          "must lie in [0, 1) (a fraction of the period)")
+            self._require("phase_lag", self.cos_rad is None,
+                          "give phase_lag (a travelling wave) or cos_rad and sin_rad, not both")
         if (self.cos_rad is None) != (self.sin_rad is None):
             self._require("sin_rad" if self.sin_rad is None else "cos_rad", False,
                           "give both cos_rad and sin_rad, or neither")
@@ -464,7 +474,11 @@ class FourierGait(_Section):
 
     def coefficients(self, joints: int):
         """(mean (J,), cos (J, K), sin (J, K)) [rad]."""
-        if self.cos_rad is None:
+        if self.phase_lag is not None:  # c - a cos(w t - p_j) = c - a (cos p_j cos + sin p_j sin)
+            lags = [TWO_PI * j * self.phase_lag for j in range(joints)]
+            cos = [[-self.amplitude_rad * math.cos(p)] for p in lags]
+            sin = [[-self.amplitude_rad * math.sin(p)] for p in lags]
+        elif self.cos_rad is None:
             cos = [[-self.amplitude_rad], [0.0]] + [[0.0]] * (joints - 2)
             sin = [[0.0], [-self.amplitude_rad]] + [[0.0]] * (joints - 2)
         else:

@@ -53,7 +53,19 @@ CHAIN_SCENARIOS: dict[str, tuple[dict[str, Any], str]] = {
         {"drive.kind": "fourier", "drive.period_s": 1.0, "drive.amplitude_rad": 1.0},
         "a circular stroke of radius 1 rad in shape space",
     ),
+    # Defined for any geometry.links (the links are equal, set by one number each): every
+    # joint a quarter period behind the one before. Three links give purcell_circle's circle;
+    # two links flap reciprocally and, Newtonian and overdamped, do not swim.
+    "travelling_wave": (
+        {"drive.kind": "fourier", "drive.period_s": 1.0, "drive.amplitude_rad": 1.0,
+         "drive.phase_lag": 0.25},
+        "a travelling wave of joint angles, a quarter period from joint to joint, any N",
+    ),
 }
+
+#: The key of a workflow config's scenario that names a package scenario to start from
+#: (``{from: purcell_square, drive.amplitude_rad: 0.5}``): its own base, not the config's.
+FROM_KEY = "from"
 
 
 def scenario_params(name: str, overrides: Mapping[str, Any] | None = None,
@@ -62,15 +74,27 @@ def scenario_params(name: str, overrides: Mapping[str, Any] | None = None,
     """The named scenario on ``base``, then ``overrides``.
 
     ``scenarios`` maps names to dotted overrides of the base, as a workflow config declares
-    them; by default the paper's five (``SCENARIOS``, on the paper's base case) and the chain
-    scenarios (``CHAIN_SCENARIOS``, on the Purcell swimmer's base, ``PURCELL_BASE``)."""
-    if scenarios is None and name in CHAIN_SCENARIOS:
+    them; an entry with the key ``from`` (``FROM_KEY``) starts instead from that package
+    scenario, on its own base, and ``base`` does not apply to it. By default the paper's five
+    (``SCENARIOS``, on the paper's base case) and the chain scenarios (``CHAIN_SCENARIOS``, on
+    the Purcell swimmer's base, ``PURCELL_BASE``)."""
+    if scenarios is not None:
+        if name not in scenarios:
+            raise ParameterError("scenario", name,
+                                 f"unknown scenario; known: {sorted(scenarios)}")
+        changes = {**dict(scenarios[name] or {}), **dict(overrides or {})}
+        origin = changes.pop(FROM_KEY, None)
+        if origin is None:
+            return (base or RunParams()).with_overrides(changes)
+        if not isinstance(origin, str) or origin not in {*SCENARIOS, *CHAIN_SCENARIOS}:
+            raise ParameterError(FROM_KEY, origin, "names no package scenario; known: "
+                                 f"{sorted({*SCENARIOS, *CHAIN_SCENARIOS})}")
+        return scenario_params(origin, changes)
+    if name in CHAIN_SCENARIOS:
         changes = {**CHAIN_SCENARIOS[name][0], **dict(overrides or {})}
         return (base or RunParams.from_dict(PURCELL_BASE)).with_overrides(changes)
-    if scenarios is None:
-        scenarios = {key: changes for key, (changes, _) in SCENARIOS.items()}
-    if name not in scenarios:
-        known = sorted({*scenarios, *CHAIN_SCENARIOS})
+    if name not in SCENARIOS:
+        known = sorted({*SCENARIOS, *CHAIN_SCENARIOS})
         raise ParameterError("scenario", name, f"unknown scenario; known: {known}")
-    changes = {**dict(scenarios[name] or {}), **dict(overrides or {})}
+    changes = {**SCENARIOS[name][0], **dict(overrides or {})}
     return (base or RunParams()).with_overrides(changes)

@@ -55,3 +55,28 @@ def test_three_link_fields_and_rank():
     assert report.dimension == 10
     # The inputs and their first brackets with the drift are independent directions.
     assert report.rank >= 4
+
+
+def test_the_workflow_table_ranks_a_three_link_chain_beside_the_two_link_cases():
+    from scallop.analysis.accessibility import accessibility_table, chain_cases, default_cases
+
+    chains = chain_cases()
+    assert {(c.name, c.fluid) for c in chains} == {
+        (n, f) for n in ("three_links_rest", "three_links_moving") for f in ("carreau",
+                                                                              "newtonian")}
+    two_links = [c for c in default_cases(moving=False) if c.name == "initial"][:1]
+    table = accessibility_table(two_links + chains, depth=2)
+    chain_rows = table[table["links"] == 3]
+    assert len(chain_rows) == len(chains)  # the Hall basis only: the paper's set is two-link
+    assert set(chain_rows["bracket_set"]) == {"hall-2"}
+    assert set(table[table["links"] == 2]["bracket_set"]) == {"paper", "hall-2"}
+    for row in chain_rows.itertuples():
+        assert row.dimension == 10 and len(row.singular_values) == 10
+        assert row.n_brackets == 6  # f0, f1, f2 and [f0,f1], [f0,f2], [f1,f2]
+        # The two joint torques push in two independent directions; the drift adds a third
+        # only when the chain moves (at rest it vanishes).
+        assert row.rank_by_depth[0] == (2 if row.case == "three_links_rest" else 3)
+        assert row.rank >= 4
+        assert row.alpha_1_rad == row.alpha_2_rad == 0.75 * np.pi
+    moving = chain_rows[chain_rows["case"] == "three_links_moving"]
+    assert list(moving["alphadot_1_rad_per_s"]) == [0.3, 0.3]

@@ -47,7 +47,8 @@ from .lie import (
 __all__ = [
     "PAPER_SET", "RTOL", "MAX_DEPTH", "FLUIDS", "Scales", "RankReport", "Case",
     "control_fields", "dimensionless_fields", "scales", "bracket_vectors", "rank_report",
-    "moving_state", "default_cases", "bracket_sets", "accessibility_table", "format_table",
+    "moving_state", "default_cases", "chain_case_params", "chain_cases", "bracket_sets",
+    "accessibility_table", "format_table",
 ]
 
 DIMENSION = 8  #: of the microscallop's state; 2 (N + 2) for N links
@@ -81,6 +82,12 @@ REST_OPENINGS: dict[str, float] = {"small": 0.25, "right_angle": math.pi / 2, "w
 #: The moving state of the default cases: the asymmetric scenario at t = 5 s, mid-way through
 #: the opening stroke of its second period ([4 s, 7 s)); a 6 s run reaches it.
 MOVING_TIME_S, MOVING_RUN_S = 5.0, 6.0
+#: The chain cases: three of the base's link-1 plates in a row, bent at both joints by pi/4
+#: from straight (the first corner of Purcell's square stroke of half-side pi/4), at rest and
+#: with the joints moving at +-0.3 rad/s (about the two-link moving state's opening rate).
+CHAIN_LINKS = 3
+CHAIN_JOINT_ANGLE_RAD = 0.75 * math.pi
+CHAIN_JOINT_RATES_RAD_PER_S = (0.3, -0.3)
 
 
 # --- the vector fields ---------------------------------------------------------------------
@@ -364,6 +371,33 @@ def default_cases(base: RunParams | None = None,
             for name, state in states.items() for fluid in fluids]
 
 
+def chain_case_params(base: RunParams | None = None, links: int = CHAIN_LINKS) -> RunParams:
+    """``links`` copies of the base's link 1 (length, thickness, mass) in a row, in the base
+    fluid; the closing rule 'zero_mean' (the fields read no drive; 'balanced' is two-link)."""
+    g = (base or RunParams()).geometry
+    return (base or RunParams()).with_overrides({
+        "geometry.links": links, "geometry.length_m": g.length_1_m,
+        "geometry.thickness_m": g.thickness_1_m, "geometry.mass_kg": g.mass_1_kg,
+        "drive.tau_close_N_m": "zero_mean"})
+
+
+def chain_cases(base: RunParams | None = None,
+                fluids: Sequence[str] = tuple(FLUIDS)) -> list[Case]:
+    """The chain of ``chain_case_params`` bent to CHAIN_JOINT_ANGLE_RAD at every joint, at rest
+    ('three_links_rest') and with its joints moving at CHAIN_JOINT_RATES_RAD_PER_S
+    ('three_links_moving'), in each fluid; x = y = 0 and the base theta."""
+    params = chain_case_params(base)
+    joints, theta = CHAIN_LINKS - 1, params.initial.theta_rad
+    pose = (0.0, 0.0, theta, *(CHAIN_JOINT_ANGLE_RAD,) * joints)
+    states = {"three_links_rest": pose + (0.0,) * (joints + 3),
+              "three_links_moving": pose + (0.0, 0.0, 0.0, *CHAIN_JOINT_RATES_RAD_PER_S)}
+    for fluid in fluids:
+        if fluid not in FLUIDS:
+            raise ParameterError("fluid", fluid, f"must be one of {sorted(FLUIDS)}")
+    return [Case(name, fluid, state, params.with_overrides(FLUIDS[fluid]))
+            for name, state in states.items() for fluid in fluids]
+
+
 def bracket_sets(depth: int, n_fields: int = 3) -> dict[str, tuple[Word, ...]]:
     """'paper' (the paper's eight) and 'hall-<depth>' (the Philip Hall basis to ``depth``) of
     ``n_fields`` fields f0, f1, ...: three for two links (a torque on each), N for a chain of
@@ -378,11 +412,13 @@ def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
                         progress: Callable[[Sequence[Case]], Iterable[Case]] = iter):
     """pandas.DataFrame, one row per case x bracket set ('paper', 'hall-<depth>').
 
-    Columns: case, fluid, bracket_set, the state (x_m ... alphadot_rad_per_s), rank,
-    dimension, spans, rank_by_depth (rank of the set's brackets of length <= 1, 2, ..., each
-    with its own tolerance), singular_values, tolerance, rtol, gap, margin (smallest kept singular
-    value / tolerance), spanning, n_brackets, brackets, missing (unit covectors annihilating
-    the span, in the coordinates of the matrix: Z, or z in SI), dimensionless.
+    Columns: case, fluid, bracket_set, the state (x_m ... alphadot_rad_per_s; a chain's
+    alpha_1_rad ...), rank, dimension, spans, rank_by_depth (rank of the set's brackets of
+    length <= 1, 2, ..., each with its own tolerance), singular_values, tolerance, rtol, gap,
+    margin (smallest kept singular value / tolerance), spanning, n_brackets, brackets, missing
+    (unit covectors annihilating the span, in the coordinates of the matrix: Z, or z in SI),
+    dimensionless, links (N). A chain of N > 2 links gets the Hall basis only: the paper's
+    set is the two-link analysis.
 
     ``progress`` wraps the list of cases (the command line passes a progress bar): each case
     differentiates the fields to the depth's order, seconds each at depth 5 or 6."""
@@ -392,6 +428,9 @@ def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
     rows = []
     for case in progress(cases):
         sets = bracket_sets(depth, input_forces(case.params).shape[0] + 1)
+        links = case.params.geometry.links
+        if links > 2:  # the paper's words are the two-link analysis (a torque on each link)
+            del sets["paper"]
         words = list(dict.fromkeys(w for ws in sets.values() for w in ws))
         matrix = bracket_vectors(case.params, words, case.state, dimensionless=dimensionless)
         column = {w: j for j, w in enumerate(words)}
@@ -404,7 +443,7 @@ def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
                         for n in range(1, lengths.max() + 1)]
             rows.append({
                 "case": case.name, "fluid": case.fluid, "bracket_set": set_name,
-                **dict(zip(state_names(case.params.geometry.links), case.state)),
+                **dict(zip(state_names(links), case.state)),
                 "rank": report.rank, "dimension": report.dimension, "spans": report.spans,
                 "rank_by_depth": by_depth,
                 "singular_values": list(report.singular_values),
@@ -412,7 +451,7 @@ def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
                 "margin": report.margin,
                 "spanning": list(report.spanning), "n_brackets": len(set_words),
                 "brackets": names, "missing": [list(m) for m in report.missing],
-                "dimensionless": dimensionless,
+                "dimensionless": dimensionless, "links": links,
             })
     return pd.DataFrame(rows)
 

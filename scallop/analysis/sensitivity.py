@@ -340,14 +340,21 @@ def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
     )
 
 
-def _require_two_link_carreau(params: RunParams) -> None:
+def differentiable(params: RunParams) -> bool:
+    """Whether ``sensitivities`` takes the run: the paper's two square plates (numbered
+    geometry keys, slenderness drag) in the Carreau fluid with inertia, a torque or the
+    two-link prescribed drive."""
     g, f = params.geometry, params.fluid
-    if (g.links != 2 or g.shape != "plate" or any(
-            getattr(g, name) is not None for name in ("length_m", "width_m", "thickness_m",
-                                                     "mass_kg"))
-            or f.law != "carreau" or f.given_drag is not None
-            or params.solver.dynamics != "inertial"
-            or params.drive.kind not in ("torque", "prescribed")):
+    return not (g.links != 2 or g.shape != "plate" or any(
+        getattr(g, name) is not None for name in ("length_m", "width_m", "thickness_m",
+                                                 "mass_kg"))
+        or f.law != "carreau" or f.given_drag is not None
+        or params.solver.dynamics != "inertial"
+        or params.drive.kind not in ("torque", "prescribed"))
+
+
+def _require_two_link_carreau(params: RunParams) -> None:
+    if not differentiable(params):
         raise SimulationError("sensitivities are for the paper's two square plates in the "
                               "Carreau fluid with inertia (numbered geometry keys, slenderness "
                               "drag, a torque or the two-link prescribed drive)")
@@ -386,8 +393,11 @@ def swept_sensitivities(params: RunParams, swept: Sequence[str], traj: Trajector
                         ) -> dict[str, float]:
     """d(settled speed)/d(swept key) for each differentiable swept key of a sweep point,
     under the names of ``derivative_name`` (for the run's metrics record). Keys that are not
-    differentiable (e.g. the solver's) give nothing; a run that did not end ``ok``, or whose
+    differentiable (e.g. the solver's) give nothing, nor does a run ``sensitivities`` does not
+    take (a chain, another fluid law, the overdamped limit); a run that did not end ``ok``, or whose
     differentiated solve fails, gives NaN (its metrics are not settled values)."""
+    if not differentiable(params):  # a chain, another law or overdamped: no slope columns
+        return {}
     keys = [k for k in swept if k in parameter_keys(params)]
     metric = "settled_speed_m_per_s"
     names = [derivative_name(metric, k) for k in keys]

@@ -133,7 +133,7 @@ def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, t
             for key, group in groups:
                 group = group.sort_values(x)
                 key = key if isinstance(key, tuple) else (key,)
-                name = ", ".join(f"{c}={v:g}" for c, v in zip(others, key)) or None
+                name = ", ".join(f"{c}={_text(v)}" for c, v in zip(others, key)) or None
                 good = group[group["status"] == "ok"]
                 ax.plot(good[x], good[metric] * 1e6, "o-", label=name)
                 _mark_collisions(ax, group[group["status"] != "ok"], x, metric)
@@ -156,9 +156,16 @@ def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, t
                 ax.set_xlabel(column)
                 ax.set_ylabel(label)
                 ax.grid(alpha=0.3)
+                if not pd.api.types.is_numeric_dtype(rows[column]):  # per-link lists
+                    ax.tick_params(axis="x", labelrotation=15, labelsize=7)
     fig.suptitle(title)
     fig.tight_layout()
     _save(fig, path)
+
+
+def _text(value) -> str:
+    """A grid value in a legend: a number as %g, a per-link list (JSON text) as it is."""
+    return f"{value:g}" if isinstance(value, (int, float, np.number)) else str(value)
 
 
 def runs_label(t_end_s) -> str:

@@ -44,6 +44,10 @@ CODE = {script.stem: code_digest(script) for script in sorted(SCRIPTS.glob("*.py
 ACCESSIBILITY_DEPTH = config.get("accessibility", {}).get("depth", 4)
 SWEEPS = [name for name in PLAN.sweeps if name != SCENARIO_SWEEP]
 SCENARIO_POINTS = {p.scenario: p for p in PLAN.sweeps[SCENARIO_SWEEP]}
+# Scenarios of chains of N >= 3 links get their gait as a loop in shape space instead of the
+# paper's two-link panels.
+CHAIN_SCENARIOS = [name for name, p in SCENARIO_POINTS.items() if p.params.geometry.links >= 3]
+PANEL_SCENARIOS = [name for name in SCENARIO_POINTS if name not in CHAIN_SCENARIOS]
 
 
 def point_files(points=None):
@@ -94,7 +98,8 @@ def all_targets():
     targets += expand("results/tables/{sweep}.{ext}", sweep=PLAN.sweeps, ext=tables)
     targets += [RUNS_INDEX]
     targets += expand("results/tables/paper_scenarios.{ext}", ext=tables)
-    targets += expand("results/figures/scenario_{scenario}.png", scenario=SCENARIO_POINTS)
+    targets += expand("results/figures/scenario_{scenario}.png", scenario=PANEL_SCENARIOS)
+    targets += expand("results/figures/gait_loop_{scenario}.png", scenario=CHAIN_SCENARIOS)
     targets += expand("results/figures/sweep_{sweep}.png", sweep=SWEEPS)
     targets += expand("results/accessibility/brackets.{ext}", ext=tables)
     return targets

@@ -10,6 +10,8 @@ rule scenario_figure:
         ),
     log:
         "logs/figures/scenario_{scenario}.log",
+    wildcard_constraints:
+        scenario="|".join(PANEL_SCENARIOS) or "(?!)",
     params:
         code=CODE["scenario_figure"],
     resources:
@@ -18,6 +20,30 @@ rule scenario_figure:
         "../envs/scallop.yaml"
     script:
         "../scripts/scenario_figure.py"
+
+
+rule gait_loop_figure:
+    input:
+        scenario_trajectory,
+    output:
+        report(
+            "results/figures/gait_loop_{scenario}.png",
+            caption="../report/gait_loop.rst",
+            category="Chain swimmers",
+            labels={"scenario": "{scenario}", "type": "gait loop"},
+        ),
+    log:
+        "logs/figures/gait_loop_{scenario}.log",
+    wildcard_constraints:
+        scenario="|".join(CHAIN_SCENARIOS) or "(?!)",
+    params:
+        code=CODE["gait_loop_figure"],
+    resources:
+        **job_resources(runtime=10, mem_mb=1000),
+    conda:
+        "../envs/scallop.yaml"
+    script:
+        "../scripts/gait_loop_figure.py"
 
 
 rule sweep_figure:

@@ -27,6 +27,15 @@ $defs:
       pattern: "^(geometry|fluid|drive|initial|solver)\\.[A-Za-z][A-Za-z0-9_]*$"
     additionalProperties:
       type: [number, string, array]
+  scenario_changes:
+    description: "Changes to the base case as dotted keys; with from: <package scenario> (e.g. purcell_square, travelling_wave), changes to that scenario instead, on its own base (the config's base does not apply)."
+    type: object
+    propertyNames:
+      pattern: "^(from|(geometry|fluid|drive|initial|solver)\\.[A-Za-z][A-Za-z0-9_]*)$"
+    properties:
+      from: {type: string, description: "A scenario of the scallop package to start from (scallop.scenarios)."}
+    additionalProperties:
+      type: [number, string, array]
 
 properties:
   base:
@@ -95,6 +104,7 @@ properties:
           mean_rad: {$ref: "#/$defs/per_link", default: null, description: "Fourier gait: mean joint angles [rad]; null: centre_rad."}
           cos_rad: {$ref: "#/$defs/matrix", default: null, description: "Fourier gait: cosine coefficients, joints x harmonics [rad]."}
           sin_rad: {$ref: "#/$defs/matrix", default: null, description: "Fourier gait: sine coefficients, joints x harmonics [rad]."}
+          phase_lag: {oneOf: [{type: "null"}, {type: number, minimum: 0, exclusiveMaximum: 1}], default: null, description: "Fourier gait without coefficients: a travelling wave for any number of joints, each joint this fraction of a period behind the one before; null: the circle in joints 1 and 2."}
       initial:
         description: "Initial configuration; the scallop starts at rest."
         type: object
@@ -126,7 +136,7 @@ properties:
     type: object
     required: [symmetric, asymmetric, high_mu0, low_n, long_period]
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
-    additionalProperties: {$ref: "#/$defs/dotted_changes"}
+    additionalProperties: {$ref: "#/$defs/scenario_changes"}
   sweeps:
     description: "Named sweeps; each is a scenario plus grids over dotted parameters."
     type: object
@@ -144,7 +154,7 @@ properties:
           default: one_at_a_time
           description: "one_at_a_time varies each grid alone around the scenario; product runs every combination."
         grid:
-          description: "Dotted parameter -> list of values, e.g. {fluid.n: [0.2, 0.5, 1.0]}."
+          description: "Dotted parameter -> list of values, e.g. {fluid.n: [0.2, 0.5, 1.0]}; a per-link key takes lists, e.g. {geometry.length_m: [[0.5e-3, 1e-3, 0.5e-3], [1e-3, 1e-3, 1e-3]]}."
           type: object
           minProperties: 1
           propertyNames:
@@ -153,7 +163,7 @@ properties:
             type: array
             minItems: 1
             uniqueItems: true
-            items: {type: [number, string]}
+            items: {type: [number, string, array], items: {type: [number, array]}}
   chunk_size:
     description: "Parameter points simulated by one job (a job starts in a few seconds; a warm 100 s run takes about 0.1 s)."
     type: integer

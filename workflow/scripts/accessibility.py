@@ -1,4 +1,5 @@
-"""Lie-bracket ranks of the default configurations, in the Carreau and Newtonian fluids."""
+"""Lie-bracket ranks of the default configurations, in the Carreau and Newtonian fluids: the
+two-link cases and a three-link chain."""
 
 import sys
 
@@ -6,12 +7,16 @@ from scallop.pipeline.lifetime import stop_with_parent
 
 
 def main(depth, parquet_path, csv_path, html_path):
-    from scallop.analysis.accessibility import accessibility_table, default_cases
+    from scallop.analysis.accessibility import (
+        accessibility_table,
+        chain_cases,
+        default_cases,
+    )
     from scallop.io.atomic import write_table
     from scallop.model.jaxconfig import enable_compilation_cache
 
     enable_compilation_cache()
-    table = accessibility_table(default_cases(), depth)
+    table = accessibility_table(default_cases() + chain_cases(), depth)
     write_table(table, parquet_path, csv_path, html_path)
 
 

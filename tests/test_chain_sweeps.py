@@ -1,0 +1,169 @@
+"""Chains in the workflow: config scenarios started from a package scenario (``from``), the
+travelling-wave gait defined for any N, sweeps over N, the gait amplitude and the arm lengths
+expanded, run, tabled and drawn, and bad chains refused in one line before any work."""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import numpy as np
+import pytest
+
+from scallop.params import ParameterError
+from scallop.pipeline.sweeps import build_plan
+from scallop.scenarios import scenario_params
+from tests.workflow_runs import job_counts, load_config, make_workdir, snakemake
+
+CHAIN_SCENARIOS = {"purcell_square": {"from": "purcell_square"},
+                   "travelling_wave": {"from": "travelling_wave"}}
+
+
+def chain_config(sweeps, t_end_s=2.0, **scenarios):
+    """The tests' tiny config (the paper's base, 8 s runs) with the chain scenarios (``from``
+    a package scenario, on its own base, here with ``t_end_s`` of 1 s cycles) and ``sweeps``."""
+    config = copy.deepcopy(load_config("tiny_config.yaml"))
+    chains = {**CHAIN_SCENARIOS, **scenarios}
+    config["scenarios"].update({name: {**changes, "solver.t_end_s": t_end_s}
+                                for name, changes in chains.items()})
+    config["sweeps"] = sweeps
+    return config
+
+
+def links_sweep(links, scenario="travelling_wave"):
+    return {"links": {"scenario": scenario, "grid": {"geometry.links": links}}}
+
+
+def test_a_scenario_from_a_package_scenario_ignores_the_config_base():
+    plan = build_plan(chain_config({}, t_end_s=3.0, wide={"from": "purcell_square",
+                                                         "drive.amplitude_rad": 0.5}))
+    points = {p.scenario: p.params for p in plan.sweeps["scenarios"]}
+    assert points["wide"] == scenario_params(
+        "purcell_square", {"drive.amplitude_rad": 0.5, "solver.t_end_s": 3.0})
+    # The config's base (the paper's plates, 10 Hz output) applies to the paper's five only.
+    assert points["wide"].solver.output_rate_Hz == 100.0
+    assert points["asymmetric"].solver.output_rate_Hz == 10.0
+    assert points["wide"].geometry.links == 3 and points["asymmetric"].geometry.links == 2
+
+
+def test_from_naming_no_package_scenario_is_one_line():
+    with pytest.raises(ParameterError) as err:
+        build_plan(chain_config({}, odd={"from": "purcell_triangle"}))
+    message = str(err.value)
+    assert "\n" not in message and message.startswith("scenarios.odd: from = 'purcell_triangle'")
+    assert "purcell_square" in message
+
+
+def gait(params, t):
+    """(joints, len(t)) joint angles of a Fourier gait from its coefficients [rad]."""
+    mean, cos, sin = params.drive.coefficients(params.geometry.joints)
+    w = 2 * math.pi / params.drive.period_s
+    k = np.arange(1, len(cos[0]) + 1)[:, None]
+    return np.array([m + np.dot(c, np.cos(k * w * t)) + np.dot(s, np.sin(k * w * t))
+                     for m, c, s in zip(mean, cos, sin)])
+
+
+@pytest.mark.parametrize("links", [2, 3, 5, 8])
+def test_the_travelling_wave_is_one_joint_delayed_by_the_lag(links):
+    params = scenario_params("travelling_wave", {"geometry.links": links})
+    lag_s = params.drive.phase_lag * params.drive.period_s
+    t = np.linspace(0.0, 2.0, 41)
+    now, later = gait(params, t), gait(params, t + lag_s)
+    np.testing.assert_allclose(later[1:], now[:-1], atol=1e-12)  # joint j + 1 lags joint j
+    a, c = params.drive.amplitude_rad, params.drive.centre_rad
+    np.testing.assert_allclose(now.min(axis=1), c - a, atol=1e-2)
+    np.testing.assert_allclose(now.max(axis=1), c + a, atol=1e-2)
+    if links == 3:  # a quarter-period lag between two joints is the default circle
+        circle = scenario_params("purcell_circle")
+        np.testing.assert_allclose(now, gait(circle, t), atol=1e-12)
+
+
+def test_the_wave_refuses_coefficients_beside_the_lag():
+    with pytest.raises(ParameterError, match="drive.phase_lag.*not both"):
+        scenario_params("travelling_wave", {"drive.cos_rad": [[0.1], [0.1]],
+                                            "drive.sin_rad": [[0.0], [0.0]]})
+    with pytest.raises(ParameterError, match="drive.phase_lag.*lie in"):
+        scenario_params("travelling_wave", {"drive.phase_lag": 1.0})
+
+
+def test_a_sweep_over_links_expands_one_point_per_n():
+    plan = build_plan(chain_config(links_sweep([2, 3, 4, 5])))
+    points = plan.sweeps["links"]
+    assert [p.params.geometry.links for p in points] == [2, 3, 4, 5]
+    assert len({p.path for p in points}) == 4 and all(p.varied == ("geometry.links",)
+                                                       for p in points)
+    for p in points:  # equal links and a joint angle per joint, for any N
+        assert p.params.geometry.per_link("length") == (1e-3,) * p.params.geometry.links
+        assert len(p.params.drive.coefficients(p.params.geometry.joints)[1]) == \
+            p.params.geometry.joints
+
+
+@pytest.mark.parametrize("sweep, needle", [
+    (links_sweep([1, 2]), "sweeps.links (geometry.links=1): geometry.links = 1: must lie in"),
+    (links_sweep([3, 4], "arms"), "geometry.length_m = [0.0005, 0.001, 0.0005]: must list "
+                                  "4 values, one per link"),
+    ({"wide": {"scenario": "purcell_square",
+               "grid": {"geometry.length_m": [[1e-3, 1e-3]]}}}, "must list 3 values"),
+])
+def test_a_bad_chain_in_a_sweep_is_one_line_before_any_work(sweep, needle):
+    config = chain_config(sweep, arms={"from": "purcell_square",
+                                       "geometry.length_m": [0.5e-3, 1e-3, 0.5e-3]})
+    with pytest.raises(ParameterError) as err:
+        build_plan(config)
+    assert "\n" not in str(err.value) and needle in str(err.value)
+
+
+def test_the_workflow_refuses_a_bad_chain_before_any_job(tmp_path):
+    workdir = make_workdir(tmp_path, chain_config(links_sweep([1, 3])))
+    proc = snakemake(workdir, "-n", check=False)
+    assert proc.returncode != 0
+    lines = [line for line in (proc.stdout + proc.stderr).splitlines()
+             if "geometry.links" in line]
+    assert lines == ["invalid config: sweeps.links (geometry.links=1): geometry.links = 1: "
+                     "must lie in [2, 64]"]
+    assert not (workdir / "results").exists()
+
+
+def test_the_dry_run_draws_chain_scenarios_as_gait_loops(tmp_path):
+    config = chain_config(links_sweep([2, 3]))
+    counts = job_counts(snakemake(make_workdir(tmp_path, config), "-n").stdout)
+    assert counts["gait_loop_figure"] == len(CHAIN_SCENARIOS)
+    assert counts["scenario_figure"] == len(config["scenarios"]) - len(CHAIN_SCENARIOS)
+
+
+@pytest.mark.slow
+def test_sweeps_over_links_amplitude_and_arms_run_end_to_end(tmp_path):
+    # 2 s runs (two cycles); a target per sweep, so only their chunks and the chain
+    # scenarios' chunk run.
+    arms = [[0.5e-3, 1e-3, 0.5e-3], [1e-3, 1e-3, 1e-3]]
+    sweeps = {**links_sweep([2, 3]),
+              "amplitude": {"scenario": "purcell_square",
+                            "grid": {"drive.amplitude_rad": [math.pi / 6, math.pi / 3]}},
+              "arms": {"scenario": "purcell_square", "grid": {"geometry.length_m": arms}}}
+    config = {**chain_config(sweeps), "recordings": False}
+    config["scenarios"] = {**config["scenarios"], "chain": {"from": "purcell_square",
+                                                            "solver.t_end_s": 2.0}}
+    workdir = make_workdir(tmp_path, config)
+    targets = [f"results/{kind}" for kind in (
+        "figures/sweep_links.png", "figures/sweep_amplitude.png", "figures/sweep_arms.png",
+        "tables/links.parquet", "tables/amplitude.parquet", "tables/arms.parquet")]
+    snakemake(workdir, *targets)
+    for target in targets:
+        assert (workdir / target).stat().st_size > 0
+    import pandas as pd
+
+    links = pd.read_parquet(workdir / "results/tables/links.parquet")
+    assert list(links["geometry_links"]) == [2, 3] and set(links["status"]) == {"ok"}
+    assert not any(c.startswith("d_settled_speed") for c in links)  # no slopes of a chain
+    body = links["geometry_links"] * 1e-3  # equal links of 1 mm
+    per_cycle = links["displacement_m"] / 2 / body
+    # Two links flap reciprocally: Newtonian and overdamped, they do not swim; three do.
+    assert per_cycle[0] < 1e-9 and per_cycle[1] > 1e-3
+    runs = sorted((workdir / "results/runs/sweep=links").glob("point=*/trajectory.parquet"))
+    assert [p.parent.name for p in runs] == sorted(f"point={p}" for p in links["point"])
+    amplitude = pd.read_parquet(workdir / "results/tables/amplitude.parquet")
+    # Purcell's swimmer goes further per cycle the larger its square.
+    assert amplitude["displacement_m"].is_monotonic_increasing
+    arms_table = pd.read_parquet(workdir / "results/tables/arms.parquet")
+    assert [json.loads(text) for text in arms_table["geometry_length_m"]] == arms

@@ -1,0 +1,19 @@
+"""A chain scenario's gait as a closed loop in shape space (alpha_1 against alpha_2 over the
+first cycle) with its net displacement per cycle."""
+
+import sys
+
+from scallop.pipeline.lifetime import stop_with_parent
+
+
+def main(trajectory, scenario, png):
+    import pandas as pd
+
+    from scallop.pipeline.figures import gait_loop_figure
+
+    gait_loop_figure(pd.read_parquet(trajectory), f"scenario {scenario}", png)
+
+
+sys.stderr = open(snakemake.log[0], "w")
+stop_with_parent()  # no orphan job if Snakemake is killed (kill -9)
+main(snakemake.input[0], snakemake.wildcards.scenario, snakemake.output[0])
