@@ -71,8 +71,8 @@ def test_the_workflow_table_ranks_a_three_link_chain_beside_the_two_link_cases()
     assert set(chain_rows["bracket_set"]) == {"hall-2"}
     assert set(table[table["links"] == 2]["bracket_set"]) == {"paper", "hall-2"}
     for row in chain_rows.itertuples():
-        assert row.dimension == 10 and len(row.singular_values) == 10
         assert row.n_brackets == 6  # f0, f1, f2 and [f0,f1], [f0,f2], [f1,f2]
+        assert row.dimension == 10 and len(row.singular_values) == 6  # 10 x 6 matrix
         # The two joint torques push in two independent directions; the drift adds a third
         # only when the chain moves (at rest it vanishes).
         assert row.rank_by_depth[0] == (2 if row.case == "three_links_rest" else 3)
