@@ -360,7 +360,7 @@ def _optimise(args) -> int:
 
 
 def _scenarios() -> int:
-    from .scenarios import SCENARIOS, scenario_params
+    from .scenarios import CHAIN_SCENARIOS, SCENARIOS, scenario_params
 
     base = RunParams()
     for name, (changes, claim) in SCENARIOS.items():
@@ -377,6 +377,11 @@ def _scenarios() -> int:
     g = base.geometry
     print(f"geometry (all): L={g.length_1_m} m, h={g.thickness_1_m} m, m={g.mass_1_kg} kg, "
           f"k={g.wave_number_per_m} 1/m")
+    print("chains, on the Purcell base (a workflow config takes one as {from: <name>}):")
+    for name, (changes, what) in CHAIN_SCENARIOS.items():
+        p = scenario_params(name)
+        print(f"{name}: {', '.join(f'{k}={v}' for k, v in changes.items())}  ({what}; "
+              f"{p.geometry.links} links, {p.solver.dynamics}, t_end_s={p.solver.t_end_s})")
     return 0
 
 
