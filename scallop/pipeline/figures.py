@@ -116,6 +116,17 @@ def gait_loop_figure(trajectory: pd.DataFrame, title: str,
 
 SWEEP_PANELS = (("axial_displacement_m", "axial displacement at t_end [um]"),
                 ("settled_speed_m_per_s", "settled swimming speed [um/s]"))
+#: A chain's initial body axis (the bisector at its base joint) is not the direction it swims
+#: in (Purcell's square of half-side a starts at an angle a to it): its sweeps show the net
+#: displacement and the mean speed instead.
+CHAIN_SWEEP_PANELS = (("displacement_m", "net displacement at t_end [um]"),
+                      ("mean_speed_m_per_s", "mean speed, net displacement / t_end [um/s]"))
+
+
+def sweep_panels(table: pd.DataFrame) -> tuple[tuple[str, str], ...]:
+    """SWEEP_PANELS, or CHAIN_SWEEP_PANELS if any point of the sweep has N >= 3 links."""
+    links = table["geometry_links"] if "geometry_links" in table else pd.Series([2])
+    return CHAIN_SWEEP_PANELS if (links.fillna(2) >= 3).any() else SWEEP_PANELS
 
 
 def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, title: str,
@@ -123,12 +134,14 @@ def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, t
     """Axial displacement at t_end and settled swimming speed against the swept
     parameter(s); ``swept`` holds (column, dotted key) pairs. One column of panels per
     parameter for a one-at-a-time sweep (the points that varied it); for a product, the first
-    parameter on the axis and one line per value of the rest. Both in micrometres."""
+    parameter on the axis and one line per value of the rest. Both in micrometres; a sweep
+    of chains (``sweep_panels``) shows the net displacement and the mean speed."""
+    panels = sweep_panels(table)
     if mode == "product":
         fig = Figure(figsize=(6.5, 7))
         axes = fig.subplots(2, 1, squeeze=False)
         x, others = swept[0][0], [column for column, _ in swept[1:]]
-        for ax, (metric, label) in zip(axes[:, 0], SWEEP_PANELS):
+        for ax, (metric, label) in zip(axes[:, 0], panels):
             groups = table.groupby(others, sort=True) if others else [((), table)]
             for key, group in groups:
                 group = group.sort_values(x)
@@ -148,7 +161,7 @@ def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, t
         for col, (column, dotted) in enumerate(swept):
             rows = table[table["varied"] == dotted].sort_values(column)
             good = rows[rows["status"] == "ok"]
-            for ax, (metric, label) in zip(axes[:, col], SWEEP_PANELS):
+            for ax, (metric, label) in zip(axes[:, col], panels):
                 ax.plot(good[column], good[metric] * 1e6, "o-")
                 if metric == "settled_speed_m_per_s":
                     _mark_slopes(ax, good, column, f"d_settled_speed_m_per_s/d_{dotted}")
