@@ -27,6 +27,7 @@ _API = {
     "RunParams": "scallop.params",
     "Solver": "scallop.params",
     "TorqueDrive": "scallop.params",
+    "SmoothTorqueDrive": "scallop.params",
     "scenario_params": "scallop.scenarios",
     "SimulationError": "scallop.model.simulation",
     "Trajectory": "scallop.model.simulation",

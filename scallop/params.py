@@ -292,6 +292,20 @@ class Fluid(_Section):
 CLOSING_RULES = ("balanced", "zero_mean")
 
 
+def _set_closing(drive) -> None:
+    """Check a torque drive's ``tau_close_N_m``: a rule of CLOSING_RULES or a number >= 0."""
+    value = drive.tau_close_N_m
+    if isinstance(value, str):
+        if value not in CLOSING_RULES:
+            raise ParameterError("drive.tau_close_N_m", value,
+                                 f"must be a number [N m] or one of {CLOSING_RULES}")
+    else:
+        value = _number("drive", "tau_close_N_m", value)
+        if value < 0:
+            raise ParameterError("drive.tau_close_N_m", value, "must be >= 0 (its magnitude)")
+        object.__setattr__(drive, "tau_close_N_m", value)
+
+
 @dataclass(frozen=True)
 class TorqueDrive(_Section):
     """The paper's square-wave torque at every joint: +tau_open for the first fraction d of
@@ -313,16 +327,7 @@ class TorqueDrive(_Section):
     phase: float | tuple[float, ...] = 0.0  #: delay of each joint's wave [fraction of a period]
 
     def __post_init__(self) -> None:
-        value = self.tau_close_N_m
-        if isinstance(value, str):
-            if value not in CLOSING_RULES:
-                raise ParameterError("drive.tau_close_N_m", value,
-                                     f"must be a number [N m] or one of {CLOSING_RULES}")
-        else:
-            value = _number("drive", "tau_close_N_m", value)
-            if value < 0:
-                raise ParameterError("drive.tau_close_N_m", value, "must be >= 0 (its magnitude)")
-            object.__setattr__(self, "tau_close_N_m", value)
+        _set_closing(self)
         super().__post_init__()
 
     def _check(self) -> None:
@@ -342,6 +347,57 @@ class TorqueDrive(_Section):
         values = tuple(tau * d / (1.0 - d) for tau, d in zip(
             self.per_joint("tau_open_N_m", joints), self.per_joint("opening_fraction", joints)))
         return values[0] if joints == 1 else values
+
+
+
+#: Largest switch width of the smooth torque wave, as a fraction of the period: the wave
+#: sums three periodic images of each tanh edge, which is exact to 2 exp(-2 / w) (4e-9 at
+#: 0.1) of the amplitude.
+SMOOTHING_MAX = 0.1
+
+
+@dataclass(frozen=True)
+class SmoothTorqueDrive(_Section):
+    """A smooth torque at every joint: the square wave's +tau_open while opening and
+    -tau_close while closing, each switch a tanh edge of width ``smoothing_fraction`` of the
+    period (the opening centred on [0, d T]), plus two Fourier modes:
+    tau(t) = tau_open S(t) - tau_close (1 - S(t)) + sum_k [cos_k cos(k w t) + sin_k sin(k w t)],
+    w = 2 pi / T, S(t) = sum_m (tanh((t / T + m) / s) - tanh((t / T + m - d) / s)) / 2 over
+    the images m = -1, 0, 1. ``tau_close_N_m`` is 'balanced' (periodic gait; two links),
+    'zero_mean' (tau_open d / (1 - d)) or a number [N m]. The same torque at every joint."""
+
+    SECTION: ClassVar[str] = "drive"
+    _NON_FLOAT: ClassVar[dict[str, str]] = {"tau_close_N_m": "closing"}
+    kind: str = "smooth_torque"
+    period_s: float = 4.0  #: actuation period T [s]
+    opening_fraction: float = 0.5  #: fraction d of each period opening, in (0, 1)
+    tau_open_N_m: float = 2.5e-14  #: opening torque amplitude [N m]
+    tau_close_N_m: str | float = "balanced"  #: closing amplitude [N m] or a rule
+    smoothing_fraction: float = 0.02  #: width s of each tanh edge [fraction of the period]
+    cos_1_N_m: float = 0.0  #: first harmonic, cosine [N m]
+    sin_1_N_m: float = 0.0  #: first harmonic, sine [N m]
+    cos_2_N_m: float = 0.0  #: second harmonic, cosine [N m]
+    sin_2_N_m: float = 0.0  #: second harmonic, sine [N m]
+
+    def __post_init__(self) -> None:
+        _set_closing(self)
+        super().__post_init__()
+
+    def _check(self) -> None:
+        self._require("period_s", self.period_s > 0, "must be > 0")
+        self._require("opening_fraction", 0 < self.opening_fraction < 1, "must lie in (0, 1)")
+        self._require("tau_open_N_m", self.tau_open_N_m > 0, "must be > 0")
+        self._require("smoothing_fraction", 0 < self.smoothing_fraction <= SMOOTHING_MAX,
+                      f"must lie in (0, {SMOOTHING_MAX}] (a fraction of the period)")
+
+    def harmonics(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """(cosine, sine) amplitudes of harmonics 1, 2 [N m]."""
+        return (self.cos_1_N_m, self.cos_2_N_m), (self.sin_1_N_m, self.sin_2_N_m)
+
+    def zero_mean_tau_close_N_m(self, joints: int = 1) -> float | tuple[float, ...]:
+        """tau_open d / (1 - d): the harmonics have zero mean, and S has mean d."""
+        value = self.tau_open_N_m * self.opening_fraction / (1.0 - self.opening_fraction)
+        return value if joints == 1 else (value,) * joints
 
 
 def _as_tuple(value) -> tuple:
@@ -473,9 +529,11 @@ class FourierGait(_Section):
         return per_link(mean, joints, "drive.mean_rad"), cos, sin
 
 
-DRIVES = {"torque": TorqueDrive, "prescribed": PrescribedDrive, "polygon": PolygonGait,
-          "fourier": FourierGait}
-Drive = TorqueDrive | PrescribedDrive | PolygonGait | FourierGait
+DRIVES = {"torque": TorqueDrive, "smooth_torque": SmoothTorqueDrive,
+          "prescribed": PrescribedDrive, "polygon": PolygonGait, "fourier": FourierGait}
+Drive = TorqueDrive | SmoothTorqueDrive | PrescribedDrive | PolygonGait | FourierGait
+#: The drives that impose joint torques (and so have a closing rule).
+TORQUE_DRIVES = (TorqueDrive, SmoothTorqueDrive)
 GAITS = (PrescribedDrive, PolygonGait, FourierGait)
 
 
@@ -584,9 +642,10 @@ class RunParams:
                 "t_end_s)")
         joints, drive = self.geometry.joints, self.drive
         self.initial.joint_angles(joints)
-        if isinstance(drive, TorqueDrive):
-            for name in ("opening_fraction", "tau_open_N_m", "phase"):
-                drive.per_joint(name, joints)
+        if isinstance(drive, TORQUE_DRIVES):
+            if isinstance(drive, TorqueDrive):
+                for name in ("opening_fraction", "tau_open_N_m", "phase"):
+                    drive.per_joint(name, joints)
             if drive.tau_close_N_m == "balanced" and joints > 1:
                 raise ParameterError("drive.tau_close_N_m", "balanced", "the balanced closing "
                                      "rule needs two links; give a number or 'zero_mean'")

@@ -37,13 +37,22 @@ import numpy as np
 
 from ..model import jaxconfig  # noqa: F401  (float64)
 from ..model.chain import Chain
-from ..model.drive import SquareWave
+from ..model.drive import SmoothWave, SquareWave
 from ..model.fluid import Medium, Quadrature, resistance
 from ..model.gaits import Polygon
 from ..model.integrate import solver_setup
-from ..model.motion import DISSIPATED, PROGRAM_KINDS, WORK, Model, Spec, state_scale, vector_field
+from ..model.motion import (
+    DISSIPATED,
+    PROGRAM_KINDS,
+    TORQUE_KINDS,
+    WORK,
+    Model,
+    Spec,
+    state_scale,
+    vector_field,
+)
 from ..model.simulation import SimulationError, Trajectory, initial_state, resolve_tau_close
-from ..params import RunParams, TorqueDrive
+from ..params import TORQUE_DRIVES, RunParams
 
 GEOMETRY_KEYS = ("geometry.length_1_m", "geometry.length_2_m", "geometry.thickness_1_m",
                  "geometry.thickness_2_m", "geometry.mass_1_kg", "geometry.mass_2_kg",
@@ -54,14 +63,21 @@ DRIVE_KEYS = {
                "drive.tau_close_N_m"),
     "prescribed": ("drive.period_s", "drive.opening_fraction", "drive.alpha_min_rad",
                    "drive.alpha_max_rad"),
+    # The first four at the square wave's places, so that the closing torque is full[7].
+    "smooth_torque": ("drive.period_s", "drive.opening_fraction", "drive.tau_open_N_m",
+                      "drive.tau_close_N_m", "drive.smoothing_fraction", "drive.cos_1_N_m",
+                      "drive.sin_1_N_m", "drive.cos_2_N_m", "drive.sin_2_N_m"),
 }
+#: The smooth wave's alpha extremes are read off this many instants of the last period.
+SMOOTH_SAMPLES = 64
 #: The settled metrics, units in the names, in the order of the derivative arrays.
 METRICS = ("settled_speed_m_per_s", "axial_displacement_per_cycle_m", "energy_per_cycle_J",
            "dissipated_per_cycle_J", "efficiency_m_per_J")
 #: Also differentiated, for constraints on a stroke: the closing torque used (a function of
 #: the others when balanced), and alpha at the end of the last opening stroke and of the last
 #: closing stroke (where a square-wave stroke turns: its largest and smallest opening, to
-#: within the links' inertial overshoot).
+#: within the links' inertial overshoot; for the smooth wave, the largest and smallest of
+#: SMOOTH_SAMPLES instants of the last period).
 STROKE = ("tau_close_N_m", "alpha_opened_rad", "alpha_closed_rad")
 
 
@@ -71,8 +87,8 @@ def parameter_keys(params: RunParams) -> tuple[str, ...]:
     parameter."""
     kind = params.drive.kind
     drive = DRIVE_KEYS[kind]
-    if kind == "torque" and isinstance(params.drive.tau_close_N_m, str):
-        drive = drive[:-1]
+    if kind in TORQUE_KINDS and isinstance(params.drive.tau_close_N_m, str):
+        drive = tuple(k for k in drive if k != "drive.tau_close_N_m")
     return FLUID_KEYS + drive + GEOMETRY_KEYS
 
 
@@ -85,7 +101,7 @@ def parameter_values(params: RunParams, tau_close_N_m: float | None) -> dict[str
     for key in keys:
         section, name = key.split(".")
         values[key] = tree[section][name]
-    if params.drive.kind == "torque":
+    if params.drive.kind in TORQUE_KINDS:
         values["drive.tau_close_N_m"] = float(tau_close_N_m)
     return {k: float(v) for k, v in values.items()}
 
@@ -125,6 +141,8 @@ def rescaled_field(kind: str):
 
     def rescaled(s, ys, args):
         model, drive, scale, period, d = args
+        if kind == "smooth_torque":  # smooth in d: only the period is rescaled, t = T s,
+            return period * field(s, ys, (model, drive, scale))  # the wave read at s
         stroke = jnp.floor(2.0 * s)
         opening = jnp.mod(stroke, 2.0) == 0.0
         cycle = jnp.floor(stroke / 2.0)
@@ -152,7 +170,9 @@ def _assemble(kind: str, nodes: int, full, switches):
     """(model, drive, period, opening fraction) from the full parameter vector, ordered as
     FLUID_KEYS + DRIVE_KEYS[kind] + GEOMETRY_KEYS."""
     mu0, n, lam, mu_inf, period, d, a, b = (full[i] for i in range(8))
-    length_1, length_2, thick_1, thick_2, mass_1, mass_2, k = (full[i] for i in range(8, 15))
+    first = 4 + len(DRIVE_KEYS[kind])  # the geometry follows the drive
+    length_1, length_2, thick_1, thick_2, mass_1, mass_2, k = (full[i]
+                                                               for i in range(first, first + 7))
     length = jnp.stack([length_1, length_2])
     chain = Chain.build(length, jnp.stack([thick_1, thick_2]), jnp.stack([mass_1, mass_2]),
                         length * k)  # square plates: width = length
@@ -160,6 +180,9 @@ def _assemble(kind: str, nodes: int, full, switches):
     model = Model(chain, medium, resistance(medium, chain), Quadrature.gauss_legendre(nodes))
     if kind == "torque":
         drive = SquareWave(switches[None, :], jnp.zeros(1, dtype=int), a[None], b[None])
+    elif kind == "smooth_torque":
+        drive = SmoothWave(jnp.ones(()), d, full[8], a[None], b[None], full[jnp.array([9, 11])],
+                           full[jnp.array([10, 12])])  # in s: its period is 1
     else:
         # The two-link gait: up from alpha_min (a) to alpha_max (b) over d T, back over the rest.
         drive = Polygon(period, jnp.stack([a, b])[:, None], jnp.stack([d, jnp.ones_like(d)]),
@@ -172,6 +195,8 @@ def _cycle_states(key: GradKey, full, y0, save_s, n_cycles, rtol, atol):
     import diffrax
 
     switches = 0.5 * jnp.arange(1, key.n_jump + 1, dtype=float)
+    if key.kind == "smooth_torque":  # smooth: nothing to step onto
+        switches = jnp.full(key.n_jump, jnp.inf)
     model, drive, period, d = _assemble(key.kind, key.nodes, full, switches)
     if key.kind == "prescribed":
         y0 = y0.at[3].set(drive.vertices_rad[0, 0])
@@ -194,16 +219,20 @@ def _balance_residual(key: GradKey, full, y0, rtol, atol):
 
 def _metrics(key: GradKey, full, y0, skip, n_cycles, theta0, rtol, atol):
     """METRICS then STROKE, and the solver's result."""
-    save = jnp.stack([skip, n_cycles - 0.5, n_cycles])
+    smooth = key.kind == "smooth_torque"
+    last = n_cycles - 1.0 + jnp.arange(SMOOTH_SAMPLES) / SMOOTH_SAMPLES if smooth else jnp.stack(
+        [n_cycles - 0.5])
+    save = jnp.concatenate([skip[None], last, n_cycles[None]])
     ys, result = _cycle_states(key, full, y0, save, n_cycles, rtol, atol)
-    start, opened, end = ys
+    start, end = ys[0], ys[-1]
+    opened, closed = (jnp.max(ys[1:-1, 3]), jnp.min(ys[1:-1, 3])) if smooth else (ys[1, 3], end[3])
     along = jnp.stack([start[:2], end[:2]]) @ jnp.stack([jnp.cos(theta0), jnp.sin(theta0)])
     count = n_cycles - skip
     per_cycle = (along[1] - along[0]) / count
     dissipated = (end[DISSIPATED] - start[DISSIPATED]) / count
-    closing = full[7] if key.kind == "torque" else jnp.zeros(())  # a gait has no torque rule
+    closing = full[7] if key.kind in TORQUE_KINDS else jnp.zeros(())  # a gait has no torque rule
     values = jnp.stack([per_cycle / full[4], per_cycle, (end[WORK] - start[WORK]) / count,
-                        dissipated, per_cycle / dissipated, closing, opened[3], end[3]])
+                        dissipated, per_cycle / dissipated, closing, opened, closed])
     return values, result
 
 
@@ -301,7 +330,7 @@ def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
     for k in keys:
         if k not in allowed:
             raise ValueError(f"cannot differentiate by {k!r} for this run; choose from {allowed}")
-    if isinstance(drive, TorqueDrive):
+    if isinstance(drive, TORQUE_DRIVES):
         if tau_close_N_m is None:
             tau_close_N_m, closing_rule = resolve_tau_close(params)
         closing_rule = closing_rule or "given"
@@ -347,7 +376,7 @@ def _require_two_link_carreau(params: RunParams) -> None:
                                                      "mass_kg"))
             or f.law != "carreau" or f.given_drag is not None
             or params.solver.dynamics != "inertial"
-            or params.drive.kind not in ("torque", "prescribed")):
+            or params.drive.kind not in DRIVE_KEYS):
         raise SimulationError("sensitivities are for the paper's two square plates in the "
                               "Carreau fluid with inertia (numbered geometry keys, slenderness "
                               "drag, a torque or the two-link prescribed drive)")

@@ -1,4 +1,4 @@
-"""Actuation: square-wave torques at the joints, as pure functions of time.
+"""Actuation: square-wave and smooth torques at the joints, as pure functions of time.
 
 Imposed gaits (the joint angles as functions of time) are in ``gaits``; ``motion`` closes the
 equations of motion with either (docs/physics.md, drives; docs/chain.md).
@@ -59,3 +59,38 @@ def square_wave_torque(wave: SquareWave, t: Array) -> Array:
         wave.switch_times_s)
     opening = (passed + wave.initial_stroke) % 2 == 0
     return jnp.where(opening, wave.tau_open_N_m, -wave.tau_close_N_m)
+
+
+class SmoothWave(NamedTuple):
+    """The smooth torque of ``params.SmoothTorqueDrive``, the same at every joint."""
+
+    period_s: Array  #: ()
+    opening_fraction: Array  #: () d
+    smoothing_fraction: Array  #: () tanh edge width s [fraction of the period]
+    tau_open_N_m: Array  #: (J,)
+    tau_close_N_m: Array  #: (J,)
+    cos_N_m: Array  #: (H,) cosine amplitudes of harmonics 1..H
+    sin_N_m: Array  #: (H,)
+
+
+#: Periodic images of each opening window summed in the smooth wave (params.SMOOTHING_MAX).
+IMAGES = (-1.0, 0.0, 1.0)
+
+
+def smooth_wave_torque(wave: SmoothWave, t: Array) -> Array:
+    """(J,) torque at time t [N m]: tau_open S - tau_close (1 - S) + the harmonics, S the
+    smoothed indicator of the opening stroke (mean d). Smooth in t and in every parameter,
+    so the step-size controller needs no switching instants."""
+    phase = jnp.mod(t / wave.period_s, 1.0)
+    d, s = wave.opening_fraction, wave.smoothing_fraction
+    opening = sum(0.5 * (jnp.tanh((phase + m) / s) - jnp.tanh((phase + m - d) / s))
+                  for m in IMAGES)
+    k = jnp.arange(1, wave.cos_N_m.shape[0] + 1)
+    angle = 2.0 * jnp.pi * k * t / wave.period_s
+    harmonics = jnp.sum(wave.cos_N_m * jnp.cos(angle) + wave.sin_N_m * jnp.sin(angle))
+    return wave.tau_open_N_m * opening - wave.tau_close_N_m * (1.0 - opening) + harmonics
+
+
+def joint_torque(kind: str, drive, t: Array) -> Array:
+    """(J,) the torque drive ``kind`` ('torque' or 'smooth_torque') imposes at time t [N m]."""
+    return square_wave_torque(drive, t) if kind == "torque" else smooth_wave_torque(drive, t)

@@ -22,7 +22,7 @@ import numpy as np
 
 from . import jaxconfig
 from .chain import Chain
-from .drive import SquareWave
+from .drive import SmoothWave, SquareWave
 from .fluid import Medium, Quadrature, Resistance
 from .gaits import Fourier, Polygon
 from .motion import Model, Spec, collision_margin, diagnose, state_scale, vector_field
@@ -36,7 +36,7 @@ OUTPUTS = ("ts", "ys", "torque_N_m", "input_power_W", "dissipation_W", "kinetic_
 class ProgramKey(NamedTuple):
     """What fixes a compiled program: everything static, nothing physical."""
 
-    kind: str  #: 'torque', 'polygon' or 'fourier'
+    kind: str  #: 'torque', 'smooth_torque', 'polygon' or 'fourier'
     method: str  #: integrator
     max_steps: int
     nodes: int  #: quadrature nodes per link
@@ -46,7 +46,7 @@ class ProgramKey(NamedTuple):
     links: int = 2  #: N
     law: str = "carreau"  #: fluid law
     dynamics: str = "inertial"  #: 'inertial' or 'overdamped'
-    gait_size: int = 0  #: polygon vertices or Fourier harmonics (0 for torques)
+    gait_size: int = 0  #: polygon vertices or Fourier harmonics (square-wave torque: 0)
 
     @property
     def spec(self) -> Spec:
@@ -123,6 +123,9 @@ def example_arguments(key: ProgramKey):
     if key.kind == "torque":
         drive = SquareWave(f64(joints, key.n_jump), jnp.zeros(lead + (joints,), dtype=int),
                            f64(joints), f64(joints))
+    elif key.kind == "smooth_torque":
+        drive = SmoothWave(f64(), f64(), f64(), f64(joints), f64(joints), f64(key.gait_size),
+                           f64(key.gait_size))
     elif key.kind == "polygon":
         drive = Polygon(f64(), f64(key.gait_size, joints), f64(key.gait_size), f64())
     else:

@@ -17,15 +17,17 @@ from jax import Array
 
 from ..params import TWO_PI, RunParams
 from .chain import Chain, kinetic_energy, link_poses
-from .drive import square_wave_torque
+from .drive import joint_torque
 from .dynamics import BODY, accelerations, accelerations_with_shape_imposed
 from .fluid import LinkLoads, Medium, Quadrature, Resistance, link_loads, resistance
 from .gaits import shape_motion
 from .overdamped import body_velocity, free_velocity
 
 #: Drive kinds as the program sees them: the two-link 'prescribed' gait is a polygon.
-PROGRAM_KINDS = {"torque": "torque", "prescribed": "polygon", "polygon": "polygon",
-                 "fourier": "fourier"}
+PROGRAM_KINDS = {"torque": "torque", "smooth_torque": "smooth_torque",
+                 "prescribed": "polygon", "polygon": "polygon", "fourier": "fourier"}
+#: Program kinds driven by joint torques (forward dynamics).
+TORQUE_KINDS = ("torque", "smooth_torque")
 
 
 def state_names(n_links: int) -> tuple[str, ...]:
@@ -54,7 +56,7 @@ WORK, DISSIPATED = work_index(2)
 class Spec(NamedTuple):
     """What the vector field is, as static names (part of a compiled program's key)."""
 
-    kind: str  #: 'torque', 'polygon' or 'fourier'
+    kind: str  #: 'torque', 'smooth_torque', 'polygon' or 'fourier'
     law: str  #: fluid law (``fluid_laws.LAWS``)
     dynamics: str  #: 'inertial' or 'overdamped'
 
@@ -102,8 +104,8 @@ def _loads(spec: Spec, model: Model, q: Array, qdot: Array) -> LinkLoads:
 
 def respond(spec: Spec, model: Model, drive, t: Array, q: Array, qdot: Array) -> Response:
     """Close the equations of motion with the drive (see the module docstring)."""
-    if spec.kind == "torque":
-        torque = square_wave_torque(drive, t)
+    if spec.kind in TORQUE_KINDS:
+        torque = joint_torque(spec.kind, drive, t)
         actuation = jnp.concatenate([jnp.zeros(BODY), torque])
         if spec.dynamics == "overdamped":
             qdot = free_velocity(spec.law, model, q, actuation)

@@ -18,9 +18,17 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..params import FourierGait, PrescribedDrive, RunParams, TorqueDrive, gait_start
+from ..params import (
+    TORQUE_DRIVES,
+    FourierGait,
+    PrescribedDrive,
+    RunParams,
+    SmoothTorqueDrive,
+    TorqueDrive,
+    gait_start,
+)
 from .chain import topology
-from .drive import SquareWave, joint_switch_times, pad_times
+from .drive import SmoothWave, SquareWave, joint_switch_times, pad_times
 from .gaits import Fourier, Polygon
 from .integrate import ProgramKey, run_program
 from .motion import (
@@ -88,12 +96,24 @@ def drive_arrays(params: RunParams, tau_close_N_m, jump_ts: np.ndarray,
             jnp.asarray([stroke for _, stroke in waves]),
             jnp.asarray(drive.per_joint("tau_open_N_m", joints)),
             jnp.asarray(np.broadcast_to(np.asarray(tau_close_N_m, dtype=float), (joints,))))
+    if isinstance(drive, SmoothTorqueDrive):
+        return smooth_wave(drive, tau_close_N_m, joints)
     if isinstance(drive, FourierGait):
         mean, cos, sin = drive.coefficients(joints)
         return Fourier(*(jnp.asarray(v, dtype=float) for v in (drive.period_s, mean, cos, sin)))
     smooth = 0.0 if getattr(drive, "timing", "smoothstep") == "linear" else 1.0
     return Polygon(*(jnp.asarray(v, dtype=float) for v in (
         drive.period_s, drive.vertices(joints), drive.side_ends(), smooth)))
+
+
+def smooth_wave(drive: SmoothTorqueDrive, tau_close_N_m, joints: int) -> SmoothWave:
+    """The smooth torque drive as the arrays the vector field reads."""
+    per_joint = lambda v: jnp.full(joints, v, dtype=float)  # noqa: E731
+    return SmoothWave(
+        *(jnp.asarray(v, dtype=float) for v in (drive.period_s, drive.opening_fraction,
+                                                 drive.smoothing_fraction)),
+        per_joint(drive.tau_open_N_m), per_joint(tau_close_N_m),
+        *(jnp.asarray(v, dtype=float) for v in drive.harmonics()))
 
 
 def jump_times(params: RunParams, t_end_s: float, size: int) -> np.ndarray:
@@ -107,7 +127,7 @@ def jump_times(params: RunParams, t_end_s: float, size: int) -> np.ndarray:
                                 drive.per_joint("phase", joints))]))
     elif isinstance(drive, PrescribedDrive):
         t, _ = joint_switch_times(drive.period_s, drive.opening_fraction, 0.0, t_end_s)
-    elif isinstance(drive, FourierGait):
+    elif isinstance(drive, (FourierGait, SmoothTorqueDrive)):  # smooth: nothing to step onto
         t = np.zeros(0)
     else:
         cycles = np.arange(int(np.floor(t_end_s / drive.period_s)) + 1)
@@ -120,7 +140,7 @@ def initial_state(params: RunParams) -> np.ndarray:
     """(2n + 2,) at rest, no work done yet; an imposed gait starts at its shape at t = 0
     (alpha_min for the two-link gait)."""
     ini, joints = params.initial, params.geometry.joints
-    angles = (ini.joint_angles(joints) if isinstance(params.drive, TorqueDrive)
+    angles = (ini.joint_angles(joints) if isinstance(params.drive, TORQUE_DRIVES)
               else gait_start(params.drive, joints)[0])
     n = joints + 3
     y0 = np.zeros(2 * n + 2)
@@ -150,7 +170,7 @@ def _switches_per_cycle(params: RunParams) -> int:
     drive, joints = params.drive, params.geometry.joints
     if isinstance(drive, TorqueDrive):
         return 2 * joints
-    if isinstance(drive, FourierGait):
+    if isinstance(drive, (FourierGait, SmoothTorqueDrive)):
         return 0
     return len(drive.side_ends())
 
@@ -159,6 +179,8 @@ def _gait_size(params: RunParams) -> int:
     drive, joints = params.drive, params.geometry.joints
     if isinstance(drive, TorqueDrive):
         return 0
+    if isinstance(drive, SmoothTorqueDrive):
+        return len(drive.harmonics()[0])
     if isinstance(drive, FourierGait):
         return len(drive.coefficients(joints)[1][0])
     return len(drive.side_ends())
@@ -416,7 +438,7 @@ def resolve_tau_close(params: RunParams) -> tuple[float | None, str]:
     """The numeric closing torque the run uses [N m] (None for a prescribed gait), and how it
     was chosen: 'balanced', 'zero_mean', 'given', or why it could not be balanced."""
     drive = params.drive
-    if not isinstance(drive, TorqueDrive):
+    if not isinstance(drive, TORQUE_DRIVES):
         return None, "prescribed gait"
     if drive.tau_close_N_m == "balanced":
         return balanced_tau_close([params])[0]
@@ -443,7 +465,7 @@ def simulate_many(runs: list[RunParams], tau_close_N_m: list[float | None] | Non
     rules = [(tau, "given") if tau is not None else None for tau in given]
     # The balanced ones are root-solved together (one vmapped call per step when batched).
     to_balance = [i for i, (rule, p) in enumerate(zip(rules, runs)) if rule is None
-                  and isinstance(p.drive, TorqueDrive) and p.drive.tau_close_N_m == "balanced"]
+                  and isinstance(p.drive, TORQUE_DRIVES) and p.drive.tau_close_N_m == "balanced"]
     failures: dict[int, str] = {}
     if to_balance:
         solved = _balance_each([runs[i] for i in to_balance], batch)
