@@ -102,3 +102,6 @@ optimise:
   objectives: [speed, efficiency]
   fluids: [carreau, newtonian]
   peak_torque_N_m: 6.0e-14     # just above the paper's asymmetric stroke (5.85e-14 N m)
+  # square: the paper's square wave (opening fraction, opening torque); smooth: the smooth
+  # torque (drive.kind smooth_torque: also its edge width and two harmonics, 7 variables)
+  waveform: square

@@ -112,7 +112,13 @@ def _parser() -> argparse.ArgumentParser:
         "four periods and averages the last two. Writes optimum.parquet (the optimum beside "
         "the paper's asymmetric stroke d = 0.75, tau_open = 2.5e-14 N m), history.parquet "
         "(objective, constraints and step of every iteration), starts.parquet, "
-        "stroke_<fluid>.png and optimum_<fluid>.rrd; progress on stderr.",
+        "stroke_<fluid>.png and optimum_<fluid>.rrd; progress on stderr. With --waveform "
+        "smooth: the smooth torque (drive.kind smooth_torque: tanh edges of width s T and two "
+        "Fourier harmonics), 7 variables: d in [0.1, 0.9], tau_open in [0.1, 1] x the peak "
+        "torque, s in [0.01, 0.1], the cosine and sine amplitudes of harmonics 1 and 2 in "
+        "[-0.3, 0.3] x the peak torque; the closing amplitude balanced; the peak torque "
+        "bound |tau(t)| <= the peak torque at 256 instants of the period; no collision: the "
+        "largest alpha of the last period <= 2 pi - margin and the smallest >= margin.",
     )
     opt.add_argument("--objective", default="speed", choices=("speed", "efficiency"),
                      help="maximise the settled speed or the efficiency; default: speed")
@@ -131,6 +137,9 @@ def _parser() -> argparse.ArgumentParser:
     opt.add_argument("--out-dir", type=Path, required=True, metavar="DIR",
                      help="directory for the results")
     opt.add_argument("--no-recording", action="store_true", help="skip the Rerun recordings")
+    opt.add_argument("--waveform", default="square", choices=("square", "smooth"),
+                     help="the torque waveform optimised: the paper's square wave (2 "
+                     "variables) or the smooth wave (7 variables); default: square")
 
     sub.add_parser("scenarios", help="list the paper scenarios and their parameters",
                    description="List the five paper scenarios with their parameters.")
@@ -331,8 +340,9 @@ def _accessibility(args) -> int:
 
 def _optimise(args) -> int:
     base = RunParams().with_overrides(dict(parse_assignment(a) for a in args.assignments))
-    if base.drive.kind != "torque":
-        raise ParameterError("drive.kind", base.drive.kind, "optimise needs the torque drive")
+    if base.drive.kind not in ("torque", "smooth_torque"):
+        raise ParameterError("drive.kind", base.drive.kind, "optimise needs a torque drive "
+                             "(torque or smooth_torque)")
     if not (math.isfinite(args.peak_torque_N_m) and args.peak_torque_N_m > 0):
         raise ParameterError("--peak-torque-N-m", args.peak_torque_N_m, "must be > 0")
     from tqdm import tqdm
@@ -353,7 +363,8 @@ def _optimise(args) -> int:
 
     table = run_optimisation(base, args.out_dir, args.objective, fluids, args.peak_torque_N_m,
                              progress=progress, recordings=not args.no_recording,
-                             direction=1 if args.direction == "forward" else -1)
+                             direction=1 if args.direction == "forward" else -1,
+                             waveform=args.waveform)
     bar.close()
     print("\n".join(summary_lines(table)))
     return 0

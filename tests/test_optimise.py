@@ -106,8 +106,10 @@ def test_run_optimisation_writes_its_results(tmp_path):
 
     from scallop.pipeline.optimisation import run_optimisation, summary_lines
 
+    # The fixture's evaluation layout (three periods), so its compiled programs serve.
     table = run_optimisation(RunParams(), tmp_path, "speed", ("carreau",), 6e-14,
-                             starts=((0.75, 0.5),))
+                             starts=((0.75, 0.5),), cycles=PROBLEM.cycles,
+                             settle_cycles=PROBLEM.settle_cycles)
     for name in ("optimum.parquet", "history.parquet", "starts.parquet", "stroke_carreau.png",
                  "optimum_carreau.rrd"):
         assert (tmp_path / name).stat().st_size > 0, name

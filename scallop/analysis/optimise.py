@@ -1,15 +1,19 @@
-"""The best square-wave stroke of the torque-driven microscallop, by gradient-based search.
+"""The best stroke of the torque-driven microscallop, by gradient-based search.
 
-Variables: the opening fraction d and the opening torque tau_open (optionally the period);
-the closing torque is the balanced one, so every stroke considered is periodic. Objective: the
-largest settled speed [m/s] or the largest efficiency (axial displacement per dissipated
-energy per cycle) [m/J], forward along the initial body axis or backward. Constraints,
-explicit and differentiable:
+The waveform is the base drive's: the square wave ('torque') or the smooth wave
+('smooth_torque': tanh edges and two harmonics). Variables: the opening fraction d and the
+opening torque tau_open (optionally the period); for the smooth wave also the edge width and
+the four harmonic amplitudes (up to 8 in all). The closing torque is the balanced one, so
+every stroke considered is periodic. Objective: the largest settled speed [m/s] or the largest
+efficiency (axial displacement per dissipated energy per cycle) [m/J], forward along the
+initial body axis or backward. Constraints, explicit and differentiable:
 
-- peak torque: the balanced closing torque tau_c(d, tau_open) <= the bound (tau_open <= the
-  bound is a variable bound);
+- peak torque: square wave, the balanced closing torque tau_c(d, tau_open) <= the bound
+  (tau_open <= the bound is a variable bound); smooth wave, |tau(t)| <= the bound at
+  PEAK_SAMPLES instants of the period (two constraints each: the peak may sit anywhere);
 - no collision: alpha at the end of the opening stroke <= 2 pi - margin and alpha at the end
-  of the closing stroke >= margin (where the square wave turns the links round).
+  of the closing stroke >= margin (where the square wave turns the links round; for the
+  smooth wave the largest and smallest alpha of the last period, sampled).
 
 SLSQP (scipy) on the variables scaled to [0, 1] by their bounds, fed by the forward-mode
 derivatives of ``analysis.sensitivity`` (tau_c's by the implicit function theorem), from
@@ -23,8 +27,11 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
+import jax
+import jax.numpy as jnp
 import numpy as np
 
+from ..model.drive import SmoothWave, smooth_wave_torque
 from ..model.simulation import SimulationError, balanced_tau_close
 from ..params import RunParams
 from .sensitivity import sensitivities
@@ -32,7 +39,17 @@ from .sensitivity import sensitivities
 #: objective name -> metric maximised
 OBJECTIVES = {"speed": "settled_speed_m_per_s", "efficiency": "efficiency_m_per_J"}
 VARIABLES = ("drive.opening_fraction", "drive.tau_open_N_m")
-CONSTRAINTS = ("peak_torque_margin", "opening_margin", "closing_margin")  #: each >= 0
+#: drive kind -> waveform name, and the waveform's default variables
+WAVEFORMS = {"torque": "square", "smooth_torque": "smooth"}
+SMOOTH_VARIABLES = VARIABLES + ("drive.smoothing_fraction", "drive.cos_1_N_m",
+                                "drive.sin_1_N_m", "drive.cos_2_N_m", "drive.sin_2_N_m")
+#: The logged constraints, each >= 0 when feasible: the peak-torque one is the least of the
+#: smooth wave's samples.
+CONSTRAINTS = ("peak_torque_margin", "opening_margin", "closing_margin")
+#: Instants of the period at which the smooth wave's |tau| is bounded: between two of them
+#: the second harmonic's peak is within (2 pi 2 / 256)^2 / 8 = 3e-4 of its amplitude above the
+#: samples, and the tanh edges are monotone.
+PEAK_SAMPLES = 256
 
 
 @dataclass(frozen=True)
@@ -41,12 +58,14 @@ class StrokeProblem:
 
     base: RunParams  #: geometry, fluid, period, solver; the drive must be a torque
     objective: str = "speed"  #: a key of OBJECTIVES
-    peak_torque_N_m: float = 6e-14  #: bound on tau_open and on the balanced tau_close [N m]
-    variables: tuple[str, ...] = VARIABLES
-    #: variable -> (lower, upper); tau_open's upper bound is the peak torque
+    peak_torque_N_m: float = 6e-14  #: bound on |tau(t)| (on tau_open and tau_close) [N m]
+    #: the variables; () is the waveform's default (VARIABLES or SMOOTH_VARIABLES)
+    variables: tuple[str, ...] = ()
+    #: variable -> (lower, upper); torques [N m] as fractions of the peak torque
     bounds: dict[str, tuple[float, float]] = field(default_factory=lambda: {
         "drive.opening_fraction": (0.1, 0.9), "drive.tau_open_N_m": (0.1, 1.0),
-        "drive.period_s": (1.0, 8.0)})
+        "drive.period_s": (1.0, 8.0), "drive.smoothing_fraction": (0.01, 0.1),
+        **{f"drive.{w}_{k}_N_m": (-0.3, 0.3) for w in ("cos", "sin") for k in (1, 2)}})
     cycles: int = 4  #: whole periods simulated per evaluation
     settle_cycles: int = 2  #: of which discarded as transient
     alpha_margin_rad: float = 0.05  #: kept from 0 and 2 pi [rad]
@@ -54,11 +73,29 @@ class StrokeProblem:
     #: in the Newtonian fluid inertia makes every stroke swim backward)
     direction: int = 1
 
+    def __post_init__(self) -> None:
+        if self.base.drive.kind not in WAVEFORMS:
+            raise ValueError(f"drive.kind = {self.base.drive.kind!r}: the stroke optimiser "
+                             f"needs a torque drive, one of {sorted(WAVEFORMS)}")
+        if not self.variables:
+            object.__setattr__(self, "variables", VARIABLES if self.waveform == "square"
+                               else SMOOTH_VARIABLES)
+
+    @property
+    def waveform(self) -> str:
+        """'square' or 'smooth' (the base drive's kind)."""
+        return WAVEFORMS[self.base.drive.kind]
+
     def bound(self, name: str) -> tuple[float, float]:
         lo, hi = self.bounds[name]
-        if name == "drive.tau_open_N_m":  # given as fractions of the peak torque
+        if name.endswith("_N_m"):  # torques given as fractions of the peak torque
             return lo * self.peak_torque_N_m, hi * self.peak_torque_N_m
         return lo, hi
+
+    def from_scaled(self, values: Sequence[float]) -> np.ndarray:
+        """Variables [SI] from values with the torques as fractions of the peak torque."""
+        return np.array([v * self.peak_torque_N_m if n.endswith("_N_m") else v
+                         for n, v in zip(self.variables, values)], float)
 
     def to_unit(self, values: Sequence[float]) -> np.ndarray:
         lo, hi = np.array([self.bound(n) for n in self.variables]).T
@@ -83,7 +120,9 @@ class Evaluation(NamedTuple):
     values: np.ndarray  #: the variables [SI]
     objective: float  #: the metric maximised, times the direction
     objective_gradient: np.ndarray
-    constraints: np.ndarray  #: CONSTRAINTS, each >= 0 when feasible
+    #: the peak-torque margin(s), then the opening and the closing margin; each >= 0 when
+    #: feasible (``named_constraints``)
+    constraints: np.ndarray
     constraint_jacobian: np.ndarray  #: (constraint, variable)
     metrics: dict[str, float]  #: every metric of the sensitivities, and tau_close
 
@@ -103,16 +142,59 @@ def evaluate(problem: StrokeProblem, values: Sequence[float]) -> Evaluation:
 
     metric = OBJECTIVES[problem.objective]
     peak, margin = problem.peak_torque_N_m, problem.alpha_margin_rad
-    constraints = np.array([
-        (peak - sens.values["tau_close_N_m"]) / peak,
+    if problem.waveform == "square":
+        peak_margin = np.array([(peak - sens.values["tau_close_N_m"]) / peak])
+        peak_jacobian = -grad("tau_close_N_m")[None] / peak
+    else:
+        peak_margin, peak_jacobian = _peak_margins(problem, values, tau,
+                                                   grad("tau_close_N_m"))
+    constraints = np.concatenate([peak_margin, [
         2 * math.pi - margin - sens.values["alpha_opened_rad"],
-        sens.values["alpha_closed_rad"] - margin,
-    ])
-    jacobian = np.stack([-grad("tau_close_N_m") / peak, -grad("alpha_opened_rad"),
-                         grad("alpha_closed_rad")])
+        sens.values["alpha_closed_rad"] - margin]])
+    jacobian = np.concatenate([peak_jacobian, np.stack([-grad("alpha_opened_rad"),
+                                                        grad("alpha_closed_rad")])])
     sign = problem.direction
     return Evaluation(np.asarray(values, float), sign * sens.values[metric],
                       sign * grad(metric), constraints, jacobian, dict(sens.values))
+
+
+def named_constraints(ev: Evaluation) -> dict[str, float]:
+    """The CONSTRAINTS of an evaluation: the least peak-torque margin, then the two
+    collision margins."""
+    peak, opening, closing = float(np.min(ev.constraints[:-2])), *map(float, ev.constraints[-2:])
+    return dict(zip(CONSTRAINTS, (peak, opening, closing)))
+
+
+def smooth_torque_samples(problem: StrokeProblem, values: Sequence[float], tau_close_N_m,
+                          count: int = PEAK_SAMPLES):
+    """The smooth wave's torque at ``count`` instants of a period [N m], as a JAX function of
+    the variables and the closing torque."""
+    drive = problem.base.drive.to_dict()
+    given = dict(zip((n.split(".")[1] for n in problem.variables), values))
+    pick = lambda name: given.get(name, drive[name])  # noqa: E731
+    wave = SmoothWave(jnp.ones(()), pick("opening_fraction"), pick("smoothing_fraction"),
+                      jnp.reshape(pick("tau_open_N_m"), (1,)), jnp.reshape(tau_close_N_m, (1,)),
+                      jnp.stack([pick("cos_1_N_m"), pick("cos_2_N_m")]),
+                      jnp.stack([pick("sin_1_N_m"), pick("sin_2_N_m")]))
+    phases = jnp.arange(count) / count  # the wave depends on t / T only
+    return jax.vmap(lambda t: smooth_wave_torque(wave, t)[0])(phases)
+
+
+def _peak_margins(problem: StrokeProblem, values, tau_close_N_m, dtau_du):
+    """(peak -/+ tau(t_i)) / peak at the samples, and their Jacobian by the unit variables,
+    through the balanced closing torque (``dtau_du``: its gradient by them)."""
+    peak = problem.peak_torque_N_m
+    x, tau = jnp.asarray(values, float), jnp.asarray(tau_close_N_m, float)
+
+    def torque(x, tau):
+        return smooth_torque_samples(problem, list(x), tau)
+
+    samples = np.asarray(torque(x, tau))
+    by_x, by_tau = (np.asarray(j) for j in jax.jacfwd(torque, argnums=(0, 1))(x, tau))
+    scale = np.array([np.subtract(*problem.bound(n)[::-1]) for n in problem.variables])
+    d_du = by_x * scale + by_tau[:, None] * dtau_du[None, :]
+    margins = np.concatenate([peak - samples, peak + samples]) / peak
+    return margins, np.concatenate([-d_du, d_du]) / peak
 
 
 class Optimum(NamedTuple):
@@ -171,7 +253,7 @@ def optimise_stroke(problem: StrokeProblem, starts: Sequence[Sequence[float]],
             ev = at(u)
             state["iteration"] += 1
             row = {"start": start, "iteration": state["iteration"], "objective": ev.objective,
-                   **{c: float(v) for c, v in zip(CONSTRAINTS, ev.constraints)},
+                   **named_constraints(ev),
                    **dict(zip(problem.variables, map(float, ev.values))),
                    "step_unit": float(np.linalg.norm(np.asarray(u) - state["previous"]))}
             state["previous"] = np.asarray(u, float).copy()

@@ -1,7 +1,7 @@
 """The stroke optimisation as files: per fluid the optimum beside the paper's asymmetric
 stroke (Parquet), every iteration (Parquet), a figure of the optimal stroke (torque and
 alpha against time, the paper's stroke beside it) and a Rerun recording of the optimal
-swimmer."""
+swimmer. The waveform is the square wave or the smooth one (``analysis.optimise``)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,13 @@ from pathlib import Path
 import pandas as pd
 
 from ..analysis.accessibility import FLUIDS
-from ..analysis.optimise import CONSTRAINTS, OBJECTIVES, StrokeProblem, evaluate, optimise_stroke
+from ..analysis.optimise import (
+    OBJECTIVES,
+    StrokeProblem,
+    evaluate,
+    named_constraints,
+    optimise_stroke,
+)
 from ..io.atomic import atomic_path
 from ..params import RunParams
 
@@ -22,6 +28,22 @@ PAPER_STROKE = {"drive.opening_fraction": 0.75, "drive.tau_open_N_m": 2.5e-14}
 #: Starts (opening fraction, tau_open as a fraction of the peak torque): the paper's stroke's
 #: opening fraction, a symmetric one and a fast opening.
 DEFAULT_STARTS = ((0.75, 0.4), (0.5, 0.5), (0.3, 0.8))
+#: Starts of the smooth wave (d, tau_open, edge width, cos_1, sin_1, cos_2, sin_2; torques
+#: as fractions of the peak torque): near the square wave's Carreau optimum with sharp edges,
+#: and a symmetric one with soft edges and a first harmonic.
+SMOOTH_STARTS = ((0.66, 0.7, 0.02, 0.0, 0.0, 0.0, 0.0), (0.5, 0.6, 0.05, 0.1, 0.0, 0.0, 0.0))
+#: waveform -> (drive kind, default starts)
+WAVEFORM_DRIVES = {"square": ("torque", DEFAULT_STARTS),
+                   "smooth": ("smooth_torque", SMOOTH_STARTS)}
+
+
+def waveform_base(base: RunParams, waveform: str) -> RunParams:
+    """``base`` with the waveform's drive kind (the period kept; the other drive keys are
+    the optimiser's variables or the drive's defaults)."""
+    kind = WAVEFORM_DRIVES[waveform][0]
+    if base.drive.kind == kind:
+        return base
+    return base.with_overrides({"drive.kind": kind, "drive.period_s": base.drive.period_s})
 
 
 def _write_parquet(table: pd.DataFrame, path: Path) -> None:
@@ -58,12 +80,17 @@ def stroke_figure(runs: dict[str, object], title: str, path: str | os.PathLike) 
 
 def run_optimisation(base: RunParams, out_dir: str | os.PathLike, objective: str = "speed",
                      fluids: Sequence[str] = tuple(FLUIDS), peak_torque_N_m: float = 6e-14,
-                     starts: Sequence[tuple[float, float]] = DEFAULT_STARTS,
+                     starts: Sequence[Sequence[float]] | None = None,
                      progress: Callable[[str, dict], None] | None = None,
-                     recordings: bool = True, direction: int = 1) -> pd.DataFrame:
-    """Optimise the stroke in each fluid of FLUIDS (the paper's Carreau fluid; the same with
-    n = 1, Newtonian) and write, under ``out_dir``: optimum.parquet (one
-    row per fluid: the optimum and the paper's stroke, their metrics, the KKT residual),
+                     recordings: bool = True, direction: int = 1,
+                     waveform: str = "square", cycles: int = 4,
+                     settle_cycles: int = 2) -> pd.DataFrame:
+    """Optimise the stroke of ``waveform`` ('square' or 'smooth') in each fluid of FLUIDS
+    (the paper's Carreau fluid; the same with n = 1, Newtonian) from ``starts`` (the
+    variables, torques as fractions of the peak torque; default: the waveform's) and write,
+    under ``out_dir`` (each evaluation simulating ``cycles`` periods, the first
+    ``settle_cycles`` transient): optimum.parquet (one
+    row per fluid: the optimum and the paper's square stroke, their metrics, the KKT residual),
     history.parquet (every iteration), starts.parquet, stroke_<fluid>.png and, if
     ``recordings``, optimum_<fluid>.rrd. Returns the optimum table."""
     from ..model.simulation import simulate
@@ -72,30 +99,35 @@ def run_optimisation(base: RunParams, out_dir: str | os.PathLike, objective: str
     out.mkdir(parents=True, exist_ok=True)
     metric = OBJECTIVES[objective]
     rows, history, start_rows = [], [], []
+    starts = WAVEFORM_DRIVES[waveform][1] if starts is None else starts
     for fluid in fluids:
-        problem = StrokeProblem(base.with_overrides(FLUIDS[fluid]), objective, peak_torque_N_m,
-                                direction=direction)
-        si_starts = [(d, f * peak_torque_N_m) for d, f in starts]
-        opt = optimise_stroke(problem, si_starts,
+        fluid_base = base.with_overrides(FLUIDS[fluid])
+        problem = StrokeProblem(waveform_base(fluid_base, waveform), objective, peak_torque_N_m,
+                                cycles=cycles, settle_cycles=settle_cycles, direction=direction)
+        opt = optimise_stroke(problem, [problem.from_scaled(s) for s in starts],
                               progress=None if progress is None else
                               (lambda row, fluid=fluid: progress(fluid, row)))
-        paper = evaluate(problem, [PAPER_STROKE[n] for n in problem.variables])
+        square = StrokeProblem(waveform_base(fluid_base, "square"), objective, peak_torque_N_m,
+                               cycles=problem.cycles, settle_cycles=problem.settle_cycles,
+                               direction=direction)
+        paper = evaluate(square, [PAPER_STROKE[n] for n in square.variables])
         row = {"fluid": fluid, "objective": objective, "metric": metric, "direction": direction,
-               "peak_torque_N_m": peak_torque_N_m, "kkt_residual": opt.kkt_residual}
+               "waveform": waveform, "peak_torque_N_m": peak_torque_N_m,
+               "kkt_residual": opt.kkt_residual}
         row.update({f"optimal_{n.split('.')[1]}": v for n, v in opt.values.items()})
         for label, ev in (("optimal", opt.evaluation), ("paper", paper)):
             for name in ("settled_speed_m_per_s", "efficiency_m_per_J",
                          "axial_displacement_per_cycle_m", "dissipated_per_cycle_J",
                          "tau_close_N_m", "alpha_opened_rad", "alpha_closed_rad"):
                 row[f"{label}_{name}"] = ev.metrics[name]
-            row.update({f"{label}_{c}": float(v) for c, v in zip(CONSTRAINTS, ev.constraints)})
+            row.update({f"{label}_{c}": v for c, v in named_constraints(ev).items()})
         rows.append(row)
         history += [{"fluid": fluid, **h} for h in opt.history]
         start_rows += [{"fluid": fluid, **s} for s in opt.starts]
         # The optimal and the paper's strokes, simulated over the same cycles for the figure.
-        best, reference = (problem.params(ev.values) for ev in (opt.evaluation, paper))
-        trajs = {"optimal (d = {:.3f}, tau_open = {:.3g} N m)".format(*opt.evaluation.values):
-                 simulate(best),
+        best, reference = problem.params(opt.evaluation.values), square.params(paper.values)
+        trajs = {f"optimal {waveform} (d = {opt.values['drive.opening_fraction']:.3f}, "
+                 f"tau_open = {opt.values['drive.tau_open_N_m']:.3g} N m)": simulate(best),
                  "paper (d = 0.75, tau_open = 2.5e-14 N m)": simulate(reference)}
         way = "" if direction == 1 else "backward "
         stroke_figure(trajs, f"{fluid}: largest {way}{metric} at peak torque "
@@ -113,14 +145,16 @@ def run_optimisation(base: RunParams, out_dir: str | os.PathLike, objective: str
 
 
 def summary_lines(table: pd.DataFrame) -> list[str]:
-    """One line per fluid: the optimum beside the paper's stroke (um/s, um/nJ)."""
+    """One line per fluid: the optimum beside the paper's stroke (um/s, um/nJ); the smooth
+    wave's further variables after its closing torque."""
     lines = []
     for _, r in table.iterrows():
         ratio = r["optimal_" + r["metric"]] / r["paper_" + r["metric"]]  # direction cancels
         lines.append(
             f"{r['fluid']}: optimum d = {r['optimal_opening_fraction']:.4f}, tau_open = "
             f"{r['optimal_tau_open_N_m']:.4g} N m, tau_close = {r['optimal_tau_close_N_m']:.4g} "
-            f"N m: speed {r['optimal_settled_speed_m_per_s'] * 1e6:.4f} um/s, efficiency "
+            f"N m{_smooth_text(r)}: speed {r['optimal_settled_speed_m_per_s'] * 1e6:.4f} um/s, "
+            "efficiency "
             f"{r['optimal_efficiency_m_per_J'] * 1e-3:.4g} um/nJ; paper's stroke: speed "
             f"{r['paper_settled_speed_m_per_s'] * 1e6:.4f} um/s, efficiency "
             f"{r['paper_efficiency_m_per_J'] * 1e-3:.4g} um/nJ (tau_close "
@@ -128,3 +162,12 @@ def summary_lines(table: pd.DataFrame) -> list[str]:
             f"{ratio if math.isfinite(ratio) else float('nan'):.3f}; "
             f"KKT residual {r['kkt_residual']:.1e}")
     return lines
+
+
+def _smooth_text(row) -> str:
+    if row.get("waveform", "square") != "smooth":
+        return ""
+    harmonics = ", ".join(f"{w}_{k} = {row[f'optimal_{w}_{k}_N_m']:.3g}" for k in (1, 2)
+                          for w in ("cos", "sin"))
+    return (f", edge width {row['optimal_smoothing_fraction']:.3g} T, harmonics [N m] "
+            f"{harmonics}")

@@ -36,6 +36,7 @@ rule optimise_stroke:
         base=config.get("base", {}),
         fluids=OPTIMISE_FLUIDS,
         peak_torque_N_m=OPTIMISE.get("peak_torque_N_m", 6.0e-14),
+        waveform=OPTIMISE.get("waveform", "square"),
         recordings=RECORDINGS,
         code=CODE,
     resources:

@@ -204,6 +204,11 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 6.0e-14
+      waveform:
+        description: "The torque waveform optimised: square (the paper's square wave: opening fraction and opening torque) or smooth (drive.kind smooth_torque: also its edge width and two Fourier harmonics; |tau(t)| bounded by peak_torque_N_m)."
+        type: string
+        enum: [square, smooth]
+        default: square
   slurm_partition:
     description: "SLURM partition for every job when run with --workflow-profile workflow/profiles/slurm; empty: the cluster's default partition."
     type: string
