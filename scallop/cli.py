@@ -115,7 +115,7 @@ def _parser() -> argparse.ArgumentParser:
         "stroke_<fluid>.png and optimum_<fluid>.rrd; progress on stderr. With --waveform "
         "smooth: the smooth torque (drive.kind smooth_torque: tanh edges of width s T and two "
         "Fourier harmonics), 7 variables: d in [0.1, 0.9], tau_open in [0.1, 1] x the peak "
-        "torque, s in [0.01, 0.1], the cosine and sine amplitudes of harmonics 1 and 2 in "
+        "torque, s in [0.002, 0.1], the cosine and sine amplitudes of harmonics 1 and 2 in "
         "[-0.3, 0.3] x the peak torque; the closing amplitude balanced; the peak torque "
         "bound |tau(t)| <= the peak torque at 256 instants of the period; no collision: the "
         "largest alpha of the last period <= 2 pi - margin and the smallest >= margin.",

@@ -177,3 +177,15 @@ def test_smooth_constraint_derivatives_match_differences():
         np.testing.assert_allclose(ev.constraint_jacobian[:, i], fd, rtol=1e-4, atol=1e-7)
         assert ev.objective_gradient[i] == pytest.approx(
             (up.objective - down.objective) / (2 * h), rel=1e-4)
+
+
+def test_optimise_help_documents_the_smooth_waveform(capsys):
+    from scallop.cli import main
+
+    with pytest.raises(SystemExit) as done:
+        main(["optimise", "--help"])
+    assert done.value.code == 0
+    text = " ".join(capsys.readouterr().out.split())
+    for words in ("--waveform", "smooth_torque", "two Fourier harmonics", "|tau(t)| <= the peak "
+                  "torque at 256 instants", "largest alpha of the last period"):
+        assert words in text, words

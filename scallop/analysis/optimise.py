@@ -64,7 +64,7 @@ class StrokeProblem:
     #: variable -> (lower, upper); torques [N m] as fractions of the peak torque
     bounds: dict[str, tuple[float, float]] = field(default_factory=lambda: {
         "drive.opening_fraction": (0.1, 0.9), "drive.tau_open_N_m": (0.1, 1.0),
-        "drive.period_s": (1.0, 8.0), "drive.smoothing_fraction": (0.01, 0.1),
+        "drive.period_s": (1.0, 8.0), "drive.smoothing_fraction": (0.002, 0.1),
         **{f"drive.{w}_{k}_N_m": (-0.3, 0.3) for w in ("cos", "sin") for k in (1, 2)}})
     cycles: int = 4  #: whole periods simulated per evaluation
     settle_cycles: int = 2  #: of which discarded as transient
@@ -229,7 +229,7 @@ def kkt_residual(problem: StrokeProblem, ev: Evaluation, tol: float = 1e-6) -> f
 
 def optimise_stroke(problem: StrokeProblem, starts: Sequence[Sequence[float]],
                     progress: Callable[[dict], None] | None = None,
-                    max_iterations: int = 40) -> Optimum:
+                    max_iterations: int = 60) -> Optimum:
     """Maximise the objective from each start (variables in SI); the best feasible end wins.
     ``progress`` receives each history row as it is logged."""
     from scipy.optimize import minimize
