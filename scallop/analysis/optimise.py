@@ -209,7 +209,10 @@ class Optimum(NamedTuple):
 def kkt_residual(problem: StrokeProblem, ev: Evaluation, tol: float = 1e-6) -> float:
     """Projected gradient at a point, relative to the objective's gradient (unit variables):
     the smallest |grad f + sum_i lambda_i grad g_i| over lambda >= 0 of the active
-    constraints (g_i <= tol, bounds included), divided by |grad f|. Zero at a KKT point."""
+    constraints (g_i <= tol, bounds included), divided by the larger of |grad f| and |f|.
+    Zero at a KKT point. |f| is the gradient's scale where it vanishes: at an interior
+    optimum |grad f| itself is rounding (1e-6 |f| at the Newtonian fluid's most efficient
+    backward square wave), which divided by itself would read 1."""
     from scipy.optimize import nnls
 
     u = problem.to_unit(ev.values)
@@ -218,13 +221,14 @@ def kkt_residual(problem: StrokeProblem, ev: Evaluation, tol: float = 1e-6) -> f
     active += [-np.eye(n)[i] for i in range(n) if u[i] <= tol]  # u_i >= 0 active
     active += [np.eye(n)[i] for i in range(n) if u[i] >= 1 - tol]  # 1 - u_i >= 0 active
     grad = -ev.objective_gradient  # of the minimised -objective
+    scale = max(np.linalg.norm(grad), abs(ev.objective), 1e-300)
     if not active:
-        return float(np.linalg.norm(grad) / max(np.linalg.norm(grad), 1e-300))
+        return float(np.linalg.norm(grad) / scale)
     # grad F = sum lambda_i grad g_i with g_i >= 0: minimise |A lambda - grad F|, lambda >= 0;
     # here A holds -grad g_i, so the sign flips.
     a = -np.array(active).T
     _, residual = nnls(a, grad)
-    return float(residual / np.linalg.norm(grad))
+    return float(residual / scale)
 
 
 def optimise_stroke(problem: StrokeProblem, starts: Sequence[Sequence[float]],

@@ -17,6 +17,9 @@ solution to the solver's tolerance. The vector field is the simulator's
 set-up (``model.integrate.solver_setup``), under diffrax's ``ForwardMode``; with about ten
 parameters, forward mode (one batched tangent per parameter) is the natural choice.
 
+The smooth torque wave (``smooth_torque``) has no switches and is smooth in d: only the
+period is rescaled, t = T s, dy/ds = T f(T s, y), its wave read at s.
+
 A balanced closing torque tau_c(p) makes the gait periodic: r(tau_c, p) = alpha(2 T) - alpha(T)
 = 0. Its derivative follows from the implicit function theorem, d tau_c / d p = -(dr/dp) /
 (dr/d tau_c), with r differentiated through a two-period solve of the same kind; the metrics'
