@@ -126,6 +126,9 @@ optimise:
   objectives: [speed, efficiency]
   fluids: [carreau, newtonian]
   peak_torque_N_m: 6.0e-14     # just above the paper's asymmetric stroke (5.85e-14 N m)
+  # square: the paper's square wave (opening fraction, opening torque); smooth: the smooth
+  # torque (drive.kind smooth_torque: also its edge width and two harmonics, 7 variables)
+  waveform: square
   # Imposed gaits of an overdamped chain (results/optimise/gait/<objective>/), the target
   # `optimise_gait`: Fourier coefficients of the joint angles with the largest displacement
   # per cycle, efficiency per dissipated energy (at a required displacement per cycle) or

@@ -214,6 +214,11 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 6.0e-14
+      waveform:
+        description: "The torque waveform optimised: square (the paper's square wave: opening fraction and opening torque) or smooth (drive.kind smooth_torque: also its edge width and two Fourier harmonics; |tau(t)| bounded by peak_torque_N_m)."
+        type: string
+        enum: [square, smooth]
+        default: square
       gait:
         description: "Imposed-gait optimisation of an overdamped chain, run by the target `optimise_gait` only."
         type: object
