@@ -84,7 +84,7 @@ def reverse_gradient(params, tau: float):
 
     def speed(v):
         ys, a = rows(v, n_cycles, save_s)
-        return sens_module._row_metrics(st, ys[pick], a, skip, n_cycles, theta0)[0]
+        return sens_module._row_metrics(st, ys[pick][:-2], a, skip, n_cycles, theta0)[0]
 
     def residual(v):
         ys, _ = rows(v, 2.0, jnp.array([1.0, 2.0]))

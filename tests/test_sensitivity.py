@@ -12,12 +12,15 @@ from scallop.analysis.metrics import run_metrics
 from scallop.analysis.sensitivity import (
     METRICS,
     cycle_metrics,
+    differentiable,
     format_table,
     parameter_keys,
     sensitivities,
+    swept_sensitivities,
 )
-from scallop.model.simulation import balanced_tau_close, simulate
+from scallop.model.simulation import SimulationError, balanced_tau_close, simulate
 from scallop.params import RunParams
+from scallop.scenarios import scenario_params
 
 #: Tolerances of the finite-difference runs: the metric's integration error (~1e-12
 #: relative) divided by the step (1e-4 relative) stays far below the 1e-5 asked of the check.
@@ -117,6 +120,20 @@ def test_keys_follow_the_chain_and_the_law():
                                          "geometry.thickness_m": 1e-4, "geometry.mass_kg": 6e-8,
                                          "drive.tau_close_N_m": 5e-14})
     assert not any(k.startswith("geometry.length") for k in parameter_keys(listed))
+
+
+def test_differentiable_runs_are_those_with_a_rescaled_form():
+    """A torque chain in any law, given drag or overdamped is differentiable; an imposed
+    Fourier or polygon gait is not, and its sweep point gets no slope columns (before any
+    solve: the trajectory is never read)."""
+    assert differentiable(_point("three_links_cross", {}))
+    assert differentiable(RunParams().with_overrides({"drive.kind": "smooth_torque"}))
+    for name in ("travelling_wave", "purcell_square"):
+        gait = scenario_params(name)
+        assert not differentiable(gait)
+        assert swept_sensitivities(gait, ("drive.period_s",), None) == {}
+        with pytest.raises(SimulationError, match="no rescaled form"):
+            parameter_keys(gait)
 
 
 def test_metrics_agree_with_the_simulator():

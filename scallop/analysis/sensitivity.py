@@ -17,7 +17,9 @@ Two links without phase: m = 2, the opening stroke on [k, k + 1/2], the closing 
 field smoothly (through dt/ds and t(s)), while the switches and the cycle starts sit at fixed
 s: no jump term has to be added to d/dT or d/dd. A torque drive's stroke is read at s (the
 breakpoints are its switching instants, stepped onto by the controller), an imposed gait at
-t(s). A new drive kind plugs in as one entry of ``DRIVE_FORMS``.
+t(s). The smooth torque wave (``smooth_torque``) has no switches and is smooth in d: its
+only breakpoint is the cycle start (m = 1, t = T s, nothing to step onto), its wave read at s.
+A new drive kind plugs in as one entry of ``DRIVE_FORMS``.
 
 Sensitivity equations. In the scaled state z = y / c (c the state's scale at the run's
 parameters, a constant), along directions p_1 .. p_k of the parameter space, S_j = dz/dp_j
@@ -55,7 +57,7 @@ import numpy as np
 
 from ..model import jaxconfig  # noqa: F401  (float64)
 from ..model.chain import Chain
-from ..model.drive import SquareWave, pad_times
+from ..model.drive import SmoothWave, SquareWave, pad_times
 from ..model.fluid import Medium, Quadrature, Resistance, resistance
 from ..model.gaits import Polygon
 from ..model.integrate import solver_setup
@@ -69,7 +71,7 @@ from ..model.motion import (
     work_index,
 )
 from ..model.simulation import SimulationError, Trajectory, initial_state, resolve_tau_close
-from ..params import RunParams, TorqueDrive
+from ..params import TORQUE_DRIVES, RunParams
 
 #: The settled metrics, units in the names, in the order of the derivative arrays.
 METRICS = ("settled_speed_m_per_s", "axial_displacement_per_cycle_m", "energy_per_cycle_J",
@@ -77,7 +79,8 @@ METRICS = ("settled_speed_m_per_s", "axial_displacement_per_cycle_m", "energy_pe
 #: Also differentiated, for constraints on a stroke: the closing torque used (joint 1's; a
 #: function of the others when balanced), and joint 1's angle at the end of its last opening
 #: stroke and of its last closing stroke (where a square-wave stroke turns: its largest and
-#: smallest opening, to within the links' inertial overshoot).
+#: smallest opening, to within the links' inertial overshoot; for the smooth wave, the largest
+#: and smallest of SMOOTH_SAMPLES instants of the last period).
 STROKE = ("tau_close_N_m", "alpha_opened_rad", "alpha_closed_rad")
 
 #: Fluid parameters each law depends on (a law's others have no effect, so no derivative).
@@ -89,6 +92,8 @@ FLUID_KEYS = {
     "power_law": ("mu0_Pa_s", "n", "lambda_s"),
 }
 _FLUID_ENTRIES = ("mu0_Pa_s", "n", "lambda_s", "mu_inf_Pa_s", "yasuda_a")
+#: The smooth wave's alpha extremes are read off this many instants of the last period.
+SMOOTH_SAMPLES = 64
 #: Breakpoints closer than this (as fractions of the period) are one.
 _SAME_BREAK = 1e-12
 
@@ -144,15 +149,42 @@ def _fluid_entries(params: RunParams) -> Entries:
     return Entries(values, keys)
 
 
+def _closing_entries(params: RunParams, tau_close_N_m) -> Entries:
+    """A torque drive's closing torque at every joint; a key only when given as a number."""
+    names = _closing_direction(params)
+    values = dict(zip(names, np.broadcast_to(np.asarray(tau_close_N_m, dtype=float),
+                                             (params.geometry.joints,))))
+    given = not isinstance(params.drive.tau_close_N_m, str)
+    return Entries(values, {"drive.tau_close_N_m": names} if given else {})
+
+
+def _closing_direction(params: RunParams) -> tuple[str, ...]:
+    """The entries a torque drive's closing torque moves (every joint's)."""
+    return tuple(f"tau_close[{j}]" for j in range(params.geometry.joints))
+
+
+def _stroke_ends(segments: list[tuple[int, int]], m: int, n_cycles: int) -> list[float]:
+    """s where joint 1's last opening stroke ends and where its last closing stroke ends."""
+    i_open, i_close = segments[0]
+    opened = n_cycles - 1 + i_close / m  # joint 1 starts closing: its opening ends
+    closed = n_cycles - 1 + i_open / m if i_open else float(n_cycles)
+    return [opened, closed]
+
+
+def _stroke_turns(alpha):
+    """(alpha opened, alpha closed) from joint 1's angle at ``_stroke_ends``."""
+    return alpha[0], alpha[1]
+
+
 class TorqueForm:
     """The square-wave torque at every joint (any number of joints, each with its phase)."""
 
     reads_time = False  #: the torque is read at s: its switches are the breakpoints
+    smooth = False  #: the controller steps onto the breakpoints
 
     @staticmethod
     def entries(params: RunParams, tau_close_N_m) -> Entries:
         drive, joints = params.drive, params.geometry.joints
-        closing = np.broadcast_to(np.asarray(tau_close_N_m, dtype=float), (joints,))
         values, keys = {"period": drive.period_s}, {"drive.period_s": ("period",)}
         for name, entry in (("opening_fraction", "d"), ("tau_open_N_m", "tau_open"),
                             ("phase", "phase")):
@@ -160,15 +192,10 @@ class TorqueForm:
             values.update(zip(names, drive.per_joint(name, joints)))
             if entry != "phase" and not isinstance(getattr(drive, name), tuple):
                 keys[f"drive.{name}"] = names
-        names = tuple(f"tau_close[{j}]" for j in range(joints))
-        values.update(zip(names, closing))
-        if not isinstance(drive.tau_close_N_m, str):
-            keys["drive.tau_close_N_m"] = names
-        return Entries(values, keys)
+        closing = _closing_entries(params, tau_close_N_m)
+        return Entries({**values, **closing.values}, {**keys, **closing.keys})
 
-    @staticmethod
-    def closing_direction(params: RunParams) -> tuple[str, ...]:
-        return tuple(f"tau_close[{j}]" for j in range(params.geometry.joints))
+    closing_direction = staticmethod(_closing_direction)
 
     @staticmethod
     def breakpoints(params: RunParams) -> list[tuple[Break, Break]]:
@@ -211,6 +238,9 @@ class TorqueForm:
     def drive(values, fixed) -> SquareWave:
         return SquareWave(*fixed, *values)
 
+    stroke_points = staticmethod(_stroke_ends)
+    stroke = staticmethod(_stroke_turns)
+
     @staticmethod
     def closing(values):
         """The closing torque reported (joint 1's) [N m]."""
@@ -226,6 +256,7 @@ class GaitForm:
     rest, in physical time t(s)."""
 
     reads_time = True
+    smooth = False
 
     @staticmethod
     def entries(params: RunParams, tau_close_N_m) -> Entries:
@@ -256,6 +287,9 @@ class GaitForm:
     def drive(values, fixed) -> Polygon:
         return values
 
+    stroke_points = staticmethod(_stroke_ends)
+    stroke = staticmethod(_stroke_turns)
+
     @staticmethod
     def closing(values):
         return jnp.zeros(())  # a gait has no torque rule
@@ -265,8 +299,74 @@ class GaitForm:
         return y0.at[3].set(values.vertices_rad[0, 0])
 
 
+class SmoothForm:
+    """The smooth torque wave (tanh edges and two harmonics), the same at every joint: smooth
+    in time and in its parameters, so its only breakpoint is the cycle start, t = T s, and the
+    wave (of period 1) is read at s."""
+
+    reads_time = False
+    smooth = True  #: nothing to step onto
+
+    #: Its differentiable drive entries besides the closing torque, by key.
+    KEYS = {"drive.period_s": "period", "drive.opening_fraction": "d[0]",
+            "drive.tau_open_N_m": "tau_open", "drive.smoothing_fraction": "smoothing",
+            "drive.cos_1_N_m": "cos[0]", "drive.sin_1_N_m": "sin[0]",
+            "drive.cos_2_N_m": "cos[1]", "drive.sin_2_N_m": "sin[1]"}
+
+    @staticmethod
+    def entries(params: RunParams, tau_close_N_m) -> Entries:
+        values = {entry: getattr(params.drive, key.split(".")[1])
+                  for key, entry in SmoothForm.KEYS.items()}
+        keys = {key: (entry,) for key, entry in SmoothForm.KEYS.items()}
+        closing = _closing_entries(params, tau_close_N_m)
+        return Entries({**values, **closing.values}, {**keys, **closing.keys})
+
+    closing_direction = staticmethod(_closing_direction)
+
+    @staticmethod
+    def breakpoints(params: RunParams) -> list[tuple[Break, Break]]:
+        return []  # the cycle start only
+
+    @staticmethod
+    def fixed(params, segments, m, n_cycles, n_jump):
+        return ()
+
+    @staticmethod
+    def values(get: Callable, joints: int, rule: str) -> SmoothWave:
+        """The wave in s (period 1); a zero-mean closing torque is tau_open d / (1 - d) (the
+        harmonics have zero mean)."""
+        d = get("d[0]")
+        tau_open = jnp.full(joints, get("tau_open"))
+        tau_close = (tau_open * d / (1.0 - d) if rule == "zero_mean"
+                     else jnp.stack([get(f"tau_close[{j}]") for j in range(joints)]))
+        return SmoothWave(jnp.ones(()), d, get("smoothing"), tau_open, tau_close,
+                          jnp.stack([get("cos[0]"), get("cos[1]")]),
+                          jnp.stack([get("sin[0]"), get("sin[1]")]))
+
+    @staticmethod
+    def drive(values, fixed) -> SmoothWave:
+        return values
+
+    @staticmethod
+    def stroke_points(segments, m: int, n_cycles: int) -> list[float]:
+        return list(n_cycles - 1.0 + np.arange(SMOOTH_SAMPLES) / SMOOTH_SAMPLES)
+
+    @staticmethod
+    def stroke(alpha):
+        """(largest, smallest) joint-1 angle of the last period's samples."""
+        return jnp.max(alpha), jnp.min(alpha)
+
+    @staticmethod
+    def closing(values):
+        return values.tau_close_N_m[0]
+
+    @staticmethod
+    def start(values, y0):
+        return y0
+
+
 #: Drive kind -> how its parameters enter the rescaled solve.
-DRIVE_FORMS = {"torque": TorqueForm, "prescribed": GaitForm}
+DRIVE_FORMS = {"torque": TorqueForm, "smooth_torque": SmoothForm, "prescribed": GaitForm}
 
 
 def _all_entries(params: RunParams, tau_close_N_m) -> Entries:
@@ -405,9 +505,10 @@ def _rescaled_field(st: Structure):
 
 
 def _row_metrics(st: Structure, rows, a: FieldArgs, skip, n_cycles, theta0):
-    """METRICS then STROKE from the states (physical units) at (settle start, joint 1's last
-    opening end, its last closing end, the end)."""
-    start, opened, closed, end = rows[0], rows[1], rows[2], rows[3]
+    """METRICS then STROKE from the states (physical units) at (settle start, the drive
+    form's stroke points, the end)."""
+    start, end = rows[0], rows[-1]
+    opened, closed = DRIVE_FORMS[st.form].stroke(rows[1:-1, 3])
     work, dissipated_at = work_index(st.links)
     along = jnp.stack([start[:2], end[:2]]) @ jnp.stack([jnp.cos(theta0), jnp.sin(theta0)])
     count = n_cycles - skip
@@ -415,7 +516,7 @@ def _row_metrics(st: Structure, rows, a: FieldArgs, skip, n_cycles, theta0):
     dissipated = (end[dissipated_at] - start[dissipated_at]) / count
     return jnp.stack([per_cycle / a.period_s, per_cycle, (end[work] - start[work]) / count,
                       dissipated, per_cycle / dissipated, DRIVE_FORMS[st.form].closing(a.drive),
-                      opened[3], closed[3]])
+                      opened, closed])
 
 
 @lru_cache(maxsize=16)
@@ -463,18 +564,18 @@ def _program(st: Structure):
             y0=jnp.concatenate([z0, s0.ravel()]), saveat=diffrax.SaveAt(ts=save_s),
             stepsize_controller=controller, event=collided, max_steps=st.max_steps, throw=False)
         saved = sol.ys[pick]
-        rows = saved[:, :size] * scale  # (6, state): METRIC rows, then s = 1 and s = 2
+        rows = saved[:, :size] * scale  # METRIC rows, then s = 1 and s = 2
         tangents = jnp.moveaxis(saved[:, size:].reshape(saved.shape[0], -1, size), 1, 0) * scale
 
         def metrics(r, args):
-            return _row_metrics(st, r, args, skip, n_cycles, theta0)
+            return _row_metrics(st, r[:-2], args, skip, n_cycles, theta0)
 
         values, jac = jax.vmap(lambda dr, da: jax.jvp(metrics, (rows, a), (dr, da)),
                                **batched)(tangents, a_dot)
         jac = jac.T  # (metric, direction)
         if st.closing == "balanced":
             # r = alpha(2 T) - alpha(T) along each direction, the torque's last.
-            dr = tangents[:, 5, 3] - tangents[:, 4, 3]
+            dr = tangents[:, -1, 3] - tangents[:, -2, 3]
             dtau = -dr[:-1] / dr[-1]
             jac = jac[:, :-1] + jac[:, -1:] * dtau[None, :]
         return values, jac, sol.result
@@ -482,14 +583,12 @@ def _program(st: Structure):
     return jax.jit(run)
 
 
-def _save_points(segments, m: int, skip: int, n_cycles: int) -> np.ndarray:
-    """s of: the settle start, joint 1's last opening and closing ends, the end, then s = 1
-    and s = 2 (the balance residual's instants, clipped to the run)."""
-    i_open, i_close = segments[0]
-    opened = n_cycles - 1 + i_close / m  # joint 1 starts closing: its opening ends
-    closed = n_cycles - 1 + i_open / m if i_open else float(n_cycles)
-    return np.array([skip, opened, closed, n_cycles, min(1, n_cycles), min(2, n_cycles)],
-                    dtype=float)
+def _save_points(form, segments, m: int, skip: int, n_cycles: int) -> np.ndarray:
+    """s of: the settle start, the drive form's stroke points (joint 1's last opening and
+    closing ends), the end, then s = 1 and s = 2 (the balance residual's instants, clipped to
+    the run)."""
+    return np.array([skip, *form.stroke_points(segments, m, n_cycles), n_cycles,
+                     min(1, n_cycles), min(2, n_cycles)], dtype=float)
 
 
 # --- the public interface ----------------------------------------------------------------
@@ -548,7 +647,7 @@ class Sensitivities:
 def _closing(params: RunParams, tau_close_N_m, closing_rule):
     """(closing torque used, how it was chosen, how it depends on the others)."""
     drive = params.drive
-    if not isinstance(drive, TorqueDrive):
+    if not isinstance(drive, TORQUE_DRIVES):
         return None, "prescribed gait", "given"
     if tau_close_N_m is None:
         tau_close_N_m, closing_rule = resolve_tau_close(params)
@@ -573,12 +672,14 @@ def _setup(params: RunParams, keys: Sequence[str], tau_close_N_m, closing: str):
     entries = _all_entries(params, 0.0 if tau_close_N_m is None else tau_close_N_m)
     breaks, segments = _merge_breaks(params, entries.keys)
     m = len(breaks)
-    jump = (np.arange(n_cycles)[:, None] + np.arange(m)[None, :] / m).ravel()[1:]
+    form = DRIVE_FORMS[drive.kind]
+    jump = (np.zeros(0) if form.smooth
+            else (np.arange(n_cycles)[:, None] + np.arange(m)[None, :] / m).ravel()[1:])
     n_jump = max(8, 1 << max(0, jump.size - 1).bit_length())
     names = tuple(entries.values)
     moved = [entries.keys[k] for k in keys]
     if closing == "balanced":
-        moved.append(DRIVE_FORMS[drive.kind].closing_direction(params))
+        moved.append(form.closing_direction(params))
     dirs = np.array([[float(n in group) for n in names] for group in moved])
     st = Structure(Spec(PROGRAM_KINDS[drive.kind], params.fluid.law, solver.dynamics),
                    drive.kind, closing, solver.method, solver.max_steps,
@@ -586,8 +687,8 @@ def _setup(params: RunParams, keys: Sequence[str], tau_close_N_m, closing: str):
                    g.shape == "plate" and g.width_m is not None,
                    params.fluid.given_drag is not None, names,
                    tuple((b.names, b.wrap) for b in breaks), n_jump)
-    fixed = DRIVE_FORMS[drive.kind].fixed(params, segments, m, n_cycles, n_jump)
-    save = _save_points(segments, m, skip, n_cycles)
+    fixed = form.fixed(params, segments, m, n_cycles, n_jump)
+    save = _save_points(form, segments, m, skip, n_cycles)
     order = np.argsort(save, kind="stable")
     return st, (jnp.asarray([entries.values[n] for n in names]), jnp.asarray(dirs),
                 jnp.asarray(initial_state(params)), fixed, jnp.asarray(pad_times(jump, n_jump)),
@@ -604,8 +705,8 @@ def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
     ``tau_close_N_m`` is the closing torque the run uses if already known (e.g. from its
     simulation, with ``closing_rule``; for a balanced run it must be the balanced root);
     otherwise it is resolved as ``simulate`` does. Raises SimulationError if the links
-    collide or the solver fails. Any chain, fluid law and dynamics; a torque drive or the
-    two-link imposed gait (DRIVE_FORMS)."""
+    collide or the solver fails. Any chain, fluid law and dynamics; a torque drive (square or
+    smooth wave) or the two-link imposed gait (DRIVE_FORMS)."""
     allowed = parameter_keys(params)
     keys = tuple(allowed if wrt is None else wrt)
     for k in keys:
@@ -628,8 +729,15 @@ def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
     )
 
 
+def differentiable(params: RunParams) -> bool:
+    """Whether ``sensitivities`` takes the run: any chain, fluid law (given drag too) and
+    dynamics, with a drive that has a rescaled form (DRIVE_FORMS: the torque drives and the
+    two-link imposed gait; not the imposed Fourier or polygon gaits)."""
+    return params.drive.kind in DRIVE_FORMS
+
+
 def _require_supported(params: RunParams) -> None:
-    if params.drive.kind not in DRIVE_FORMS:
+    if not differentiable(params):
         raise SimulationError(f"sensitivities have no rescaled form for drive.kind = "
                               f"{params.drive.kind!r}; one of {sorted(DRIVE_FORMS)}")
 
@@ -685,7 +793,7 @@ def swept_sensitivities(params: RunParams, swept: Sequence[str], traj: Trajector
     tolerances of ``slope_solver``. Keys that are not differentiable (e.g. the solver's), and
     drives without a rescaled form, give nothing; a run that did not end ``ok``, or whose
     differentiated solve fails, gives NaN (its metrics are not settled values)."""
-    if params.drive.kind not in DRIVE_FORMS:
+    if not differentiable(params):  # an imposed Fourier or polygon gait: no slope columns
         return {}
     keys = [k for k in swept if k in parameter_keys(params)]
     metric = "settled_speed_m_per_s"

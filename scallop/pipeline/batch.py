@@ -55,7 +55,8 @@ def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print,
              slopes: bool = True) -> list[dict]:
     """Simulate each job and write its files; returns the metrics, in order. With ``slopes``,
     each run's metrics also hold d(settled speed)/d(each key its point varies), by a
-    differentiated solve (about three runs' cost, and its compilation once per process).
+    forward-sensitivity solve at looser tolerances (``sensitivity.slope_solver``: about two
+    runs' cost, and its compilation once per process).
 
     Files are written by one background thread while the next point integrates (JAX, Arrow
     and Rerun release the GIL), which hides most of the ~25 ms of writing per point. A run
