@@ -22,7 +22,7 @@ import numpy as np
 
 from . import jaxconfig
 from .chain import Chain
-from .drive import SquareWave
+from .drive import SmoothWave, SquareWave
 from .fluid import Medium, Quadrature, Resistance
 from .gaits import Fourier, Polygon
 from .motion import Model, Spec, collision_margin, diagnose, state_scale, vector_field
@@ -36,7 +36,7 @@ OUTPUTS = ("ts", "ys", "torque_N_m", "input_power_W", "dissipation_W", "kinetic_
 class ProgramKey(NamedTuple):
     """What fixes a compiled program: everything static, nothing physical."""
 
-    kind: str  #: 'torque', 'polygon' or 'fourier'
+    kind: str  #: 'torque', 'smooth_torque', 'polygon' or 'fourier'
     method: str  #: integrator
     max_steps: int
     nodes: int  #: quadrature nodes per link
@@ -46,16 +46,18 @@ class ProgramKey(NamedTuple):
     links: int = 2  #: N
     law: str = "carreau"  #: fluid law
     dynamics: str = "inertial"  #: 'inertial' or 'overdamped'
-    gait_size: int = 0  #: polygon vertices or Fourier harmonics (0 for torques)
+    gait_size: int = 0  #: polygon vertices or Fourier harmonics (square-wave torque: 0)
 
     @property
     def spec(self) -> Spec:
         return Spec(self.kind, self.law, self.dynamics)
 
 
-def solver_setup(method: str, rtol, atol, jump_ts):
+def solver_setup(method: str, rtol, atol, jump_ts, norm=None):
     """(solver, step-size controller, collision event) of every integration: the one set-up
-    shared by the compiled programs and the differentiable solves of ``analysis``."""
+    shared by the compiled programs and the differentiable solves of ``analysis``. ``norm``
+    (default diffrax's RMS norm over the whole state) measures the scaled local error: a solve
+    that carries extra components (sensitivities) controls the step on the state alone."""
     import diffrax
     import optimistix as optx
 
@@ -67,9 +69,9 @@ def solver_setup(method: str, rtol, atol, jump_ts):
         solver = diffrax.Kvaerno5(root_finder=diffrax.VeryChord(rtol=rtol, atol=atol, kappa=0.5))
     else:
         solver = {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5}[method]()
-    controller = diffrax.ClipStepSizeController(
-        diffrax.PIDController(rtol=rtol, atol=atol), jump_ts=jump_ts
-    )
+    pid = (diffrax.PIDController(rtol=rtol, atol=atol) if norm is None
+           else diffrax.PIDController(rtol=rtol, atol=atol, norm=norm))
+    controller = diffrax.ClipStepSizeController(pid, jump_ts=jump_ts)
     # Bisection, not Newton: when the links close fast, Newton's iteration on the dense
     # interpolant can fail to converge and the run would be lost; bisection always brackets
     # the collision instant (to 1e-12 s, once per run).
@@ -123,6 +125,9 @@ def example_arguments(key: ProgramKey):
     if key.kind == "torque":
         drive = SquareWave(f64(joints, key.n_jump), jnp.zeros(lead + (joints,), dtype=int),
                            f64(joints), f64(joints))
+    elif key.kind == "smooth_torque":
+        drive = SmoothWave(f64(), f64(), f64(), f64(joints), f64(joints), f64(key.gait_size),
+                           f64(key.gait_size))
     elif key.kind == "polygon":
         drive = Polygon(f64(), f64(key.gait_size, joints), f64(key.gait_size), f64())
     else:

@@ -27,6 +27,15 @@ $defs:
       pattern: "^(geometry|fluid|drive|initial|solver)\\.[A-Za-z][A-Za-z0-9_]*$"
     additionalProperties:
       type: [number, string, array]
+  scenario_changes:
+    description: "Changes to the base case as dotted keys; with from: <package scenario> (e.g. purcell_square, travelling_wave), changes to that scenario instead, on its own base (the config's base does not apply)."
+    type: object
+    propertyNames:
+      pattern: "^(from|(geometry|fluid|drive|initial|solver)\\.[A-Za-z][A-Za-z0-9_]*)$"
+    properties:
+      from: {type: string, description: "A scenario of the scallop package to start from (scallop.scenarios)."}
+    additionalProperties:
+      type: [number, string, array]
 
 properties:
   base:
@@ -95,6 +104,7 @@ properties:
           mean_rad: {$ref: "#/$defs/per_link", default: null, description: "Fourier gait: mean joint angles [rad]; null: centre_rad."}
           cos_rad: {$ref: "#/$defs/matrix", default: null, description: "Fourier gait: cosine coefficients, joints x harmonics [rad]."}
           sin_rad: {$ref: "#/$defs/matrix", default: null, description: "Fourier gait: sine coefficients, joints x harmonics [rad]."}
+          phase_lag: {oneOf: [{type: "null"}, {type: number, minimum: 0, exclusiveMaximum: 1}], default: null, description: "Fourier gait without coefficients: a travelling wave for any number of joints, each joint this fraction of a period behind the one before; null: the circle in joints 1 and 2."}
       initial:
         description: "Initial configuration; the scallop starts at rest."
         type: object
@@ -126,7 +136,7 @@ properties:
     type: object
     required: [symmetric, asymmetric, high_mu0, low_n, long_period]
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$"}
-    additionalProperties: {$ref: "#/$defs/dotted_changes"}
+    additionalProperties: {$ref: "#/$defs/scenario_changes"}
   sweeps:
     description: "Named sweeps; each is a scenario plus grids over dotted parameters."
     type: object
@@ -144,7 +154,7 @@ properties:
           default: one_at_a_time
           description: "one_at_a_time varies each grid alone around the scenario; product runs every combination."
         grid:
-          description: "Dotted parameter -> list of values, e.g. {fluid.n: [0.2, 0.5, 1.0]}."
+          description: "Dotted parameter -> list of values, e.g. {fluid.n: [0.2, 0.5, 1.0]}; a per-link key takes lists, e.g. {geometry.length_m: [[0.5e-3, 1e-3, 0.5e-3], [1e-3, 1e-3, 1e-3]]}."
           type: object
           minProperties: 1
           propertyNames:
@@ -153,7 +163,7 @@ properties:
             type: array
             minItems: 1
             uniqueItems: true
-            items: {type: [number, string]}
+            items: {type: [number, string, array], items: {type: [number, array]}}
   chunk_size:
     description: "Parameter points simulated by one job (a job starts in a few seconds; a warm 100 s run takes about 0.1 s)."
     type: integer
@@ -169,7 +179,7 @@ properties:
     type: boolean
     default: true
   sweep_slopes:
-    description: "Give every sweep table the column d_settled_speed_m_per_s/d_<key> for the key each point varies (a differentiated solve per run, about three runs' cost)."
+    description: "Give every sweep table the column d_settled_speed_m_per_s/d_<key> for the key each point varies (a forward-sensitivity solve per run at looser tolerances, about two runs' cost; none for imposed Fourier or polygon gaits)."
     type: boolean
     default: true
   accessibility:
@@ -209,6 +219,55 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 6.0e-14
+      waveform:
+        description: "The torque waveform optimised: square (the paper's square wave: opening fraction and opening torque) or smooth (drive.kind smooth_torque: also its edge width and two Fourier harmonics; |tau(t)| bounded by peak_torque_N_m)."
+        type: string
+        enum: [square, smooth]
+        default: square
+      gait:
+        description: "Imposed-gait optimisation of an overdamped chain, run by the target `optimise_gait` only."
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          scenario:
+            description: "Chain scenario giving the chain, the fluid and the period."
+            type: string
+            enum: [purcell_circle, purcell_square]
+            default: purcell_circle
+          links:
+            description: "Number of links N (>= 3)."
+            type: integer
+            minimum: 3
+            default: 3
+          objectives:
+            description: "displacement (per cycle), efficiency (per dissipated energy, at the required displacement) and/or gsp_efficiency (per metric length)."
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {enum: [displacement, efficiency, gsp_efficiency]}
+            default: [displacement, efficiency, gsp_efficiency]
+          harmonics:
+            description: "K: harmonics 1, 3, ..., 2K-1 (family odd) or 1..K (full)."
+            type: integer
+            minimum: 1
+            default: 3
+          family:
+            description: "odd: about the straight shape, no net rotation; full: the means and every harmonic."
+            type: string
+            enum: [odd, full]
+            default: odd
+          angle_bound_rad:
+            description: "Bound on |pi - alpha_j(t)| [rad]."
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 3.141592653589793
+            default: 2.0
+          min_displacement_body_lengths:
+            description: "Displacement per cycle required by the efficiency objective [total lengths]."
+            type: number
+            exclusiveMinimum: 0
+            default: 0.08
   slurm_partition:
     description: "SLURM partition for every job when run with --workflow-profile workflow/profiles/slurm; empty: the cluster's default partition."
     type: string
