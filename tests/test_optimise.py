@@ -8,6 +8,7 @@ import itertools
 
 import numpy as np
 import pytest
+from optimise_checks import assert_derivatives_match_differences
 
 from scallop.analysis.optimise import StrokeProblem, evaluate, kkt_residual, optimise_stroke
 from scallop.model.simulation import SimulationError
@@ -69,16 +70,7 @@ def test_constraint_derivatives_match_differences():
     problem = StrokeProblem(RunParams().with_overrides({"solver.rtol": 1e-11,
                                                         "solver.atol": 1e-13}),
                             "speed", peak_torque_N_m=6e-14, cycles=3, settle_cycles=1)
-    u0 = np.array([0.6, 0.5])
-    ev = evaluate(problem, problem.from_unit(u0))
-    h = 1e-4
-    for i in range(2):
-        step = np.eye(2)[i] * h
-        up, down = (evaluate(problem, problem.from_unit(u0 + s)) for s in (step, -step))
-        fd = (up.constraints - down.constraints) / (2 * h)
-        np.testing.assert_allclose(ev.constraint_jacobian[:, i], fd, rtol=1e-4, atol=1e-7)
-        assert ev.objective_gradient[i] == pytest.approx(
-            (up.objective - down.objective) / (2 * h), rel=1e-4)
+    assert_derivatives_match_differences(problem, [0.6, 0.5])
 
 
 def test_optimise_help_documents_objectives_and_constraints(capsys):

@@ -1,0 +1,22 @@
+"""Checks shared by the stroke optimiser's tests (square and smooth waveforms)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from scallop.analysis.optimise import StrokeProblem, evaluate
+
+
+def assert_derivatives_match_differences(problem: StrokeProblem, u0, h: float = 1e-4) -> None:
+    """The evaluation's objective gradient and constraint Jacobian (in unit variables), each
+    against central differences of the evaluations with step ``h``."""
+    u0 = np.asarray(u0, float)
+    ev = evaluate(problem, problem.from_unit(u0))
+    for i in range(u0.size):
+        step = np.eye(u0.size)[i] * h
+        up, down = (evaluate(problem, problem.from_unit(u0 + s)) for s in (step, -step))
+        fd = (up.constraints - down.constraints) / (2 * h)
+        np.testing.assert_allclose(ev.constraint_jacobian[:, i], fd, rtol=1e-4, atol=1e-7)
+        assert ev.objective_gradient[i] == pytest.approx(
+            (up.objective - down.objective) / (2 * h), rel=1e-4)
