@@ -55,7 +55,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..model import jaxconfig  # noqa: F401  (float64)
+from ..model import jaxconfig
 from ..model.chain import Chain
 from ..model.drive import SmoothWave, SquareWave, pad_times
 from ..model.fluid import Medium, Quadrature, Resistance, resistance
@@ -580,7 +580,7 @@ def _program(st: Structure):
             jac = jac[:, :-1] + jac[:, -1:] * dtau[None, :]
         return values, jac, sol.result
 
-    return jax.jit(run)
+    return jaxconfig.jit(run)
 
 
 def _save_points(form, segments, m: int, skip: int, n_cycles: int) -> np.ndarray:

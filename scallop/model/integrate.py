@@ -193,7 +193,7 @@ def compiled(flat: Callable, example: tuple, path: Path | None) -> Callable:
     """``flat`` (a function of the leaves of ``example``) jitted, or exported to ``path``
     and loaded from there (None: not exported)."""
     if path is None:
-        return jax.jit(flat)
+        return jaxconfig.jit(flat)
     if path.exists():
         exported = jax.export.deserialize(bytearray(path.read_bytes()))
     else:
@@ -202,7 +202,7 @@ def compiled(flat: Callable, example: tuple, path: Path | None) -> Callable:
         specs = [jax.ShapeDtypeStruct(leaf.shape, leaf.dtype) for leaf in jax.tree.leaves(example)]
         exported = jax.export.export(jax.jit(flat))(*specs)
         write_bytes_atomic(path, exported.serialize())
-    return jax.jit(exported.call)
+    return jaxconfig.jit(exported.call)
 
 
 def run_program(key: ProgramKey, *args) -> dict[str, np.ndarray]:

@@ -31,11 +31,27 @@ import jax  # noqa: E402
 jax.config.update("jax_enable_x64", True)
 
 CACHE_ENV = "SCALLOP_JAX_CACHE"
+#: XLA options of every program scallop compiles. XLA's CPU scheduler by default orders a
+#: program for concurrency: independent operations get separate buffers, and the runtime then
+#: runs them on different threads. Inside an integrator's while loop those operations are a
+#: few hundred nanoseconds each, so the hand-offs between threads cost more than they save:
+#: the memory-optimised order (buffers reused, one thread) runs a Dopri8 solve that evaluates
+#: the vector field twice a stage in 75 ms instead of 178 ms (100 s asymmetric run), and the
+#: forward-sensitivity solve in about half the time. The arithmetic, and so every result, is
+#: the same (docs/gradients.md).
+COMPILER_OPTIONS = {"xla_cpu_scheduler_type": "CPU_SCHEDULER_TYPE_MEMORY_OPTIMIZED"}
 #: Equinox error modes that trace to no host callback, so that a program can be exported.
 EXPORTABLE_ERROR_MODES = ("nan", "off")
 
 #: The one piece of state: the folder given to ``enable_compilation_cache``, or None.
 _cache = {"dir": None}
+
+
+def jit(fn, **kwargs):
+    """``jax.jit(fn, **kwargs)`` compiled with COMPILER_OPTIONS: how scallop compiles every
+    integrator (an option, not a process-wide flag: other programs in the process keep
+    XLA's defaults)."""
+    return jax.jit(fn, compiler_options=COMPILER_OPTIONS, **kwargs)
 
 
 def equinox_error_mode() -> str:
