@@ -29,7 +29,7 @@ import jax.numpy as jnp  # noqa: E402
 from diffrax._solver.dopri8 import _dopri8_tableau as TABLEAU  # noqa: E402
 
 from benchmarks.markdown import markdown_table  # noqa: E402
-from scallop.model.motion import state_scale, vector_field  # noqa: E402
+from scallop.model.motion import spec_of, state_scale, vector_field  # noqa: E402
 from scallop.model.simulation import Layout, _prepare, resolve_tau_close  # noqa: E402
 from scallop.scenarios import scenario_params  # noqa: E402
 
@@ -98,7 +98,7 @@ def main() -> None:
     call = _prepare(params, tau_close, params.solver.t_end_s, Layout.for_params(params))
     model, drive, y0, t_end, _, jump_ts, rtol, atol = call.args
     scale = state_scale(model)
-    field = vector_field("torque")
+    field = vector_field(spec_of(params))
     args = (model, drive, scale)
 
     @jax.jit

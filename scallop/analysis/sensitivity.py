@@ -33,8 +33,9 @@ the steps of z is the derivative of the discretised solution at those steps, so 
 forward-mode differentiation through the solver gives, without differentiating the solver's
 loop: only the vector field is (one ``jax.jvp`` per direction, batched, the primal evaluated
 once), and what it reads that depends on the parameters is built with its derivatives once per
-solve. On the paper's 100 s run, 10 parameters and the torque's direction cost 6.6 forward
-runs of CPU time where diffrax's ``ForwardMode`` cost 9.3 (benchmarks/bench_gradients.py).
+solve. On the paper's 100 s run, 10 parameters and the torque's direction cost 3.4 forward
+runs of CPU time (compiled with ``jaxconfig.COMPILER_OPTIONS``; XLA's default scheduler: 7.7,
+diffrax's ``ForwardMode``: 9.3; benchmarks/bench_gradients.py).
 
 A balanced closing torque tau_c(p) makes the gait periodic: r(tau_c, p) = alpha(2 T) - alpha(T)
 = 0. The first two periods of the run are the two-period solve of the root search, so r and

@@ -1,4 +1,5 @@
-"""JAX set-up for the model: float64, equinox's error mode, and the opt-in program cache.
+"""JAX set-up for the model: float64, equinox's error mode, the compile options of the
+integrators (``jit``), and the opt-in program cache.
 
 Importing ``scallop.model`` (any of its modules) does two things to the process, once:
 
