@@ -44,6 +44,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..model import jaxconfig
 from ..model.chain import link_angles, link_poses, topology
 from ..model.dynamics import BODY
 from ..model.gaits import Fourier, fourier_shape
@@ -353,7 +354,7 @@ def _program(law: str, family: str, joints: int, harmonics: int, samples: int, s
         (jac, values), (cons_jac, cons) = with_value(metrics), with_value(constraints)
         return values, jac, cons, cons_jac
 
-    return jax.jit(run)
+    return jaxconfig.jit(run)
 
 
 @lru_cache(maxsize=8)

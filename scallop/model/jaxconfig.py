@@ -32,7 +32,7 @@ import jax  # noqa: E402
 jax.config.update("jax_enable_x64", True)
 
 CACHE_ENV = "SCALLOP_JAX_CACHE"
-#: XLA options of every program scallop compiles. XLA's CPU scheduler by default orders a
+#: XLA options of every integrator scallop compiles. XLA's CPU scheduler by default orders a
 #: program for concurrency: independent operations get separate buffers, and the runtime then
 #: runs them on different threads. Inside an integrator's while loop those operations are a
 #: few hundred nanoseconds each, so the hand-offs between threads cost more than they save:
