@@ -33,8 +33,9 @@ the steps of z is the derivative of the discretised solution at those steps, so 
 forward-mode differentiation through the solver gives, without differentiating the solver's
 loop: only the vector field is (one ``jax.jvp`` per direction, batched, the primal evaluated
 once), and what it reads that depends on the parameters is built with its derivatives once per
-solve. On the paper's 100 s run, 10 parameters and the torque's direction cost 6.6 forward
-runs of CPU time where diffrax's ``ForwardMode`` cost 9.3 (benchmarks/bench_gradients.py).
+solve. On the paper's 100 s run, 10 parameters and the torque's direction cost 3.4 forward
+runs of CPU time (compiled with ``jaxconfig.COMPILER_OPTIONS``; XLA's default scheduler: 7.7,
+diffrax's ``ForwardMode``: 9.3; benchmarks/bench_gradients.py).
 
 A balanced closing torque tau_c(p) makes the gait periodic: r(tau_c, p) = alpha(2 T) - alpha(T)
 = 0. The first two periods of the run are the two-period solve of the root search, so r and
@@ -55,7 +56,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..model import jaxconfig  # noqa: F401  (float64)
+from ..model import jaxconfig
 from ..model.chain import Chain
 from ..model.drive import SmoothWave, SquareWave, pad_times
 from ..model.fluid import Medium, Quadrature, Resistance, resistance
@@ -580,7 +581,7 @@ def _program(st: Structure):
             jac = jac[:, :-1] + jac[:, -1:] * dtau[None, :]
         return values, jac, sol.result
 
-    return jax.jit(run)
+    return jaxconfig.jit(run)
 
 
 def _save_points(form, segments, m: int, skip: int, n_cycles: int) -> np.ndarray:
