@@ -14,8 +14,8 @@ torque, by
   the balance residual through a two-period solve for the implicit derivative of the torque;
 
 against one warm forward run of the simulator (20 Hz output, the compiled program). Also the
-cost of a sweep point's slope (one swept key and the torque's direction), at the run's
-tolerances and at the looser ones a sweep uses (``slope_solver``). Target: the
+cost of a sweep point's slope (one swept key and the torque's direction, at the run's
+tolerances, as a sweep computes it). Target: the
 gradient costs at most 5 forward runs. Every timing is the best of several warm calls, after
 a first call that compiles, in CPU time of the process (the machine is shared, and CPU time
 is what a busy neighbour disturbs least); wall times are printed too, and the load.
@@ -115,10 +115,7 @@ def main() -> None:
                                        closing_rule=rule))),
         (f"gradient, reverse mode ({CHECKPOINTS} checkpoints + two-period residual)",
          best_of(reverse)),
-        ("sweep slope (1 key + torque direction, the run's tolerances)",
-         best_of(lambda: sensitivities(params, wrt=WRT[1:2], tau_close_N_m=tau,
-                                       closing_rule=rule))),
-        ("sweep slope as a sweep computes it (swept_sensitivities)",
+        ("sweep slope (1 key + torque direction: swept_sensitivities)",
          best_of(lambda: swept_sensitivities(params, WRT[1:2], trajectory))),
     )
     print(f"load average {os.getloadavg()[0]:.2f} (2 cores)")

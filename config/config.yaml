@@ -111,7 +111,7 @@ chunk_size: 16
 recordings: true
 
 # Sweep tables get d_settled_speed_m_per_s/d_<key>, the settled speed's derivative by the key
-# each point varies (forward sensitivities at 100 times looser tolerances; about two runs' cost
+# each point varies (forward sensitivities at the run's tolerances; about 1.5 runs' cost
 # per point; none for imposed Fourier or polygon gaits).
 sweep_slopes: true
 

@@ -12,6 +12,7 @@ from scallop.analysis.metrics import run_metrics
 from scallop.analysis.sensitivity import (
     METRICS,
     cycle_metrics,
+    derivative_name,
     differentiable,
     format_table,
     parameter_keys,
@@ -250,3 +251,23 @@ def test_other_drives_match_central_differences(changes, keys):
                                        "solver.settle_cycles": 1, "solver.output_rate_Hz": 0.5})
     sens = sensitivities(base.with_overrides(AD_SOLVER), keys)
     _check_against_differences(sens, _central_differences(base.with_overrides(FD_SOLVER), keys))
+
+
+def test_sweep_slope_at_the_default_tolerances_matches_differences():
+    """The slope a sweep writes, at the run's own (default) tolerances, at a low-viscosity
+    point of the default grids (n 0.5, mu0 0.2 Pa s, 100 s), against central differences of
+    the simulator's settled speed at rtol 1e-11. Tolerances 100 times looser gave this slope
+    the wrong sign."""
+    base = scenario_params("asymmetric").with_overrides({"fluid.n": 0.5,
+                                                         "fluid.mu0_Pa_s": 0.2})
+    tight = base.with_overrides({"solver.rtol": 1e-11, "solver.atol": 1e-13})
+    key, h = "fluid.mu0_Pa_s", 2e-5
+
+    def speed(mu0: float) -> float:
+        return run_metrics(simulate(tight.with_overrides({key: mu0})))["settled_speed_m_per_s"]
+
+    central = (speed(0.2 + h) - speed(0.2 - h)) / (2 * h)
+    slope = swept_sensitivities(base, (key,), simulate(base))
+    # The default tolerances (rtol 1e-8) leave about 1e-2 of this small slope.
+    assert slope[derivative_name("settled_speed_m_per_s", key)] == pytest.approx(central,
+                                                                                rel=2e-2)

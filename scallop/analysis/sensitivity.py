@@ -773,25 +773,12 @@ def format_table(sens: Sensitivities, metrics: Sequence[str] = METRICS) -> str:
     return f"{closing}{values}\n" + "\n".join(lines) + "\n"
 
 
-#: A sweep point's slope is integrated at this many times the run's tolerances (at most
-#: rtol 1e-6): on the paper's asymmetric 100 s run its slopes by n, mu0 and the period move by
-#: at most 2e-7 relative (1e-5 at 1000 times), and it costs 2.3 forward runs instead of 3.6.
-SLOPE_LOOSENING = 100.0
-SLOPE_RTOL_MAX = 1e-6
-
-
-def slope_solver(params: RunParams) -> dict[str, float]:
-    """The tolerances of a sweep point's slope solve, as overrides (SLOPE_LOOSENING)."""
-    rtol = params.solver.rtol
-    loose = min(SLOPE_LOOSENING * rtol, max(rtol, SLOPE_RTOL_MAX))
-    return {"solver.rtol": loose, "solver.atol": params.solver.atol * loose / rtol}
-
-
 def swept_sensitivities(params: RunParams, swept: Sequence[str], traj: Trajectory
                         ) -> dict[str, float]:
     """d(settled speed)/d(swept key) for each differentiable swept key of a sweep point,
-    under the names of ``derivative_name`` (for the run's metrics record), at the looser
-    tolerances of ``slope_solver``. Keys that are not differentiable (e.g. the solver's), and
+    under the names of ``derivative_name`` (for the run's metrics record), at the run's own
+    tolerances (100 times looser ones put the slope by mu0 at mu0 = 0.2 Pa s 6 % off, and at
+    n = 0.5 gave it the wrong sign). Keys that are not differentiable (e.g. the solver's), and
     drives without a rescaled form, give nothing; a run that did not end ``ok``, or whose
     differentiated solve fails, gives NaN (its metrics are not settled values)."""
     if not differentiable(params):  # an imposed Fourier or polygon gait: no slope columns
@@ -803,7 +790,7 @@ def swept_sensitivities(params: RunParams, swept: Sequence[str], traj: Trajector
         return {}
     if traj.status == "ok":
         try:
-            sens = sensitivities(params.with_overrides(slope_solver(params)), keys,
+            sens = sensitivities(params, keys,
                                  traj.tau_close_N_m, traj.closing_rule)
             return {n: sens.derivatives[metric][k] for n, k in zip(names, keys)}
         except SimulationError:
