@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -20,3 +22,21 @@ def assert_derivatives_match_differences(problem: StrokeProblem, u0, h: float = 
         np.testing.assert_allclose(ev.constraint_jacobian[:, i], fd, rtol=1e-4, atol=1e-7)
         assert ev.objective_gradient[i] == pytest.approx(
             (up.objective - down.objective) / (2 * h), rel=1e-4)
+
+
+def best_feasible_on_grid(problem: StrokeProblem, points_per_axis: int) -> float:
+    """The largest objective over the feasible points of a brute-force grid of
+    ``points_per_axis`` values per variable over the unit box (the problem's bounds); -inf if
+    none is feasible. Points where the links collide are infeasible."""
+    from scallop.model.simulation import SimulationError
+
+    best = -np.inf
+    axes = [np.linspace(0.0, 1.0, points_per_axis)] * len(problem.variables)
+    for u in itertools.product(*axes):
+        try:
+            ev = evaluate(problem, problem.from_unit(u))
+        except SimulationError:  # the links collide: infeasible
+            continue
+        if np.all(ev.constraints >= 0):
+            best = max(best, ev.objective)
+    return best

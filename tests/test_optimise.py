@@ -4,14 +4,11 @@ derivatives agree with differences of the constraints."""
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 import pytest
-from optimise_checks import assert_derivatives_match_differences
+from optimise_checks import assert_derivatives_match_differences, best_feasible_on_grid
 
 from scallop.analysis.optimise import StrokeProblem, evaluate, kkt_residual, optimise_stroke
-from scallop.model.simulation import SimulationError
 from scallop.params import RunParams
 
 #: The paper's fluid and period; three periods per evaluation, the first one transient.
@@ -26,14 +23,7 @@ def optimum():
 
 @pytest.mark.slow
 def test_optimum_beats_a_brute_force_grid(optimum):
-    best = -np.inf
-    for u in itertools.product(np.linspace(0.0, 1.0, 4), repeat=2):
-        try:
-            ev = evaluate(PROBLEM, PROBLEM.from_unit(u))
-        except SimulationError:  # the links collide: infeasible
-            continue
-        if np.all(ev.constraints >= 0):
-            best = max(best, ev.objective)
+    best = best_feasible_on_grid(PROBLEM, 4)
     assert np.isfinite(best)  # the grid has feasible points
     assert optimum.evaluation.objective >= best * (1 - 1e-9)
     assert np.all(optimum.evaluation.constraints >= -1e-8)

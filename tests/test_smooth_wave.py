@@ -5,24 +5,21 @@ optimisation (a brute-force grid, first-order optimality, constraint derivatives
 
 from __future__ import annotations
 
-import itertools
-
 import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
-from optimise_checks import assert_derivatives_match_differences
+from optimise_checks import assert_derivatives_match_differences, best_feasible_on_grid
 
 from scallop.analysis.optimise import (
     StrokeProblem,
-    evaluate,
     named_constraints,
     optimise_stroke,
     smooth_torque_samples,
 )
 from scallop.analysis.sensitivity import cycle_metrics, sensitivities
 from scallop.model.drive import SmoothWave, SquareWave, smooth_wave_torque, square_wave_torque
-from scallop.model.simulation import SimulationError, simulate
+from scallop.model.simulation import simulate
 from scallop.params import ParameterError, RunParams
 
 #: Three periods of the paper's swimmer, the first transient, under the smooth wave.
@@ -135,14 +132,7 @@ def optimum():
 
 
 def test_smooth_optimum_beats_a_brute_force_grid_and_is_a_kkt_point(optimum):
-    best = -np.inf
-    for u in itertools.product(np.linspace(0.0, 1.0, 3), repeat=3):
-        try:
-            ev = evaluate(PROBLEM, PROBLEM.from_unit(u))
-        except SimulationError:  # the links collide: infeasible
-            continue
-        if np.all(ev.constraints >= 0):
-            best = max(best, ev.objective)
+    best = best_feasible_on_grid(PROBLEM, 3)
     assert np.isfinite(best)
     assert optimum.evaluation.objective >= best * (1 - 1e-9)
     assert np.all(optimum.evaluation.constraints >= -1e-8)
