@@ -8,8 +8,9 @@ stages unrolled (diffrax runs the stages as an inner loop), the same I-controlle
 diffrax's PIDController (safety 0.9, growth at most 10, shrink to at least 0.2 on a
 rejection, RMS norm), and the stroke switches stepped onto; it saves only the final state and
 has no collision event, so it is a lower bound on what a full lean integrator would cost, not
-a replacement. Times are CPU seconds of the process (best of 7), which a busy machine
-inflates far less than wall time; the load is printed.
+a replacement. Both are compiled with the package's options (``jaxconfig.jit``). Times are
+CPU seconds of the process (best of 7), which a busy machine inflates far less than wall
+time; the load is printed.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ import jax.numpy as jnp  # noqa: E402
 from diffrax._solver.dopri8 import _dopri8_tableau as TABLEAU  # noqa: E402
 
 from benchmarks.markdown import markdown_table  # noqa: E402
+from scallop.model import jaxconfig  # noqa: E402
 from scallop.model.motion import spec_of, state_scale, vector_field  # noqa: E402
 from scallop.model.simulation import Layout, _prepare, resolve_tau_close  # noqa: E402
 from scallop.scenarios import scenario_params  # noqa: E402
@@ -101,7 +103,7 @@ def main() -> None:
     field = vector_field(spec_of(params))
     args = (model, drive, scale)
 
-    @jax.jit
+    @jaxconfig.jit
     def with_diffrax(y0):
         controller = diffrax.ClipStepSizeController(
             diffrax.PIDController(rtol=rtol, atol=atol), jump_ts=jump_ts)
@@ -110,7 +112,7 @@ def main() -> None:
                                   stepsize_controller=controller, max_steps=1_000_000)
         return sol.ys[-1] * scale, sol.stats["num_steps"]
 
-    @jax.jit
+    @jaxconfig.jit
     def lean(y0):
         y, steps = lean_dopri8(field, args, y0 / scale, t_end, jump_ts, rtol, atol,
                                jnp.asarray(1e-3))

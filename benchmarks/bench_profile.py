@@ -15,7 +15,9 @@ adaptive control (with the stroke switches and the collision event) and the outp
 
 from __future__ import annotations
 
+import os
 import sys
+import time
 from dataclasses import replace
 from pathlib import Path
 
@@ -25,17 +27,16 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import jax  # noqa: E402
-import jax.numpy as jnp  # noqa: E402
 from numba import njit  # noqa: E402
 
 from benchmarks.bench_core import EVALUATIONS_PER_STEP, best_of  # noqa: E402
 from benchmarks.markdown import markdown_table  # noqa: E402
 from benchmarks.numba_model import DIM, constants, rhs  # noqa: E402
-from scallop.model.drive import switch_times  # noqa: E402
-from scallop.model.motion import Model, state_scale, vector_field  # noqa: E402
+from scallop.model import jaxconfig  # noqa: E402
+from scallop.model.motion import spec_of, state_scale, vector_field  # noqa: E402
 from scallop.model.simulation import (  # noqa: E402
     Layout,
-    drive_arrays,
+    _prepare,
     initial_state,
     resolve_tau_close,
     simulate,
@@ -43,25 +44,26 @@ from scallop.model.simulation import (  # noqa: E402
 from scallop.scenarios import scenario_params  # noqa: E402
 
 EVALUATIONS = 20_000  #: about one run's worth
+#: Repetitions of each timing (the least counts), in CPU seconds of the process: on a shared
+#: machine repeated timings of one program vary by +-10 ms in wall time.
+REPEAT = 15
+CPU = time.process_time
 
 
 def field_arguments(params, tau_close_N_m):
-    """(field, args, scaled initial state) as the compiled integrator sees them."""
-    layout = Layout.for_params(params)
-    drive = params.drive
-    jump_ts = switch_times(drive.period_s, drive.opening_fraction, params.solver.t_end_s,
-                           layout.n_jump)
-    model = Model.from_params(params)
+    """(field, args, scaled initial state) exactly as the compiled integrator sees them (the
+    arrays of the run's own program call)."""
+    call = _prepare(params, tau_close_N_m, params.solver.t_end_s, Layout.for_params(params))
+    model, drive, y0 = call.args[:3]
     scale = state_scale(model)
-    args = (model, drive_arrays(params, tau_close_N_m, jump_ts), scale)
-    return vector_field(drive.kind), args, jnp.asarray(initial_state(params)) / scale
+    return vector_field(spec_of(params)), (model, drive, scale), y0 / scale
 
 
 def chained_evaluations(field, args, y0, count):
     """Seconds per evaluation of ``count`` evaluations, each on the state the last one moved
     by 1e-9 s (so the compiler cannot hoist or merge them), in one compiled loop."""
 
-    @jax.jit
+    @jaxconfig.jit
     def chain(y, t):
         def body(_, carry):
             y, t = carry
@@ -72,7 +74,7 @@ def chained_evaluations(field, args, y0, count):
     # no interest, and t > 0 reads the square wave as in a run.
     y = y0.at[7].set(0.05)
     jax.block_until_ready(chain(y, 0.1))
-    seconds, _ = best_of(lambda: jax.block_until_ready(chain(y, 0.1)), 3)
+    seconds, _ = best_of(lambda: jax.block_until_ready(chain(y, 0.1)), REPEAT, CPU)
     return seconds / count
 
 
@@ -91,14 +93,14 @@ def constant_steps(term_field, args, y0, steps, t_end, method):
 
     solver = {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5}[method]()
 
-    @jax.jit
+    @jaxconfig.jit
     def solve(y):
         return diffrax.diffeqsolve(diffrax.ODETerm(term_field), solver, 0.0, t_end,
                                    t_end / steps, y, args=args, max_steps=steps + 1,
                                    saveat=diffrax.SaveAt(t1=True)).ys
 
     jax.block_until_ready(solve(y0))
-    seconds, _ = best_of(lambda: jax.block_until_ready(solve(y0)), 3)
+    seconds, _ = best_of(lambda: jax.block_until_ready(solve(y0)), REPEAT, CPU)
     return seconds / steps
 
 
@@ -117,7 +119,7 @@ def numba_per_evaluation(params, tau_open_N_m, count):
     y[7] = 0.05  # moving, as in the package's chained timing
     c = constants(params)
     _numba_chain(y.copy(), tau_open_N_m, c, 10)
-    seconds, _ = best_of(lambda: _numba_chain(y.copy(), tau_open_N_m, c, count), 3)
+    seconds, _ = best_of(lambda: _numba_chain(y.copy(), tau_open_N_m, c, count), REPEAT, CPU)
     return seconds / count
 
 
@@ -126,10 +128,10 @@ def main() -> None:
     method = params.solver.method
     tau_close, _ = resolve_tau_close(params)
     simulate(params, tau_close)
-    run, traj = best_of(lambda: simulate(params, tau_close), 5)
+    run, traj = best_of(lambda: simulate(params, tau_close), REPEAT, CPU)
     bare_params = replace(params, solver=replace(params.solver, output_rate_Hz=0.01))
     simulate(bare_params, tau_close)
-    bare, bare_traj = best_of(lambda: simulate(bare_params, tau_close), 5)
+    bare, bare_traj = best_of(lambda: simulate(bare_params, tau_close), REPEAT, CPU)
     steps = traj.steps
 
     field, args, y0 = field_arguments(params, tau_close)
@@ -159,7 +161,8 @@ def main() -> None:
          "the integrator's own work"],
         ["numba right-hand side (per evaluation)", f"{peer * us:.2f}", "for comparison"],
     ]
-    print("Per-step profile of the warm 100 s asymmetric run (best of 3-5).\n")
+    print(f"Per-step profile of the warm 100 s asymmetric run (CPU time, best of {REPEAT}; "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores).\n")
     print(markdown_table(["what", "time [us]", "note"], rows))
     bare_step = bare / bare_traj.steps
     split = [
