@@ -4,6 +4,10 @@ periodicity residual r(tau) = alpha(2 T) - alpha(T), each residual a two-period 
 The whole iteration is one ``lax.while_loop`` around the integrator's own two-period solve
 (the same vector field, controller and collision event as every run), so a root solve costs
 its residual evaluations and nothing else: no Python between them, one dispatch per solve.
+The stretch before the first switch to a closing stroke does not depend on the closing
+torque: it is solved once, and every evaluation carries on from its end with diffrax's own
+solver and controller states (a quarter fewer steps per root solve on the paper's scenarios;
+the residual moves by rounding, about 1e-11 relative).
 
 The residual decreases with the closing torque: more closing torque leaves alpha lower after
 each period. A run whose links close through each other (alpha reaches 0) within the two
@@ -38,7 +42,16 @@ from jax import lax
 
 from ..params import TWO_PI
 from . import jaxconfig  # noqa: F401  (float64, EQX_ON_ERROR)
-from .integrate import ProgramKey, _export_path, _solve, compiled, example_arguments
+from .integrate import (
+    ProgramKey,
+    Resume,
+    _export_path,
+    compiled,
+    diffeqsolve,
+    example_arguments,
+    stopped,
+)
+from .motion import state_scale
 
 #: Expansion factor of the torque while no bracket is known (that of the bracketing search
 #: it replaces).
@@ -97,21 +110,69 @@ class _State(NamedTuple):
     log_slope_hint: jax.Array  #: a neighbour's d r / d ln tau [rad], nan if none
 
 
-def _residual(key: ProgramKey, args: tuple, tau, first_stroke_s, i_one, i_two):
+class _Start(NamedTuple):
+    """The state the residual's solves carry on from: the first stretch of the two periods,
+    in which no joint has yet switched to its closing stroke, solved once for every torque."""
+
+    t_s: jax.Array  #: where the closing-torque solves start (t_end if the stretch ended early)
+    y: jax.Array  #: the state there, scaled
+    resume: Resume
+    alpha_end_rad: jax.Array  #: alpha at the stretch's end
+    t_stop_s: jax.Array  #: where the stretch's solve stopped (the collision, if any)
+    collided: jax.Array
+    max_steps: jax.Array
+    failed: jax.Array
+    steps: jax.Array
+
+
+def _first_stretch(key: ProgramKey, args: tuple, tau_free_s) -> _Start:
+    """Solve the two-period run from t = 0 up to ``tau_free_s``, before which the closing
+    torque does not enter (0: an empty stretch). Every residual carries on from there, so the
+    stretch (a third of the two periods' steps for the paper's asymmetric stroke) is
+    integrated once per root solve instead of once per evaluation."""
+    import diffrax
+
+    model, drive, y0, t_end, _, jump_ts, rtol, atol = args
+    # A switch is stepped onto from below, its next step starts one float after it (diffrax's
+    # ClipStepSizeController): the stretch ends and the residuals start where the
+    # uninterrupted solve would. Ending the stretch on the switch itself would make the
+    # controller creep up to it in dozens of ever shorter steps.
+    some = tau_free_s > 0
+    end = jnp.where(some, jnp.nextafter(tau_free_s, -jnp.inf), 0.0)
+    sol = diffeqsolve(key, model, drive, y0 / state_scale(model), 0.0, end,
+                      diffrax.SaveAt(t1=True, solver_state=True, controller_state=True,
+                                     made_jump=True), jump_ts, rtol, atol)
+    collided, max_steps, failed = stopped(sol)
+    y = sol.ys[-1]
+    # A stretch that stopped early decides every residual: the later solves are left empty.
+    t_s = jnp.where(collided | max_steps | failed, t_end,
+                    jnp.where(some, jnp.nextafter(tau_free_s, jnp.inf), 0.0))
+    return _Start(t_s, y, Resume(sol.solver_state, sol.controller_state, sol.made_jump),
+                  y[3], sol.ts[-1], collided, max_steps, failed, sol.stats["num_steps"])
+
+
+def _residual(key: ProgramKey, args: tuple, start: _Start, tau, first_stroke_s, i_one, i_two):
     """r(tau) [rad], whether the links collided, whether they opened through in the first
     opening stroke, the integrator's status (OK, MAX_STEPS, FAILED) and its step count."""
-    model, drive, y0, t_end, ts_save, jump_ts, rtol, atol = args
-    out = _solve(key, model, drive._replace(tau_close_N_m=tau), y0, t_end, ts_save, jump_ts,
-                 rtol, atol)
-    ts, ys = out[0], out[1]
-    collided, max_steps, failed, steps = out[-4:]
+    import diffrax
+
+    model, drive, _, t_end, ts_save, jump_ts, rtol, atol = args
+    sol = diffeqsolve(key, model, drive._replace(tau_close_N_m=tau), start.y, start.t_s,
+                      t_end, diffrax.SaveAt(ts=jnp.maximum(ts_save, start.t_s), t1=True),
+                      jump_ts, rtol, atol, start.resume)
+    ts, alpha = sol.ts, sol.ys[:, 3]  # alpha is integrated in radians: unscaled
+    collided, max_steps, failed = stopped(sol)
     # The solver packs the saved instants first, then the final one (the collision instant).
     last = jnp.sum(jnp.isfinite(ts)) - 1
-    opened = ys[last, 3] > math.pi
-    r = jnp.where(collided, jnp.where(opened, TWO_PI, -TWO_PI), ys[i_two, 3] - ys[i_one, 3])
-    opens_through = collided & opened & (ts[last] <= first_stroke_s)
-    status = jnp.where(max_steps, MAX_STEPS, jnp.where(failed | ~jnp.isfinite(r), FAILED, OK))
-    return r, collided, opens_through, status, steps
+    early = start.collided
+    opened = jnp.where(early, start.alpha_end_rad, alpha[last]) > math.pi
+    collided = collided | early
+    r = jnp.where(collided, jnp.where(opened, TWO_PI, -TWO_PI), alpha[i_two] - alpha[i_one])
+    opens_through = collided & opened & (jnp.where(early, start.t_stop_s, ts[last])
+                                         <= first_stroke_s)
+    status = jnp.where(max_steps | start.max_steps, MAX_STEPS,
+                       jnp.where(failed | start.failed | ~jnp.isfinite(r), FAILED, OK))
+    return r, collided, opens_through, status, sol.stats["num_steps"]
 
 
 def _secant(a: _Point, b: _Point):
@@ -149,9 +210,10 @@ def _next_torque(s: _State, x, collided):
     return jnp.where(bracketed, jnp.where(inside, guess, 0.5 * (lo + hi)), unbracketed)
 
 
-def _step(key: ProgramKey, args, first_stroke_s, i_one, i_two, xtol_rel, s: _State) -> _State:
+def _step(key: ProgramKey, args, start: _Start, first_stroke_s, i_one, i_two, xtol_rel,
+          s: _State) -> _State:
     x = s.next_x
-    r, collided, opens_through, status, steps = _residual(key, args, x, first_stroke_s,
+    r, collided, opens_through, status, steps = _residual(key, args, start, x, first_stroke_s,
                                                           i_one, i_two)
     here = _Point(x, r)
     keep = ~collided
@@ -182,11 +244,12 @@ def _step(key: ProgramKey, args, first_stroke_s, i_one, i_two, xtol_rel, s: _Sta
 
 
 def find_balanced(key: BalanceKey, args: tuple, tau_start_N_m, first_stroke_s, i_one, i_two,
-                  xtol_rel, log_slope_hint) -> BalanceResult:
-    """The root solve for one run: ``args`` are the two-period solve's (``_solve`` without
-    its key; the drive's closing torque is replaced), ``i_one`` and ``i_two`` the rows of
-    the saved instants T and 2 T, ``log_slope_hint`` a neighbouring run's d r / d ln tau
-    (nan: none)."""
+                  xtol_rel, log_slope_hint, tau_free_s) -> BalanceResult:
+    """The root solve for one run: ``args`` are the two-period solve's (``integrate._solve``
+    without its key; the drive's closing torque is replaced), ``i_one`` and ``i_two`` the
+    rows of the saved instants T and 2 T, ``log_slope_hint`` a neighbouring run's
+    d r / d ln tau (nan: none), ``tau_free_s`` the instant up to which the closing torque
+    plays no part (0: none)."""
     nan = jnp.full((), jnp.nan)
     unset = _Point(nan, nan)
     start = _State(jnp.asarray(tau_start_N_m, float), unset, unset, unset, jnp.zeros((), int),
@@ -196,8 +259,11 @@ def find_balanced(key: BalanceKey, args: tuple, tau_start_N_m, first_stroke_s, i
     def cond(s):
         return ~s.done & (s.evaluations < key.max_iter)
 
+    stretch = _first_stretch(key.solve, args, tau_free_s)
+    start = start._replace(steps=stretch.steps.astype(int))
     final = lax.while_loop(
-        cond, lambda s: _step(key.solve, args, first_stroke_s, i_one, i_two, xtol_rel, s), start)
+        cond, lambda s: _step(key.solve, args, stretch, first_stroke_s, i_one, i_two, xtol_rel,
+                              s), start)
     status = jnp.where(final.done, final.status, NO_ROOT)
     tau = jnp.where((status == OK) | (status == MAX_STEPS) | (status == FAILED), final.next_x,
                     tau_start_N_m)
@@ -211,7 +277,7 @@ def _example_arguments(key: BalanceKey):
     solve = example_arguments(key.solve._replace(batch=key.batch))
     scalar = jnp.zeros(lead)
     index = jnp.zeros(lead, int)
-    return (solve, scalar, scalar, index, index, scalar, scalar)
+    return (solve, scalar, scalar, index, index, scalar, scalar, scalar)
 
 
 def program(key: BalanceKey) -> Callable:

@@ -79,36 +79,63 @@ def solver_setup(method: str, rtol, atol, jump_ts, norm=None):
     return solver, controller, event
 
 
+class Resume(NamedTuple):
+    """Where an earlier solve stopped, to carry on from (diffrax's own continuation): the
+    solver's and the step-size controller's states and whether the last step landed on a
+    switch."""
+
+    solver_state: object
+    controller_state: object
+    made_jump: jax.Array
+
+
+def diffeqsolve(key: ProgramKey, model, drive, y0, t0, t1, saveat, jump_ts, rtol, atol,
+                resume: Resume | None = None):
+    """diffrax's solve of the run from (t0, y0) to t1 with the one set-up of every run
+    (``solver_setup``), the state integrated in the units of ``state_scale``: ``y0`` and the
+    solution's ys are in those units. ``resume`` continues an earlier solve that stopped at
+    t0 (its first step is chosen afresh: the results differ from an uninterrupted solve's
+    by rounding, about 1e-11 relative)."""
+    import diffrax
+
+    solver, controller, event = solver_setup(key.method, rtol, atol, jump_ts)
+    carried = {} if resume is None else resume._asdict()
+    return diffrax.diffeqsolve(
+        diffrax.ODETerm(vector_field(key.spec)),
+        solver,
+        t0=t0,
+        t1=t1,
+        dt0=None,
+        y0=y0,
+        args=(model, drive, state_scale(model)),
+        saveat=saveat,
+        stepsize_controller=controller,
+        event=event,
+        max_steps=key.max_steps,
+        throw=False,
+        **carried,
+    )
+
+
+def stopped(sol) -> tuple[jax.Array, jax.Array, jax.Array]:
+    """(collided, max_steps_reached, failed otherwise) of a diffrax solution."""
+    import diffrax
+
+    results = diffrax.RESULTS
+    return (sol.result == results.event_occurred, sol.result == results.max_steps_reached,
+            (sol.result != results.successful) & (sol.result != results.event_occurred))
+
+
 def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, atol):
     """Integrate from t = 0 to t_end, saving at ts_save (non-decreasing) and at the final
     instant (the collision time if the links collide). Returns the arrays of OUTPUTS."""
     import diffrax
 
     scale = state_scale(model)
-    solver, controller, event = solver_setup(key.method, rtol, atol, jump_ts)
-    sol = diffrax.diffeqsolve(
-        diffrax.ODETerm(vector_field(key.spec)),
-        solver,
-        t0=0.0,
-        t1=t_end,
-        dt0=None,
-        y0=y0 / scale,
-        args=(model, drive, scale),
-        saveat=diffrax.SaveAt(ts=ts_save, t1=True),
-        stepsize_controller=controller,
-        event=event,
-        max_steps=key.max_steps,
-        throw=False,
-    )
+    sol = diffeqsolve(key, model, drive, y0 / scale, 0.0, t_end,
+                      diffrax.SaveAt(ts=ts_save, t1=True), jump_ts, rtol, atol)
     ys, diag = jax.vmap(partial(diagnose, key.spec, model, drive))(sol.ts, sol.ys * scale)
-    results = diffrax.RESULTS
-    return (
-        sol.ts, ys, *diag,
-        sol.result == results.event_occurred,
-        sol.result == results.max_steps_reached,
-        (sol.result != results.successful) & (sol.result != results.event_occurred),
-        sol.stats["num_steps"],
-    )
+    return (sol.ts, ys, *diag, *stopped(sol), sol.stats["num_steps"])
 
 
 def example_arguments(key: ProgramKey):

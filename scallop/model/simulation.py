@@ -374,7 +374,17 @@ def _balance_arguments(p: RunParams, tau_start_N_m: float, xtol_rel: float,
     return call.key, (call.args, np.float64(tau_start_N_m),
             np.float64(p.drive.opening_fraction * p.drive.period_s),
             unsort[start + 1], unsort[start + 2], np.float64(xtol_rel),
-            np.float64(log_slope_hint))
+            np.float64(log_slope_hint), np.float64(_closing_torque_unused_until(p, call)))
+
+
+def _closing_torque_unused_until(p: RunParams, call: _Call) -> float:
+    """The instant up to which a run does not read its closing torque [s]: the first switch
+    if every joint starts in its opening stroke of a square wave, else 0 (a smooth wave blends
+    the closing torque in at every instant)."""
+    drive = call.args[1]
+    if not isinstance(drive, SquareWave) or np.any(np.asarray(drive.initial_stroke) != 0):
+        return 0.0
+    return float(np.min(np.asarray(call.args[5]), initial=2 * p.drive.period_s))
 
 
 def balanced_tau_close(runs: list[RunParams], batch: int = 0,
