@@ -106,3 +106,16 @@ def test_a_residual_that_jumps_across_zero_has_no_root():
         2 * math.pi, -2 * math.pi]
     with pytest.raises(SimulationError, match="balanced-torque solve: no closing torque found"):
         balanced_tau_close([params])
+
+
+
+def test_a_stroke_shifted_by_a_phase_is_balanced():
+    # Half a period behind, the first closing stroke starts at 0.25 T, not at d T: the root
+    # solve integrates up to that switch once and carries every residual on from there; the
+    # residual of the uninterrupted two-period solve must vanish at its root.
+    params = scenario_params("asymmetric", {"drive.phase": 0.5})
+    (tau, rule), = balanced_tau_close([params])
+    assert rule == "balanced"
+    r_root, r_below, r_above = residuals([params] * 3, np.array([1.0, 0.999, 1.001]) * tau)
+    assert r_below > 0 > r_above
+    assert abs(r_root) < 1e-6 * min(r_below, -r_above)
