@@ -8,7 +8,8 @@
    - the package (diffrax, compiled with JAX);
    - a numba peer (allocation-free right-hand side, Dormand-Prince 5(4) with PI control,
      the strokes stepped onto exactly): how far the package is from a hand-written loop.
-   Printed as a markdown table with steps and times per step and per field evaluation, then
+   Printed as a markdown table with steps and times per step and per field evaluation (CPU
+   time of the process, the package and its peer timed in turn, best of 15), then
    the numba peer's displacement checked against the package's at rtol 1e-8 and 1e-10.
 2. The balanced closing-torque root solve, in units of one warm run. Target: 0.5 or less.
 3. Whole ``scallop simulate --scenario asymmetric`` processes: with an empty compilation
@@ -43,6 +44,9 @@ EVALUATIONS_PER_STEP = {"dopri8": 13, "tsit5": 6}
 #: package's that passes: ten times rtol, for two different methods each within their
 #: tolerance (the global error of a 100 s run is a few times the local tolerance).
 AGREEMENT = {1e-8: 1e-7, 1e-10: 1e-9}
+#: Rounds of the interleaved timing of the package and its numba peer: repeated timings of one
+#: run on this shared machine vary by +-10 ms, the least of 15 by far less.
+REPEAT = 15
 
 
 def best_of(fn, repeat, clock=time.perf_counter):
@@ -54,6 +58,19 @@ def best_of(fn, repeat, clock=time.perf_counter):
         result = fn()
         times.append(clock() - start)
     return min(times), result
+
+
+def interleaved_best_of(fns, repeat, clock=time.process_time):
+    """(least time, last result) of each of ``fns``, called in turn ``repeat`` times: a
+    machine shared with other jobs slows the calls of one round alike, so the ratio of the
+    least times is steadier than that of separate series (CPU time by default)."""
+    best, results = [np.inf] * len(fns), [None] * len(fns)
+    for _ in range(repeat):
+        for i, fn in enumerate(fns):
+            start = clock()
+            results[i] = fn()
+            best[i] = min(best[i], clock() - start)
+    return list(zip(best, results))
 
 
 def timed_process(args, env):
@@ -93,10 +110,12 @@ def main() -> None:
     simulate(params, tau_close)
     simulate_numba(params, tau_close, t_eval=t_eval)  # compiles (or loads numba's cache)
 
-    warm, traj = best_of(lambda: simulate(params, tau_close), 5)
+    (warm, traj), (peer_time, peer) = interleaved_best_of(
+        [lambda: simulate(params, tau_close),
+         lambda: simulate_numba(params, tau_close, t_eval=t_eval)], REPEAT)
     ours = run_metrics(traj)["displacement_m"]
-    peer_time, peer = best_of(lambda: simulate_numba(params, tau_close, t_eval=t_eval), 5)
-    base, _ = best_of(lambda: simulate_numpy(params, tau_close, t_eval=t_eval), 3)
+    base, _ = best_of(lambda: simulate_numpy(params, tau_close, t_eval=t_eval), 3,
+                      time.process_time)
     counts: dict = {}
     _, final = simulate_numpy(params, tau_close, counts=counts)  # steps: untimed, no t_eval
 
@@ -111,9 +130,10 @@ def main() -> None:
     ]
     print(f"Warm 100 s asymmetric run, rtol {params.solver.rtol:g}, "
           f"{params.solver.quadrature_nodes} nodes per link, tau_close {tau_close:.6e} N m "
-          f"(balanced), {t_eval.size} saved rows; best of 5 (LSODA: 3); load average "
+          f"(balanced), {t_eval.size} saved rows; CPU time of the process, best of {REPEAT} "
+          f"interleaved (LSODA: 3); load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores.\n")
-    print(markdown_table(["implementation", "warm run [ms]", "steps", "field evaluations",
+    print(markdown_table(["implementation", "warm run, CPU [ms]", "steps", "field evaluations",
                           "per step [us]", "per evaluation [us]", "displacement [um]",
                           "vs scallop"], rows))
     print(f"\nscallop / numba time: {warm / peer_time:.2f}; "
@@ -124,12 +144,11 @@ def main() -> None:
     print(markdown_table(["rtol", "scallop [um]", "numba [um]", "relative difference",
                           "bound", ""], agreement(params, tau_close)))
 
-    balance, _ = best_of(lambda: resolve_tau_close(params), 7)
-    cpu_run, _ = best_of(lambda: simulate(params, tau_close), 7, time.process_time)
-    cpu_balance, _ = best_of(lambda: resolve_tau_close(params), 7, time.process_time)
-    print(f"\nbalanced root solve: {balance * 1e3:.1f} ms = {balance / warm:.2f} warm runs; "
-          f"CPU time {cpu_balance * 1e3:.1f} ms = {cpu_balance / cpu_run:.2f} runs of "
-          f"{cpu_run * 1e3:.1f} ms (best of 7; target <= 0.5)")
+    (cpu_balance, _), (cpu_run, _) = interleaved_best_of(
+        [lambda: resolve_tau_close(params), lambda: simulate(params, tau_close)], REPEAT)
+    print(f"\nbalanced root solve: CPU time {cpu_balance * 1e3:.1f} ms = "
+          f"{cpu_balance / cpu_run:.2f} runs of {cpu_run * 1e3:.1f} ms (best of {REPEAT} "
+          "interleaved; target <= 0.5)")
 
     exe = [sys.executable, "-m", "scallop.cli", "simulate", "--scenario", "asymmetric"]
     with tempfile.TemporaryDirectory() as tmp:
