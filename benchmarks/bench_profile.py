@@ -3,7 +3,8 @@
     python benchmarks/bench_profile.py      (or: make bench-profile)
 
 For the warm 100 s asymmetric run (rtol 1e-8, balanced closing torque) it times
-1. the run, per step, with the 20 Hz output and with only the final state saved;
+1. the run, per step, with its output (20 Hz rows and the metric grid) and with only the
+   final state saved (the same diffrax solve);
 2. the compiled vector field alone, per evaluation: N evaluations chained inside one
    compiled loop (each feeding the next, so none is elided), and one call from Python;
 3. diffrax's per-step machinery with a free field: the same method at constant steps of the
@@ -18,7 +19,6 @@ from __future__ import annotations
 import os
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +33,7 @@ from benchmarks.bench_core import EVALUATIONS_PER_STEP, best_of  # noqa: E402
 from benchmarks.markdown import markdown_table  # noqa: E402
 from benchmarks.numba_model import DIM, constants, rhs  # noqa: E402
 from scallop.model import jaxconfig  # noqa: E402
+from scallop.model.integrate import diffeqsolve  # noqa: E402
 from scallop.model.motion import spec_of, state_scale, vector_field  # noqa: E402
 from scallop.model.simulation import (  # noqa: E402
     Layout,
@@ -57,6 +58,28 @@ def field_arguments(params, tau_close_N_m):
     model, drive, y0 = call.args[:3]
     scale = state_scale(model)
     return vector_field(spec_of(params)), (model, drive, scale), y0 / scale
+
+
+def final_state_solve(params, tau_close_N_m):
+    """The run's own diffrax solve (``integrate.diffeqsolve``: solver, controller, collision
+    event), compiled like the package's, saving only the final state: call it for the step
+    count."""
+    import diffrax
+
+    call = _prepare(params, tau_close_N_m, params.solver.t_end_s, Layout.for_params(params))
+    model, drive, y0, t_end, _, jump_ts, rtol, atol = call.args
+
+    # Every array an argument, as in the package's programs (constants would be folded into
+    # the program and round differently).
+    @jaxconfig.jit
+    def solve(model, drive, y0, t_end, jump_ts, rtol, atol):
+        sol = diffeqsolve(call.key, model, drive, y0 / state_scale(model), 0.0, t_end,
+                          diffrax.SaveAt(t1=True), jump_ts, rtol, atol)
+        return sol.stats["num_steps"]
+
+    arrays = (model, drive, y0, t_end, jump_ts, rtol, atol)
+    jax.block_until_ready(solve(*arrays))
+    return lambda: jax.block_until_ready(solve(*arrays))
 
 
 def chained_evaluations(field, args, y0, count):
@@ -129,9 +152,8 @@ def main() -> None:
     tau_close, _ = resolve_tau_close(params)
     simulate(params, tau_close)
     run, traj = best_of(lambda: simulate(params, tau_close), REPEAT, CPU)
-    bare_params = replace(params, solver=replace(params.solver, output_rate_Hz=0.01))
-    simulate(bare_params, tau_close)
-    bare, bare_traj = best_of(lambda: simulate(bare_params, tau_close), REPEAT, CPU)
+    bare_solve = final_state_solve(params, tau_close)
+    bare, bare_steps = best_of(lambda: int(bare_solve()), REPEAT, CPU)
     steps = traj.steps
 
     field, args, y0 = field_arguments(params, tau_close)
@@ -145,10 +167,10 @@ def main() -> None:
     per_step = EVALUATIONS_PER_STEP[method]
     us = 1e6
     rows = [
-        ["run, 20 Hz output (per step)", f"{run / steps * us:.1f}",
+        ["run, with its output (per step)", f"{run / steps * us:.1f}",
          f"{steps} steps, {run * 1e3:.1f} ms"],
-        ["run, final state only (per step)", f"{bare / bare_traj.steps * us:.1f}",
-         f"{bare_traj.steps} steps, {bare * 1e3:.1f} ms"],
+        ["run, final state only (per step)", f"{bare / bare_steps * us:.1f}",
+         f"{bare_steps} steps, {bare * 1e3:.1f} ms; no output rows, no metric grid"],
         ["vector field, chained in one compiled loop (per evaluation)", f"{per_eval * us:.2f}",
          f"{EVALUATIONS} evaluations"],
         ["vector field, one jitted call from Python (per evaluation)", f"{per_call * us:.1f}",
@@ -164,7 +186,7 @@ def main() -> None:
     print(f"Per-step profile of the warm 100 s asymmetric run (CPU time, best of {REPEAT}; "
           f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores).\n")
     print(markdown_table(["what", "time [us]", "note"], rows))
-    bare_step = bare / bare_traj.steps
+    bare_step = bare / bare_steps
     split = [
         [f"{per_step} field evaluations inside the step", f"{(on_field - on_free) * us:.1f}",
          f"{(on_field - on_free) / per_step * us:.2f} us each, chained alone {per_eval * us:.2f}"],
@@ -172,8 +194,8 @@ def main() -> None:
          "constant steps on y' = -y"],
         ["adaptive control, jump clipping, collision event", f"{(bare_step - on_field) * us:.1f}",
          "adaptive run less constant steps, same count"],
-        ["20 Hz output (interpolation, diagnostics)", f"{(run - bare) / steps * us:.1f}",
-         "run with output less run without"],
+        ["output: 2,001 rows at 20 Hz and the metric grid (interpolation, diagnostics)",
+         f"{(run - bare) / steps * us:.1f}", "run with output less run without"],
     ]
     print(f"\nSplit of the run's {run / steps * us:.1f} us per step:\n")
     print(markdown_table(["part", "per step [us]", "how measured"], split))
