@@ -52,19 +52,20 @@ WARM_UP = {"fluid.n": (0.2, 1.0, 2), "fluid.mu0_Pa_s": (0.3, 1.0, 2),
            "drive.period_s": (2.0, 6.5, 10)}
 
 
-def sweep_config(points: int, chunk_size: int, recording_chunk_size: int,
-                 slopes: bool) -> dict:
-    """The sweep of ``points`` points (0: the warm-up's 40)."""
+def sweep_config(points: int, slopes: bool, chunk_size: int | None = None,
+                 recording_chunk_size: int | None = None) -> dict:
+    """The sweep of ``points`` points (0: the warm-up's 40); chunk sizes left out take the
+    workflow's default (auto: ``scallop.pipeline.sweeps.auto_chunk_size``)."""
     grid = {key: [round(float(v), 4) for v in np.linspace(*spec)]
             for key, spec in (GRIDS[points] if points else WARM_UP).items()}
-    return {
+    config = {
         "scenarios": {name: changes for name, (changes, _) in SCENARIOS.items()},
         "sweeps": {"big": {"scenario": "asymmetric", "mode": "product", "grid": grid}},
-        "chunk_size": chunk_size,
-        "recording_chunk_size": recording_chunk_size,
         "recordings": True,
         "sweep_slopes": slopes,
     }
+    sizes = {"chunk_size": chunk_size, "recording_chunk_size": recording_chunk_size}
+    return {**config, **{key: size for key, size in sizes.items() if size is not None}}
 
 
 class Run(NamedTuple):
@@ -112,19 +113,37 @@ BREAKDOWN = (
 )
 
 
+def idle_core_seconds(spans: list[tuple[float, float]], wall_s: float,
+                      cores: int) -> tuple[float, float, float]:
+    """Core-seconds with no job on them, before the first job starts, between the first
+    start and the last end, and after the last end; ``spans`` are the jobs' (start, end)
+    instants relative to Snakemake's start [s]."""
+    first, last = min(s for s, _ in spans), max(e for _, e in spans)
+    instants = sorted({0.0, wall_s, *(t for span in spans for t in span)})
+    idle = [0.0, 0.0, 0.0]
+    for a, b in zip(instants, instants[1:]):
+        running = sum(1 for s, e in spans if s < b and e > a)
+        where = 0 if b <= first else 2 if a >= last else 1
+        idle[where] += max(cores - running, 0) * (b - a)
+    return idle[0], idle[1], idle[2]
+
+
 def breakdown(run: Run, points: int) -> None:
-    """Per-point seconds by phase, summed over the jobs' timings: wall, and the process's
-    CPU (which does not grow when other processes share the cores); then the rest of the
-    2 x wall core-seconds: Snakemake's own overhead (planning, scheduling, the table and
-    figure jobs, idle cores)."""
+    """Where the ``CORES`` x wall core-seconds went: each phase of the simulation and
+    recording jobs (wall, summed over jobs; and the process's CPU, which does not grow when
+    other processes share the cores), the table and figure jobs, and the core-seconds no job
+    used (before the first job: Snakemake's start and DAG; between jobs: Snakemake's hand-off
+    and cores waiting for a dependency; after the last: its finish). The column "s of wall"
+    is core-seconds over ``CORES``: it sums to the wall time."""
     wall, cpu = {}, {}
-    for job in run.jobs:
+    point_jobs = [j for j in run.jobs if j["name"].startswith(("simulate_", "record_"))]
+    for job in point_jobs:
         for phase, seconds in job["seconds"].items():
             wall[phase] = wall.get(phase, 0.0) + seconds
         for phase, seconds in job.get("cpu_seconds", {}).items():
             cpu[phase] = cpu.get(phase, 0.0) + seconds
-    job_wall = sum(j["ended_unix_s"] - j["started_unix_s"] for j in run.jobs)
-    job_cpu = sum(j["cpu_s"] for j in run.jobs)
+    job_wall = sum(j["ended_unix_s"] - j["started_unix_s"] for j in point_jobs)
+    job_cpu = sum(j["cpu_s"] for j in point_jobs)
     core_seconds = CORES * run.seconds
     # The writer thread's Parquet time overlaps the next point's integration: the phases
     # can sum to more than the jobs' wall time; the jobs' wall time is what cores spent.
@@ -133,22 +152,29 @@ def breakdown(run: Run, points: int) -> None:
              sum(cpu.get(p, 0.0) for p in phases) if phases[0] not in ("startup", "compile")
              else math.nan) for label, phases in BREAKDOWN]
     rows.append(("in jobs, not in a phase (minus writer overlap)", job_wall - in_jobs, math.nan))
-    rows.append(("all simulation and recording jobs", job_wall, job_cpu))
-    rows.append((f"Snakemake and other jobs, idle cores ({CORES} x wall - job time)",
-                 core_seconds - job_wall, run.cpu_s - job_cpu))
-    print(f"  {'phase':58s} {'wall ms/pt':>10s} {'share':>6s} {'CPU ms/pt':>9s}")
+    others = [j for j in run.jobs if j not in point_jobs]
+    for job in others:
+        rows.append((f"job {job['name']}", job["ended_unix_s"] - job["started_unix_s"],
+                     job["cpu_s"]))
+    spans = [(j["started_unix_s"] - run.started_unix_s, j["ended_unix_s"] - run.started_unix_s)
+             for j in run.jobs]
+    before, between, after = idle_core_seconds(spans, run.seconds, CORES)
+    rows += [("no job: before the first (Snakemake start-up, DAG)", before, math.nan),
+             ("no job: between jobs (hand-off, waiting for inputs)", between, math.nan),
+             ("no job: after the last (Snakemake's finish)", after, math.nan)]
+    other_cpu = run.cpu_s - job_cpu - sum(j["cpu_s"] for j in others)
+    print(f"  {'phase':58s} {'s of wall':>9s} {'ms/pt':>7s} {'share':>6s} {'CPU ms/pt':>9s}")
     for label, seconds, cpu_s in rows:
-        print(f"  {label:58s} {seconds / points * 1e3:10.1f} {seconds / core_seconds:6.1%} "
-              f"{cpu_s / points * 1e3:9.1f}")
-    first = min(j["started_unix_s"] for j in run.jobs) - run.started_unix_s
-    last = run.started_unix_s + run.seconds - max(j["ended_unix_s"] for j in run.jobs)
+        print(f"  {label:58s} {seconds / CORES:9.2f} {seconds / points * 1e3:7.1f} "
+              f"{seconds / core_seconds:6.1%} {cpu_s / points * 1e3:9.1f}")
+    print(f"  {'total (' + str(CORES) + ' cores x wall)':58s} {run.seconds:9.2f} "
+          f"{core_seconds / points * 1e3:7.1f} {'100%':>6s} {run.cpu_s / points * 1e3:9.1f}")
     compiled = sum(j["counts"].get("compiled", 0) for j in run.jobs)
-    sims = [j for j in run.jobs if j["name"].startswith("simulate_")]
-    print(f"  {len(sims)} simulation and {len(run.jobs) - len(sims)} recording jobs; "
-          f"first job {first:.1f} s after Snakemake started, the sweep's table and figure "
-          f"{last:.1f} s after the last one ended; programs compiled in jobs: {compiled}; "
-          f"CPU of Snakemake and every job {run.cpu_s:.0f} s = {run.cpu_s / CORES:.0f} s on "
-          f"{CORES} idle cores")
+    sims = [j for j in point_jobs if j["name"].startswith("simulate_")]
+    print(f"  {len(sims)} simulation and {len(point_jobs) - len(sims)} recording jobs; "
+          f"programs compiled in jobs: {compiled}; CPU of Snakemake's own process "
+          f"{other_cpu:.1f} s; of Snakemake and every job {run.cpu_s:.0f} s = "
+          f"{run.cpu_s / CORES:.0f} s on {CORES} idle cores")
 
 
 def baseline_per_point(table: pd.DataFrame, sample: int = 6) -> float:
@@ -219,10 +245,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--points", type=int, nargs="+", default=[64, 1000], choices=sorted(GRIDS))
     parser.add_argument("--chunk-size", type=int, default=None,
-                        help="points per simulation job (default: the points over twice the "
-                             "cores, so that each core starts two jobs)")
+                        help="points per simulation job (default: the workflow's, auto)")
     parser.add_argument("--recording-chunk-size", type=int, default=None,
-                        help="recordings per job (default: as --chunk-size)")
+                        help="recordings per job (default: the workflow's, auto)")
     parser.add_argument("--slopes", choices=("off", "on"), nargs="+", default=["off", "on"],
                         help="sweep_slopes settings to measure (default: both)")
     parser.add_argument("--skip-in-process", action="store_true",
@@ -237,8 +262,7 @@ def main() -> None:
     snakemake_start_up()
 
     def config(points: int, slopes: bool) -> dict:
-        chunk = args.chunk_size or math.ceil((points or 40) / (2 * CORES))
-        return sweep_config(points, chunk, args.recording_chunk_size or chunk, slopes)
+        return sweep_config(points, slopes, args.chunk_size, args.recording_chunk_size)
 
     def targets(cfg: dict) -> list[str]:  # the table, the figure and every recording
         recordings = [recording_file(p) for p in build_plan(cfg).sweeps["big"]]
@@ -253,14 +277,18 @@ def main() -> None:
             with tempfile.TemporaryDirectory() as tmp:
                 workdir = Path(tmp) / f"sweep{points}"
                 cfg = config(points, slopes == "on")
+                load = os.getloadavg()[0]
                 run = run_snakemake(workdir, cfg, *targets(cfg))
                 table = pd.read_parquet(workdir / "results/tables/big.parquet")
                 files = sum(1 for _ in (workdir / "results").rglob("*.rrd"))
                 base = baseline_per_point(table)
             rate = len(table) / run.seconds
-            print(f"{points:5d}-point sweep, slopes {slopes}, chunk_size {cfg['chunk_size']}, "
-                  f"recording_chunk_size {cfg['recording_chunk_size']} (load "
-                  f"{os.getloadavg()[0]:.1f}): {run.seconds:6.1f} s for {len(table)} runs "
+            plan = build_plan(cfg)
+            jobs = [sum(c.sweep == "big" for c in chunks)
+                    for chunks in (plan.chunks, plan.recording_chunks)]
+            print(f"{points:5d}-point sweep, slopes {slopes}, {jobs[0]} simulation and {jobs[1]} "
+                  f"recording jobs (load {load:.1f} before, {os.getloadavg()[0]:.1f} after): "
+                  f"{run.seconds:6.1f} s for {len(table)} runs "
                   f"({files} recordings, {(table['status'] == 'collided').sum()} collided) = "
                   f"{rate:5.2f} points/s; scipy LSODA baseline {base:.2f} s/point = "
                   f"{1 / base:.2f} points/s on one core; ratio {rate * base:.1f}x")

@@ -101,11 +101,12 @@ sweeps:
       geometry.length_m: [[0.5e-3, 1.0e-3, 0.5e-3], [1.0e-3, 1.0e-3, 1.0e-3],
                           [1.5e-3, 1.0e-3, 1.5e-3]]
 
-# Points simulated by one job. Start-up (imports, loading the compiled integrator) costs
-# about 3 s, and with sweep_slopes the differentiated solve's tracing about 15 s more, once
-# per job; one run costs about 0.1 s (0.4 s with slopes). 16 makes one or two jobs of each
-# sweep here, still enough to keep both cores busy (logs/timings/ has each job's phases).
-chunk_size: 16
+# Points simulated by one job. A job's start-up (imports, loading the compiled programs) costs
+# about 3 s, and with sweep_slopes the differentiated solve's tracing about 12 s more, once
+# per job; a run costs about 0.15 s (0.35 s with slopes). auto picks per sweep the number of
+# jobs that balances the two on two cores (one job for each sweep here; 4 for 1,000 points,
+# where 16 a job would start 63); a number fixes it (logs/timings/ has each job's phases).
+chunk_size: auto
 
 # Write a Rerun recording (.rrd) per run under results/recordings/ (same folders as runs).
 recordings: true

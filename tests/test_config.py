@@ -100,6 +100,8 @@ def test_strings_are_typed_where_the_schema_expects_numbers_bools_or_mappings():
     ({"base": {"fluid": {"viscosity": 1.0}}}, "base.fluid.viscosity"),
     ({"recordings": "maybe"}, "recordings = 'maybe'"),
     ({"chunk_size": "abc"}, "chunk_size = 'abc'"),
+    ({"chunk_size": 0}, "chunk_size = 0"),
+    ({"recording_chunk_size": "automatic"}, "recording_chunk_size = 'automatic'"),
     ({"accessibility": {"depth": "9"}}, "accessibility.depth = 9"),
     ({"base": {"fluid": {"n": 5}}}, "base.fluid.n = 5"),
     ({"base": {"solver": {"max_steps": 1e30}}}, "base.solver.max_steps"),

@@ -2,9 +2,17 @@
 
 import copy
 
+import pytest
 from workflow_runs import load_config
 
-from scallop.pipeline.sweeps import build_plan
+from scallop.pipeline.sweeps import (
+    RECORDING_COST,
+    SIMULATION_COST,
+    JobCost,
+    auto_chunk_size,
+    build_plan,
+    split_chunks,
+)
 
 TINY = load_config("tiny_config.yaml")
 
@@ -21,6 +29,40 @@ def test_adding_a_sweep_or_rechunking_moves_no_other_point():
     before, after = paths(TINY), paths(grown)
     assert {k: v for k, v in after.items() if k != "length"} == before
     assert len(set(after["length"])) == 2
+
+
+def modelled_seconds(points: int, jobs: int, cost: JobCost, spread: float,
+                     cores: int = 2) -> float:
+    """A sweep's time by brute force: ``jobs`` equal chunks, each costing its start-up plus
+    its points, a point's cost falling linearly by the factor ``1 + spread`` along the sweep;
+    the chunks handed out in order to the core that frees first, until the last ends."""
+    chunks = split_chunks("s", tuple(range(points)), -(-points // jobs))
+    free = [0.0] * cores
+    for chunk in chunks:
+        seconds = cost.start_s + sum(cost.point_s * (1 + spread * (1 - i / (points - 1)))
+                                     for i in chunk.points)
+        free[free.index(min(free))] += seconds
+    return max(free)
+
+
+@pytest.mark.parametrize("cost", [SIMULATION_COST, RECORDING_COST, JobCost(15.0, 0.35)])
+def test_auto_chunks_are_near_the_best_schedule_on_two_cores(cost):
+    assert auto_chunk_size(16, cost) == 16  # the shipped config's sweeps: one job each
+    for points in (64, 200, 1000, 5000):
+        jobs = -(-points // auto_chunk_size(points, cost))
+        for spread in (0.0, 0.5, 1.0):
+            best = min(modelled_seconds(points, j, cost, spread) for j in range(1, 80))
+            assert modelled_seconds(points, jobs, cost, spread) <= 1.1 * best, (points, spread)
+    # against 16 points a job, the old default, for 1,000 points
+    assert modelled_seconds(1000, -(-1000 // auto_chunk_size(1000, cost)), cost, 0.5) < \
+        0.9 * modelled_seconds(1000, 63, cost, 0.5)
+
+
+def test_auto_chunks_hold_every_point_once():
+    plan = build_plan({**TINY, "chunk_size": "auto", "recording_chunk_size": "auto"})
+    for chunks in (plan.chunks, plan.recording_chunks):
+        assert sorted(p.path for c in chunks for p in c.points) == \
+            sorted(p.path for points in plan.sweeps.values() for p in points)
 
 
 def test_a_point_id_changes_with_its_parameters_only():

@@ -19,17 +19,41 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from functools import cached_property
+from typing import Any, NamedTuple
 
 from ..params import ParameterError, RunParams
 from ..scenarios import scenario_params
 
 MODES = ("one_at_a_time", "product")
+#: A chunk size chosen per sweep from its number of points (``auto_chunk_size``).
+AUTO = "auto"
 #: Defaults of the workflow config's top-level keys (workflow/schemas/config.schema.yaml).
-DEFAULT_CHUNK_SIZE = 8
+DEFAULT_CHUNK_SIZE = AUTO
 #: Points per recording job (config key recording_chunk_size): its own key, so that changing
 #: chunk_size leaves the recordings alone.
-DEFAULT_RECORDING_CHUNK_SIZE = 8
+DEFAULT_RECORDING_CHUNK_SIZE = AUTO
+
+
+class JobCost(NamedTuple):
+    """What ``auto_chunk_size`` weighs: a job's fixed start-up and each point's cost [s of
+    CPU]; only their ratio matters."""
+
+    start_s: float
+    point_s: float
+
+
+#: Measured on the 2-core development machine (logs/timings/): a simulation job starts in
+#: about 3 s (interpreter, imports 1.2 s, loading its compiled programs 1-2 s) and a point
+#: costs about 0.15 s; with sweep slopes the forward-mode solve adds about 12 s of tracing per
+#: job and 0.2 s per point. A recording job starts in about 0.8 s, a recording costs 17 ms.
+SIMULATION_COST = JobCost(3.0, 0.15)
+SLOPES_COST = JobCost(12.0, 0.2)
+RECORDING_COST = JobCost(0.8, 0.017)
+#: The cores ``auto_chunk_size`` plans for: fixed, so that the jobs of a config do not depend
+#: on the command line (``snakemake -n`` lists those ``-c2`` runs). On a cluster, give
+#: ``chunk_size`` as a number.
+AUTO_CORES = 2
 RUNS_DIR, RECORDINGS_DIR = "results/runs", "results/recordings"
 #: One row per point of the config, every sweep (the concatenated sweep tables): what
 #: ``scallop.io.dataset.runs_dataset`` reads as the list of current points.
@@ -47,12 +71,12 @@ class Point:
     params: RunParams
     varied: tuple[str, ...] = ()  #: dotted keys this point changes from its scenario
 
-    @property
+    @cached_property  # a hash of every parameter, 0.25 ms; the plan asks 12 times a point
     def id(self) -> str:
         """``<scenario>-<hash>``: stable while the point's parameters stay the same."""
         return point_id(self.scenario, self.params)
 
-    @property
+    @cached_property
     def path(self) -> str:
         """Hive-style relative folder, ``sweep=<name>/point=<id>``."""
         return f"sweep={self.sweep}/point={self.id}"
@@ -147,6 +171,22 @@ def _dedupe(points: list[Point]) -> list[Point]:
     return out
 
 
+def auto_chunk_size(points: int, cost: JobCost, cores: int = AUTO_CORES) -> int:
+    """Points per job that make ``points`` points quick on ``cores`` cores. A sweep whose
+    work ``P c`` is under one job's start-up ``s`` is one job (a second would cost more
+    than it could save while the other cores have other sweeps). Otherwise ``m`` jobs per
+    core: each adds a start-up ``s`` to every core, and points
+    of unequal cost (a product grid's first key varies slowest, and the cost with it) make the
+    cores end apart by about a job's share of the difference, ``g P c / (2 cores m)`` for a
+    spread ``g`` of about half; the sum is least at ``m = sqrt(P c / (4 cores s))``. For the
+    simulations without slopes: one job below 20 points, 2 up to about 350, 4 for 1,000
+    (250 points each), instead of 63 at 16 points a job."""
+    if points * cost.point_s < cost.start_s:
+        return max(1, points)
+    per_core = max(1, round(math.sqrt(points * cost.point_s / (4 * cores * cost.start_s))))
+    return math.ceil(points / (cores * per_core))
+
+
 def split_chunks(sweep: str, points: tuple[Point, ...], chunk_size: int,
                  kind: str = "simulate") -> list[Chunk]:
     """Consecutive chunks of at most ``chunk_size`` points, as equal in size as possible
@@ -164,8 +204,13 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
     base = RunParams.from_dict(config.get("base") or {})
     scenarios = config.get("scenarios") or {}
     sweeps_cfg = config.get("sweeps") or {}
-    chunk_size = int(config.get("chunk_size", DEFAULT_CHUNK_SIZE))
-    recording_chunk_size = int(config.get("recording_chunk_size", DEFAULT_RECORDING_CHUNK_SIZE))
+    simulation_cost = SIMULATION_COST
+    if config.get("sweep_slopes", True):
+        simulation_cost = JobCost(*(a + b for a, b in zip(SIMULATION_COST, SLOPES_COST)))
+
+    def chunk_size(key: str, default, cost: JobCost, points: int) -> int:
+        size = config.get(key, default)
+        return auto_chunk_size(points, cost) if size == AUTO else int(size)
     if SCENARIO_SWEEP in sweeps_cfg:
         raise ParameterError(f"sweeps.{SCENARIO_SWEEP}", SCENARIO_SWEEP,
                              "is reserved for the runs of the named scenarios")
@@ -214,11 +259,15 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
             points.append(point(name, scenario, params, overrides))
         sweeps[name] = tuple(_dedupe(points))
 
-    chunks = tuple(chunk for name, points in sweeps.items()
-                   for chunk in split_chunks(name, points, chunk_size))
+    chunks = tuple(
+        chunk for name, points in sweeps.items()
+        for chunk in split_chunks(name, points, chunk_size(
+            "chunk_size", DEFAULT_CHUNK_SIZE, simulation_cost, len(points))))
     recording_chunks = tuple(
         chunk for name, points in sweeps.items()
-        for chunk in split_chunks(name, points, recording_chunk_size, "record"))
+        for chunk in split_chunks(name, points, chunk_size(
+            "recording_chunk_size", DEFAULT_RECORDING_CHUNK_SIZE, RECORDING_COST, len(points)),
+            "record"))
     swept[SCENARIO_SWEEP] = ()
     return Plan(sweeps, swept, modes, chunks, recording_chunks)
 

@@ -59,6 +59,7 @@ rule sweep_figure:
         ),
     log:
         "logs/figures/sweep_{sweep}.log",
+        timings="logs/timings/sweep_figure_{sweep}.json",
     params:
         swept=lambda wildcards: sweep_columns(wildcards.sweep),
         mode=lambda wildcards: PLAN.modes[wildcards.sweep],

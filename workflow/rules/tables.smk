@@ -13,6 +13,7 @@ rule sweep_table:
         ),
     log:
         "logs/tables/{sweep}.log",
+        timings="logs/timings/sweep_table_{sweep}.json",
     params:
         code=CODE["sweep_table"],
     resources:

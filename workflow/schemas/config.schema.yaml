@@ -165,15 +165,17 @@ properties:
             uniqueItems: true
             items: {type: [number, string, array], items: {type: [number, array]}}
   chunk_size:
-    description: "Parameter points simulated by one job (a job starts in a few seconds; a warm 100 s run takes about 0.1 s)."
-    type: integer
-    minimum: 1
-    default: 8
+    description: "Parameter points simulated by one job, or auto: per sweep, the number that makes it quickest on two cores given a job's start-up (about 3 s, 15 s with sweep_slopes) and a point's cost (about 0.15 s, 0.35 s with sweep_slopes): one job below about 20 points, 4 for 1,000 (scallop.pipeline.sweeps.auto_chunk_size)."
+    oneOf:
+      - {type: integer, minimum: 1}
+      - {type: string, enum: [auto]}
+    default: auto
   recording_chunk_size:
-    description: "Recordings written by one job (a job starts in about a second, a recording takes about 20 ms); its own key, so that changing chunk_size re-records nothing."
-    type: integer
-    minimum: 1
-    default: 8
+    description: "Recordings written by one job, or auto (as chunk_size, for a start-up of about 0.8 s and 17 ms a recording); its own key, so that changing chunk_size re-records nothing."
+    oneOf:
+      - {type: integer, minimum: 1}
+      - {type: string, enum: [auto]}
+    default: auto
   recordings:
     description: "Write a Rerun recording (.rrd) for every run under results/recordings/."
     type: boolean

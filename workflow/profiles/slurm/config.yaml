@@ -9,6 +9,12 @@ latency-wait: 30          # seconds to wait for outputs to appear on a shared fi
 rerun-incomplete: true
 keep-going: true
 printshellcmds: true
+# Snakemake keeps, with each output, a SHA-256 of every input under this size (by default
+# 1 MB, which every trajectory is), for every output of the job: a recording job of k runs
+# hashed k x k trajectories (62,500 files, 16 GB, for k = 250) in Snakemake's own process, the
+# one that schedules the jobs. Those checksums only spare a job whose input was rewritten
+# unchanged; every job here depends on its code and its inputs' times anyway.
+max-checksum-file-size: 0
 seconds-between-status-checks: 10
 default-resources:
   runtime: 30
