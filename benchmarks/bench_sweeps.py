@@ -52,9 +52,8 @@ WARM_UP = {"fluid.n": (0.2, 1.0, 2), "fluid.mu0_Pa_s": (0.3, 1.0, 2),
            "drive.period_s": (2.0, 6.5, 10)}
 
 
-def sweep_config(points: int, slopes: bool, chunk_size: int | None = None,
-                 recording_chunk_size: int | None = None) -> dict:
-    """The sweep of ``points`` points (0: the warm-up's 40); chunk sizes left out take the
+def sweep_config(points: int, slopes: bool, chunk_size: int | None = None) -> dict:
+    """The sweep of ``points`` points (0: the warm-up's 40); no ``chunk_size``: the
     workflow's default (auto: ``scallop.pipeline.sweeps.auto_chunk_size``)."""
     grid = {key: [round(float(v), 4) for v in np.linspace(*spec)]
             for key, spec in (GRIDS[points] if points else WARM_UP).items()}
@@ -64,13 +63,12 @@ def sweep_config(points: int, slopes: bool, chunk_size: int | None = None,
         "recordings": True,
         "sweep_slopes": slopes,
     }
-    sizes = {"chunk_size": chunk_size, "recording_chunk_size": recording_chunk_size}
-    return {**config, **{key: size for key, size in sizes.items() if size is not None}}
+    return config if chunk_size is None else {**config, "chunk_size": chunk_size}
 
 
 class Run(NamedTuple):
     """One `snakemake -c2` of a sweep: its wall time, when it started (Unix time), the CPU
-    time of Snakemake and all its jobs, and the timings each simulation and recording job
+    time of Snakemake and all its jobs, and the timings each job
     wrote (scallop.pipeline.timing)."""
 
     seconds: float
@@ -108,8 +106,7 @@ BREAKDOWN = (
     ("metrics", ("metrics",)),
     ("sweep slopes (forward mode)", ("slopes",)),
     ("Parquet (writer thread)", ("parquet",)),
-    ("Rerun: read the trajectory", ("read",)),
-    ("Rerun: write the recording", ("rerun",)),
+    ("Rerun (writer thread)", ("rerun",)),
 )
 
 
@@ -129,14 +126,14 @@ def idle_core_seconds(spans: list[tuple[float, float]], wall_s: float,
 
 
 def breakdown(run: Run, points: int) -> None:
-    """Where the ``CORES`` x wall core-seconds went: each phase of the simulation and
-    recording jobs (wall, summed over jobs; and the process's CPU, which does not grow when
-    other processes share the cores), the table and figure jobs, and the core-seconds no job
+    """Where the ``CORES`` x wall core-seconds went: each phase of the simulation jobs (wall,
+    summed over jobs; and the process's CPU, which does not grow when other processes share
+    the cores), the table and figure jobs, and the core-seconds no job
     used (before the first job: Snakemake's start and DAG; between jobs: Snakemake's hand-off
     and cores waiting for a dependency; after the last: its finish). The column "s of wall"
     is core-seconds over ``CORES``: it sums to the wall time."""
     wall, cpu = {}, {}
-    point_jobs = [j for j in run.jobs if j["name"].startswith(("simulate_", "record_"))]
+    point_jobs = [j for j in run.jobs if j["name"].startswith("simulate_")]
     for job in point_jobs:
         for phase, seconds in job["seconds"].items():
             wall[phase] = wall.get(phase, 0.0) + seconds
@@ -145,7 +142,7 @@ def breakdown(run: Run, points: int) -> None:
     job_wall = sum(j["ended_unix_s"] - j["started_unix_s"] for j in point_jobs)
     job_cpu = sum(j["cpu_s"] for j in point_jobs)
     core_seconds = CORES * run.seconds
-    # The writer thread's Parquet time overlaps the next point's integration: the phases
+    # The writer thread's Parquet and Rerun time overlaps the next point's integration: the phases
     # can sum to more than the jobs' wall time; the jobs' wall time is what cores spent.
     in_jobs = sum(wall.values()) - wall.get("writer_wait", 0.0)
     rows = [(label, sum(wall.get(p, 0.0) for p in phases),
@@ -170,11 +167,9 @@ def breakdown(run: Run, points: int) -> None:
     print(f"  {'total (' + str(CORES) + ' cores x wall)':58s} {run.seconds:9.2f} "
           f"{core_seconds / points * 1e3:7.1f} {'100%':>6s} {run.cpu_s / points * 1e3:9.1f}")
     compiled = sum(j["counts"].get("compiled", 0) for j in run.jobs)
-    sims = [j for j in point_jobs if j["name"].startswith("simulate_")]
-    print(f"  {len(sims)} simulation and {len(point_jobs) - len(sims)} recording jobs; "
-          f"programs compiled in jobs: {compiled}; CPU of Snakemake's own process "
-          f"{other_cpu:.1f} s; of Snakemake and every job {run.cpu_s:.0f} s = "
-          f"{run.cpu_s / CORES:.0f} s on {CORES} idle cores")
+    print(f"  {len(point_jobs)} simulation jobs; programs compiled in jobs: {compiled}; CPU of "
+          f"Snakemake's own process {other_cpu:.1f} s; of Snakemake and every job "
+          f"{run.cpu_s:.0f} s = {run.cpu_s / CORES:.0f} s on {CORES} idle cores")
 
 
 def baseline_per_point(table: pd.DataFrame, sample: int = 6) -> float:
@@ -246,8 +241,6 @@ def main() -> None:
     parser.add_argument("--points", type=int, nargs="+", default=[64, 1000], choices=sorted(GRIDS))
     parser.add_argument("--chunk-size", type=int, default=None,
                         help="points per simulation job (default: the workflow's, auto)")
-    parser.add_argument("--recording-chunk-size", type=int, default=None,
-                        help="recordings per job (default: the workflow's, auto)")
     parser.add_argument("--slopes", choices=("off", "on"), nargs="+", default=["off", "on"],
                         help="sweep_slopes settings to measure (default: both)")
     parser.add_argument("--skip-in-process", action="store_true",
@@ -262,7 +255,7 @@ def main() -> None:
     snakemake_start_up()
 
     def config(points: int, slopes: bool) -> dict:
-        return sweep_config(points, slopes, args.chunk_size, args.recording_chunk_size)
+        return sweep_config(points, slopes, args.chunk_size)
 
     def targets(cfg: dict) -> list[str]:  # the table, the figure and every recording
         recordings = [recording_file(p) for p in build_plan(cfg).sweeps["big"]]
@@ -284,10 +277,9 @@ def main() -> None:
                 base = baseline_per_point(table)
             rate = len(table) / run.seconds
             plan = build_plan(cfg)
-            jobs = [sum(c.sweep == "big" for c in chunks)
-                    for chunks in (plan.chunks, plan.recording_chunks)]
-            print(f"{points:5d}-point sweep, slopes {slopes}, {jobs[0]} simulation and {jobs[1]} "
-                  f"recording jobs (load {load:.1f} before, {os.getloadavg()[0]:.1f} after): "
+            jobs = sum(c.sweep == "big" for c in plan.chunks)
+            print(f"{points:5d}-point sweep, slopes {slopes}, {jobs} simulation jobs (load "
+                  f"{load:.1f} before, {os.getloadavg()[0]:.1f} after): "
                   f"{run.seconds:6.1f} s for {len(table)} runs "
                   f"({files} recordings, {(table['status'] == 'collided').sum()} collided) = "
                   f"{rate:5.2f} points/s; scipy LSODA baseline {base:.2f} s/point = "

@@ -18,7 +18,7 @@ from scallop.params import (
     TorqueDrive,
 )
 from scallop.pipeline.config import check_config
-from scallop.pipeline.sweeps import DEFAULT_CHUNK_SIZE, DEFAULT_RECORDING_CHUNK_SIZE, build_plan
+from scallop.pipeline.sweeps import DEFAULT_CHUNK_SIZE, build_plan
 from scallop.scenarios import SCENARIOS
 
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
@@ -48,8 +48,6 @@ def test_every_schema_key_has_a_description_and_default():
         if key != "scenarios":
             assert "default" in spec, key
     assert SCHEMA["properties"]["chunk_size"]["default"] == DEFAULT_CHUNK_SIZE
-    assert SCHEMA["properties"]["recording_chunk_size"]["default"] == \
-        DEFAULT_RECORDING_CHUNK_SIZE
 
 
 def test_config_holds_the_paper_scenarios_and_the_three_tables():
@@ -101,7 +99,7 @@ def test_strings_are_typed_where_the_schema_expects_numbers_bools_or_mappings():
     ({"recordings": "maybe"}, "recordings = 'maybe'"),
     ({"chunk_size": "abc"}, "chunk_size = 'abc'"),
     ({"chunk_size": 0}, "chunk_size = 0"),
-    ({"recording_chunk_size": "automatic"}, "recording_chunk_size = 'automatic'"),
+    ({"chunk_size": "automatic"}, "chunk_size = 'automatic'"),
     ({"accessibility": {"depth": "9"}}, "accessibility.depth = 9"),
     ({"base": {"fluid": {"n": 5}}}, "base.fluid.n = 5"),
     ({"base": {"solver": {"max_steps": 1e30}}}, "base.solver.max_steps"),

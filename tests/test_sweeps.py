@@ -6,7 +6,6 @@ import pytest
 from workflow_runs import load_config
 
 from scallop.pipeline.sweeps import (
-    RECORDING_COST,
     SIMULATION_COST,
     JobCost,
     auto_chunk_size,
@@ -45,7 +44,7 @@ def modelled_seconds(points: int, jobs: int, cost: JobCost, spread: float,
     return max(free)
 
 
-@pytest.mark.parametrize("cost", [SIMULATION_COST, RECORDING_COST, JobCost(15.0, 0.35)])
+@pytest.mark.parametrize("cost", [SIMULATION_COST, JobCost(15.0, 0.35), JobCost(2.0, 0.05)])
 def test_auto_chunks_are_near_the_best_schedule_on_two_cores(cost):
     assert auto_chunk_size(16, cost) == 16  # the shipped config's sweeps: one job each
     for points in (64, 200, 1000, 5000):
@@ -59,10 +58,9 @@ def test_auto_chunks_are_near_the_best_schedule_on_two_cores(cost):
 
 
 def test_auto_chunks_hold_every_point_once():
-    plan = build_plan({**TINY, "chunk_size": "auto", "recording_chunk_size": "auto"})
-    for chunks in (plan.chunks, plan.recording_chunks):
-        assert sorted(p.path for c in chunks for p in c.points) == \
-            sorted(p.path for points in plan.sweeps.values() for p in points)
+    plan = build_plan({**TINY, "chunk_size": "auto"})
+    assert sorted(p.path for c in plan.chunks for p in c.points) == \
+        sorted(p.path for points in plan.sweeps.values() for p in points)
 
 
 def test_a_point_id_changes_with_its_parameters_only():

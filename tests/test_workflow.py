@@ -63,8 +63,7 @@ def test_dry_run_lists_the_expected_jobs(tmp_path):
     plan = build_plan(TINY)
     expected_chunks = {f"simulate_{c.name}": 1 for c in plan.chunks}
     assert {k: v for k, v in counts.items() if k.startswith("simulate_")} == expected_chunks
-    expected_records = {f"record_{c.name}": 1 for c in plan.recording_chunks}
-    assert {k: v for k, v in counts.items() if k.startswith("record_")} == expected_records
+    assert not [k for k in counts if k.startswith("record")]  # each job writes its recordings
     assert counts["sweep_table"] == len(TINY["sweeps"]) + 1  # and the scenarios' table
     assert counts["sweep_figure"] == len(TINY["sweeps"])
     assert counts["runs_index"] == 1
@@ -103,15 +102,16 @@ def test_complete_run_writes_every_output(complete):
         assert html.count("<tr") == len(rows) + 1  # a header row and one row per record
     # one log per job
     assert len(list((complete / "logs/simulate").glob("*.log"))) == len(plan.chunks)
-    assert len(list((complete / "logs/record").glob("*.log"))) == len(plan.recording_chunks)
     # and its phase timings, under logs/ only: a result depends on its parameters and code
     timings = complete / "logs/timings"
     assert {p.stem for p in timings.glob("*.json")} == \
         {f"simulate_{c.name}" for c in plan.chunks} | \
-        {f"record_{c.name}" for c in plan.recording_chunks}
+        {f"sweep_{kind}_{sweep}" for sweep in plan.sweeps for kind in ("table", "figure")
+         if kind == "table" or sweep != "scenarios"}
     for chunk in plan.chunks:
         record = json.loads((timings / f"simulate_{chunk.name}.json").read_text())
         assert record["points"] == len(chunk.points) and record["seconds"]["integration"] > 0
+        assert record["seconds"]["rerun"] > 0  # the recordings, written by the same job
     assert not list(results.rglob("*.json"))
     # no temporary files left anywhere
     assert not [p for p in results.rglob("*") if p.name.endswith(".tmp")]
@@ -202,7 +202,7 @@ def test_changing_one_value_reruns_only_what_it_affects(complete, tmp_path):
     config["sweeps"]["n"]["grid"]["fluid.n"] = [0.3, 0.9]
     make_workdir(workdir, config)
     counts = job_counts(snakemake(workdir, "-n").stdout)
-    assert counts == {"simulate_n_000": 1, "record_n_000": 1, "sweep_table": 1,
+    assert counts == {"simulate_n_000": 1, "sweep_table": 1,
                       "sweep_figure": 1, "runs_index": 1, "all": 1}
 
 
@@ -330,7 +330,7 @@ def test_added_sweep_reruns_nothing_else_and_every_reader_follows(complete, tmp_
     with_config(workdir, lambda c: c["sweeps"].update(length={
         "scenario": "asymmetric", "grid": {"geometry.length_1_m": [0.6e-3, 1.0e-3]}}))
     jobs = job_counts(snakemake(workdir, "-n").stdout)
-    assert jobs == {"simulate_length_000": 1, "record_length_000": 1, "sweep_table": 1,
+    assert jobs == {"simulate_length_000": 1, "sweep_table": 1,
                     "sweep_figure": 1, "runs_index": 1, "all": 1}
     snakemake(workdir)
     after = checksums(workdir)
@@ -396,19 +396,22 @@ def test_corrupt_recording_is_named_and_made_again(complete, tmp_path):
     rows = pq.read_metadata(workdir / "results/runs" / point.path / "trajectory.parquet").num_rows
     assert set(sample_counts(target).values()) == {rows}
     after = checksums(workdir)
-    # no trajectory is simulated again for a recording
-    assert {k: v for k, v in after.items() if k.startswith("results/runs/")} == \
-        {k: v for k, v in before.items() if k.startswith("results/runs/")}
+    # the job that wrote it simulates its chunk again, to the same trajectories; no other job
+    [chunk] = [c for c in build_plan(TINY).chunks if point in c.points]
+    again = {f"results/runs/{p.path}/trajectory.parquet" for p in chunk.points}
+    runs = [k for k in before if k.startswith("results/runs/")]
+    assert {k: after[k][0] for k in runs} == {k: before[k][0] for k in runs}
+    assert {k for k in runs if after[k][1] != before[k][1]} == again
 
 
-def test_chunk_size_and_recordings_do_not_resimulate(complete, tmp_path):
+def test_chunk_size_and_recordings_off_do_not_resimulate(complete, tmp_path):
     workdir = with_config(copy_of(complete, tmp_path), lambda c: c.update(chunk_size=2))
     assert "Nothing to be done" in snakemake(workdir, "-n").stdout
-    with_config(workdir, lambda c: c.update(recordings=False))
+    with_config(workdir, lambda c: c.update(recordings=False, chunk_size="auto"))
     assert "Nothing to be done" in snakemake(workdir, "-n").stdout
+    # recordings come from the jobs that simulate: switched on again, every chunk runs again
     shutil.rmtree(workdir / "results/recordings")
     with_config(workdir, lambda c: c.update(recordings=True))
     jobs = job_counts(snakemake(workdir, "-n").stdout)
-    assert not [rule for rule in jobs if rule.startswith("simulate_")]
-    assert sum(n for rule, n in jobs.items() if rule.startswith("record_")) == \
-        len(build_plan(TINY).recording_chunks)
+    assert sum(n for rule, n in jobs.items() if rule.startswith("simulate_")) == \
+        len(build_plan(TINY).chunks)

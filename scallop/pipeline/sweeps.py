@@ -28,11 +28,8 @@ from ..scenarios import scenario_params
 MODES = ("one_at_a_time", "product")
 #: A chunk size chosen per sweep from its number of points (``auto_chunk_size``).
 AUTO = "auto"
-#: Defaults of the workflow config's top-level keys (workflow/schemas/config.schema.yaml).
+#: Default of the workflow config's chunk_size (workflow/schemas/config.schema.yaml).
 DEFAULT_CHUNK_SIZE = AUTO
-#: Points per recording job (config key recording_chunk_size): its own key, so that changing
-#: chunk_size leaves the recordings alone.
-DEFAULT_RECORDING_CHUNK_SIZE = AUTO
 
 
 class JobCost(NamedTuple):
@@ -44,12 +41,11 @@ class JobCost(NamedTuple):
 
 
 #: Measured on the 2-core development machine (logs/timings/): a simulation job starts in
-#: about 3 s (interpreter, imports 1.2 s, loading its compiled programs 1-2 s) and a point
-#: costs about 0.15 s; with sweep slopes the forward-mode solve adds about 12 s of tracing per
-#: job and 0.2 s per point. A recording job starts in about 0.8 s, a recording costs 17 ms.
+#: about 3 s of CPU (interpreter, imports 1.2 s, loading its compiled programs 1-2 s) and a
+#: point costs about 0.15 s with its files (Parquet 7 ms, Rerun 20 ms); with sweep slopes the
+#: forward-mode solve adds about 12 s of tracing per job and 0.2 s per point.
 SIMULATION_COST = JobCost(3.0, 0.15)
 SLOPES_COST = JobCost(12.0, 0.2)
-RECORDING_COST = JobCost(0.8, 0.017)
 #: The cores ``auto_chunk_size`` plans for: fixed, so that the jobs of a config do not depend
 #: on the command line (``snakemake -n`` lists those ``-c2`` runs). On a cluster, give
 #: ``chunk_size`` as a number.
@@ -128,7 +124,6 @@ class Chunk:
     sweep: str
     index: int
     points: tuple[Point, ...]
-    kind: str = "simulate"  #: or "record"
 
     @property
     def name(self) -> str:
@@ -143,7 +138,6 @@ class Plan:
     swept: dict[str, tuple[str, ...]]  #: sweep name -> its dotted grid keys
     modes: dict[str, str]  #: sweep name -> one_at_a_time or product
     chunks: tuple[Chunk, ...]  #: simulation jobs, chunk_size points each
-    recording_chunks: tuple[Chunk, ...]  #: recording jobs, recording_chunk_size points each
 
     def points_by_path(self) -> dict[str, Point]:
         """Every point by its relative folder."""
@@ -187,14 +181,13 @@ def auto_chunk_size(points: int, cost: JobCost, cores: int = AUTO_CORES) -> int:
     return math.ceil(points / (cores * per_core))
 
 
-def split_chunks(sweep: str, points: tuple[Point, ...], chunk_size: int,
-                 kind: str = "simulate") -> list[Chunk]:
+def split_chunks(sweep: str, points: tuple[Point, ...], chunk_size: int) -> list[Chunk]:
     """Consecutive chunks of at most ``chunk_size`` points, as equal in size as possible
     (9 points in chunks of 8 make 5 + 4, not 8 + 1). Membership depends only on the points'
     order and count, so changing one grid value changes one chunk."""
     count = math.ceil(len(points) / chunk_size)
     bounds = [round(i * len(points) / count) for i in range(count + 1)]
-    return [Chunk(sweep, i, points[bounds[i]:bounds[i + 1]], kind) for i in range(count)]
+    return [Chunk(sweep, i, points[bounds[i]:bounds[i + 1]]) for i in range(count)]
 
 
 def build_plan(config: Mapping[str, Any]) -> Plan:
@@ -208,9 +201,10 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
     if config.get("sweep_slopes", True):
         simulation_cost = JobCost(*(a + b for a, b in zip(SIMULATION_COST, SLOPES_COST)))
 
-    def chunk_size(key: str, default, cost: JobCost, points: int) -> int:
-        size = config.get(key, default)
-        return auto_chunk_size(points, cost) if size == AUTO else int(size)
+    def chunk_size(points: int) -> int:
+        size = config.get("chunk_size", DEFAULT_CHUNK_SIZE)
+        return auto_chunk_size(points, simulation_cost) if size == AUTO else int(size)
+
     if SCENARIO_SWEEP in sweeps_cfg:
         raise ParameterError(f"sweeps.{SCENARIO_SWEEP}", SCENARIO_SWEEP,
                              "is reserved for the runs of the named scenarios")
@@ -259,15 +253,7 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
             points.append(point(name, scenario, params, overrides))
         sweeps[name] = tuple(_dedupe(points))
 
-    chunks = tuple(
-        chunk for name, points in sweeps.items()
-        for chunk in split_chunks(name, points, chunk_size(
-            "chunk_size", DEFAULT_CHUNK_SIZE, simulation_cost, len(points))))
-    recording_chunks = tuple(
-        chunk for name, points in sweeps.items()
-        for chunk in split_chunks(name, points, chunk_size(
-            "recording_chunk_size", DEFAULT_RECORDING_CHUNK_SIZE, RECORDING_COST, len(points)),
-            "record"))
-    swept[SCENARIO_SWEEP] = ()
-    return Plan(sweeps, swept, modes, chunks, recording_chunks)
+    chunks = tuple(chunk for name, points in sweeps.items()
+                   for chunk in split_chunks(name, points, chunk_size(len(points))))
+    return Plan(sweeps, swept, modes, chunks)
 

@@ -3,13 +3,17 @@
 # Each chunk is its own rule because its outputs are the explicit files of its points. The
 # job finds its points from its outputs (their folders are the points' ids), so its only
 # parameter is the code digest: regrouping the points into other chunks re-runs nothing.
+# The job writes each run's Rerun recording too, from the run in memory: recording jobs of
+# their own read every trajectory back, start a process each, and cost Snakemake's process
+# a check of each of their inputs for each of their outputs (250 x 250 for chunks of 250).
 for _chunk in PLAN.chunks:
 
     rule:
         name:
             f"simulate_{_chunk.name}"
         output:
-            [trajectory_file(p) for p in _chunk.points],
+            trajectories=[trajectory_file(p) for p in _chunk.points],
+            recordings=[recording_file(p) for p in _chunk.points] if RECORDINGS else [],
         log:
             f"logs/simulate/{_chunk.name}.log",
             timings=f"logs/timings/simulate_{_chunk.name}.json",
@@ -21,28 +25,3 @@ for _chunk in PLAN.chunks:
             "../envs/scallop.yaml"
         script:
             "../scripts/simulate_chunk.py"
-
-
-# Recordings are made from the trajectory files, in chunks of a fixed size: switching
-# recordings on records the runs without simulating them again.
-for _chunk in PLAN.recording_chunks if RECORDINGS else ():
-
-    rule:
-        name:
-            f"record_{_chunk.name}"
-        input:
-            [trajectory_file(p) for p in _chunk.points],
-        output:
-            [recording_file(p) for p in _chunk.points],
-        log:
-            f"logs/record/{_chunk.name}.log",
-            timings=f"logs/timings/record_{_chunk.name}.json",
-        params:
-            code=CODE["record_chunk"],
-        resources:
-            **job_resources(runtime=30, mem_mb=2000),
-        conda:
-            "../envs/scallop.yaml"
-        script:
-            "../scripts/record_chunk.py"
-

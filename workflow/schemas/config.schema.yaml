@@ -170,14 +170,8 @@ properties:
       - {type: integer, minimum: 1}
       - {type: string, enum: [auto]}
     default: auto
-  recording_chunk_size:
-    description: "Recordings written by one job, or auto (as chunk_size, for a start-up of about 0.8 s and 17 ms a recording); its own key, so that changing chunk_size re-records nothing."
-    oneOf:
-      - {type: integer, minimum: 1}
-      - {type: string, enum: [auto]}
-    default: auto
   recordings:
-    description: "Write a Rerun recording (.rrd) for every run under results/recordings/."
+    description: "Write a Rerun recording (.rrd) for every run under results/recordings/, in the job that simulates it (switching recordings on later simulates again)."
     type: boolean
     default: true
   sweep_slopes:
