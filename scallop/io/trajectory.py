@@ -169,10 +169,12 @@ def read_saved(path: str | os.PathLike) -> SavedRun:
 def damage(path: str | os.PathLike) -> str | None:
     """Why the file at ``path`` is not a readable scallop trajectory, or None if it is.
 
-    Cheap: reads the Parquet footer and the record only (a file cut short has no footer)."""
+    Cheap: reads the Parquet footer once, for the row count and the record (a file cut short
+    has no footer); about 0.7 ms, at every start of the workflow for every trajectory."""
     try:
-        rows = pq.read_metadata(path).num_rows
-        record = read_record(path)
+        footer = pq.read_metadata(path)
+        rows = footer.num_rows
+        record = _record(footer.schema.to_arrow_schema().metadata, path)
     except (OSError, ValueError, pa.ArrowException) as err:  # ArrowInvalid is a ValueError
         return f"{type(err).__name__}: {str(err).splitlines()[0] if str(err) else ''}"
     if not rows or "status" not in record:
@@ -183,9 +185,15 @@ def damage(path: str | os.PathLike) -> str | None:
 def read_record(path: str | os.PathLike) -> dict:
     """The JSON record (params, metrics, status, version) of a trajectory file."""
     try:
-        metadata = pq.read_schema(path).metadata or {}
+        metadata = pq.read_schema(path).metadata
     except pa.ArrowInvalid as err:  # Arrow's message does not name the file
         raise ValueError(f"{path} is not a readable Parquet file: {err}") from None
+    return _record(metadata, path)
+
+
+def _record(metadata: dict | None, path: str | os.PathLike) -> dict:
+    """The record in a file's schema metadata."""
+    metadata = metadata or {}
     if METADATA_KEY not in metadata:
         raise ValueError(f"{path} is not a scallop trajectory "
                          f"(no '{METADATA_KEY.decode()}' metadata)")

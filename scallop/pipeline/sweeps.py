@@ -255,5 +255,6 @@ def build_plan(config: Mapping[str, Any]) -> Plan:
 
     chunks = tuple(chunk for name, points in sweeps.items()
                    for chunk in split_chunks(name, points, chunk_size(len(points))))
+    swept[SCENARIO_SWEEP] = ()
     return Plan(sweeps, swept, modes, chunks)
 
