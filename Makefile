@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 BENCH_STAMP := $(VENV)/.installed-bench
 
-.PHONY: venv sweep lint test test-fast docs bench bench-quadrature bench-profile bench-lean bench-sweeps report clean
+.PHONY: venv sweep lint test test-fast docs bench bench-quadrature bench-profile bench-lean bench-field bench-sweeps report clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -58,6 +58,9 @@ bench-profile: $(BENCH_STAMP)
 
 bench-lean: $(STAMP)
 	$(BIN)/python benchmarks/bench_lean.py
+
+bench-field: $(STAMP)
+	$(BIN)/python benchmarks/bench_field.py
 
 bench-sweeps: $(STAMP)
 	$(BIN)/python benchmarks/bench_sweeps.py
