@@ -137,30 +137,59 @@ class Chain(NamedTuple):
 
 # --- kinematics ----------------------------------------------------------------------------
 
+#: Largest contracted size written out term by term in ``contract``.
+UNROLL = 8
+
+
+def contract(a: Array, b: Array) -> Array:
+    """a @ b, for a (..., k) and b (k,) or (k, p), as a sum of k products when k <= UNROLL.
+
+    XLA's CPU compiler makes each matrix product a kernel of its own, a library call for
+    five links (their field evaluation: 10 products, about 1.5 us of 5.8), while a sum of
+    products fuses with what comes before and after it."""
+    k = a.shape[-1]
+    if k > UNROLL:
+        return a @ b
+    if b.ndim == 1:
+        terms = [a[..., j] * b[j] for j in range(k)]
+    else:
+        terms = [a[..., j, None] * b[j] for j in range(k)]
+    return sum(terms[1:], terms[0])
+
 def link_angles(chain: Chain, q: Array) -> Array:
     """(N,) phi_i [rad]."""
-    return chain.angle_jacobian @ q[2:] + chain.angle_offset_rad
+    return contract(chain.angle_jacobian, q[2:]) + chain.angle_offset_rad
 
 
 def link_rates(chain: Chain, qdot: Array) -> Array:
     """(N,) phidot_i [rad/s]."""
-    return chain.angle_jacobian @ qdot[2:]
+    return contract(chain.angle_jacobian, qdot[2:])
+
+
+def computed_once(x: Array) -> Array:
+    """x, computed once into a buffer of its own.
+
+    XLA's CPU compiler fuses cheap elementwise operations such as cos and sin into every
+    kernel that reads them and so evaluates them again in each (five links: 280 cos and sin
+    per field evaluation for 10 needed). A reduction is a kernel boundary it does not fuse
+    through: x summed with zeros is x (up to the sign of a zero) and is computed once."""
+    return jnp.sum(jnp.stack([x, jnp.zeros_like(x)], axis=-1), axis=-1)
 
 
 def link_frames(phi: Array) -> tuple[Array, Array]:
     """Unit vectors along (e) and across (n, e turned by +90 degrees) each link, each (N, 2)."""
-    c, s = jnp.cos(phi), jnp.sin(phi)
-    return jnp.stack([c, s], axis=-1), jnp.stack([-s, c], axis=-1)
+    e = computed_once(jnp.stack([jnp.cos(phi), jnp.sin(phi)], axis=-1))
+    return e, jnp.stack([-e[..., 1], e[..., 0]], axis=-1)
 
 
 def base_points(chain: Chain, q: Array, e: Array) -> Array:
     """(N, 2) P_i [m], given the link directions e (N, 2)."""
-    return q[:2] + chain.base_map @ (chain.length_m[:, None] * e)
+    return q[:2] + contract(chain.base_map, chain.length_m[:, None] * e)
 
 
 def base_velocities(chain: Chain, qdot: Array, n: Array, rates: Array) -> Array:
     """(N, 2) Pdot_i [m/s]: rdot + sum_k A_ik L_k phidot_k n_k."""
-    return qdot[:2] + chain.base_map @ ((chain.length_m * rates)[:, None] * n)
+    return qdot[:2] + contract(chain.base_map, (chain.length_m * rates)[:, None] * n)
 
 
 class Poses(NamedTuple):
@@ -182,14 +211,14 @@ def link_poses(chain: Chain, q: Array) -> Poses:
 
 def mass_matrix(chain: Chain, q: Array) -> Array:
     """(n, n) M(q) [kg, kg m, kg m^2 by entry], in the blocks of the module docstring."""
-    phi = link_angles(chain, q)
-    c, s = jnp.cos(phi), jnp.sin(phi)
+    e, _ = link_frames(link_angles(chain, q))
+    c, s = e[:, 0], e[:, 1]
     jac, mu = chain.angle_jacobian, chain.first_moment_kg_m
     total = jnp.sum(chain.mass_kg)
-    m_ra = jnp.stack([-(mu * s) @ jac, (mu * c) @ jac])  # (2, N+1)
+    m_ra = jnp.stack([contract(-(mu * s), jac), contract(mu * c, jac)])  # (2, N+1)
     cos_diff = c[:, None] * c[None, :] + s[:, None] * s[None, :]
     inner = chain.second_moment_kg_m2 * cos_diff + jnp.diag(chain.centre_inertia_kg_m2)
-    m_aa = jac.T @ inner @ jac
+    m_aa = contract(contract(jac.T, inner), jac)
     m_rr = total * jnp.eye(2)
     return jnp.block([[m_rr, m_ra], [m_ra.T, m_aa]])
 
@@ -197,13 +226,14 @@ def mass_matrix(chain: Chain, q: Array) -> Array:
 def velocity_terms(chain: Chain, q: Array, qdot: Array) -> Array:
     """(n,) c(q, qdot) = Mdot qdot - dT/dq: the centripetal accelerations of the link centres
     mapped back through their Jacobians."""
-    phi = link_angles(chain, q)
-    c, s = jnp.cos(phi), jnp.sin(phi)
+    e, _ = link_frames(link_angles(chain, q))
+    c, s = e[:, 0], e[:, 1]
     rates_sq = link_rates(chain, qdot) ** 2
     pull = chain.first_moment_kg_m * rates_sq
-    c_r = -jnp.stack([pull @ c, pull @ s])
+    c_r = -jnp.stack([contract(pull, c), contract(pull, s)])
     sin_diff = s[None, :] * c[:, None] - c[None, :] * s[:, None]  # [k, l] = sin(phi_l - phi_k)
-    c_a = -chain.angle_jacobian.T @ ((chain.second_moment_kg_m2 * sin_diff) @ rates_sq)
+    c_a = -contract(chain.angle_jacobian.T,
+                    contract(chain.second_moment_kg_m2 * sin_diff, rates_sq))
     return jnp.concatenate([c_r, c_a])
 
 

@@ -16,7 +16,7 @@ import jax.numpy as jnp
 from jax import Array
 
 from ..params import TWO_PI, RunParams
-from .chain import Chain, kinetic_energy, link_poses
+from .chain import Chain, contract, kinetic_energy, link_poses
 from .drive import joint_torque
 from .dynamics import BODY, accelerations, accelerations_with_shape_imposed
 from .fluid import LinkLoads, Medium, Quadrature, Resistance, link_loads, resistance
@@ -114,12 +114,12 @@ def respond(spec: Spec, model: Model, drive, t: Array, q: Array, qdot: Array) ->
         qddot = accelerations(model.chain, q, qdot, loads.generalized_N + actuation)
         return Response(q, qdot, qddot, torque, loads)
     angles, rates, accels = shape_motion(spec.kind, drive, t)
-    q = q.at[BODY:].set(angles)
+    q = jnp.concatenate([q[:BODY], angles])
     if spec.dynamics == "overdamped":
         qdot = jnp.concatenate([body_velocity(spec.law, model, q, rates), rates])
         loads = _loads(spec, model, q, qdot)
         return Response(q, qdot, jnp.zeros_like(qdot), -loads.generalized_N[BODY:], loads)
-    qdot = qdot.at[BODY:].set(rates)
+    qdot = jnp.concatenate([qdot[:BODY], rates])
     loads = _loads(spec, model, q, qdot)
     qddot, torque = accelerations_with_shape_imposed(
         model.chain, q, qdot, loads.generalized_N, accels)
@@ -144,7 +144,7 @@ def vector_field(spec: Spec):
         y = ys * scale
         n = model.chain.n_links + 2
         r = respond(spec, model, drive, t, y[:n], y[n:2 * n])
-        power = jnp.stack([r.torque_N_m @ r.qdot[BODY:], r.loads.dissipation_W])
+        power = jnp.stack([contract(r.torque_N_m, r.qdot[BODY:]), r.loads.dissipation_W])
         dy = jnp.concatenate([r.qdot, r.qddot, power])
         return dy / scale
 
@@ -200,12 +200,12 @@ class Diagnostics(NamedTuple):
 def diagnose(spec: Spec, model: Model, drive, t: Array, y: Array) -> tuple[Array, Diagnostics]:
     n = model.chain.n_links + 2
     r = respond(spec, model, drive, t, y[:n], y[n:2 * n])
-    y = y.at[:n].set(r.q).at[n:2 * n].set(r.qdot)
+    y = jnp.concatenate([r.q, r.qdot, y[2 * n:]])
     kinetic = (kinetic_energy(model.chain, r.q, r.qdot) if spec.dynamics == "inertial"
                else jnp.zeros(()))
     return y, Diagnostics(
         r.torque_N_m,
-        r.torque_N_m @ r.qdot[BODY:],
+        contract(r.torque_N_m, r.qdot[BODY:]),
         r.loads.dissipation_W,
         kinetic,
         jnp.min(r.loads.viscosity_ratio),
