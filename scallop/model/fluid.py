@@ -18,7 +18,7 @@ import numpy as np
 from jax import Array
 
 from ..params import Fluid
-from .chain import Chain, base_velocities, link_angles, link_frames, link_rates
+from .chain import Chain, base_velocities, contract, link_angles, link_frames, link_rates
 from .fluid_laws import viscosity_ratio
 
 
@@ -112,20 +112,28 @@ def link_loads(law: str, medium: Medium, res: Resistance, chain: Chain, quad: Qu
     e, n = link_frames(link_angles(chain, q))
     rates = link_rates(chain, qdot)
     pdot = base_velocities(chain, qdot, n, rates)
-    u_par = jnp.sum(e * pdot, axis=1, keepdims=True)  # (N, 1): the same along a rigid link
-    u_perp = jnp.sum(n * pdot, axis=1, keepdims=True) + s * rates[:, None]
-    r = shear_ratio(law, medium, res, u_par, u_perp) if ratio is None else ratio
-    # Forces per unit length [N/m], opposing the motion (eq. 13 times the width).
-    f_par = -r * (chain.drag_width * res.b_par_Pa_s)[:, None] * u_par
-    f_perp = -r * (chain.drag_width * res.b_perp_Pa_s)[:, None] * u_perp
-    force_par = jnp.sum(f_par * ds, axis=1)
-    force_perp = jnp.sum(f_perp * ds, axis=1)
-    torque = jnp.sum(s * f_perp * ds, axis=1)
+    u_par = jnp.sum(e * pdot, axis=1)  # (N,): the same along a rigid link
+    u_base = jnp.sum(n * pdot, axis=1)  # (N,) across the link at its base point
+    u_perp = u_base[:, None] + s * rates[:, None]
+    r = shear_ratio(law, medium, res, u_par[:, None], u_perp) if ratio is None else ratio
+    # The loads are linear in u_par and u_perp = u_base + s phidot, so three moments of R
+    # along each link, int R s^p ds for p = 0, 1, 2, carry them all: one reduction over the
+    # nodes instead of one each for the forces, the torque and the dissipation.
+    m0, m1, m2 = (jnp.sum(r * ds, axis=1), jnp.sum(r * s * ds, axis=1),
+                  jnp.sum(r * s * s * ds, axis=1))
+    # Forces and torques opposing the motion (eq. 13 times the width, integrated).
+    w_par = chain.drag_width * res.b_par_Pa_s
+    w_perp = chain.drag_width * res.b_perp_Pa_s
+    force_par = -w_par * u_par * m0
+    force_perp = -w_perp * (u_base * m0 + rates * m1)
+    torque = -w_perp * (u_base * m1 + rates * m2)
     force = force_par[:, None] * e + force_perp[:, None] * n
     # Virtual work: a link's force acts through its base point, which moves with the angles
     # of the links between it and the base joint (A), and its torque through its own angle.
-    carried = torque + chain.length_m * jnp.sum(n * (chain.base_map.T @ force), axis=1)
-    generalized = jnp.concatenate([jnp.sum(force, axis=0), chain.angle_jacobian.T @ carried])
-    density = -(f_par * u_par + f_perp * u_perp)
-    dissipation = jnp.sum(density * ds)
+    carried = torque + chain.length_m * jnp.sum(n * contract(chain.base_map.T, force), axis=1)
+    generalized = jnp.concatenate([jnp.sum(force, axis=0),
+                                   contract(chain.angle_jacobian.T, carried)])
+    # The power the loads take from the links: each force on its base point's velocity,
+    # each torque on its link's rate.
+    dissipation = -jnp.sum(force_par * u_par + force_perp * u_base + torque * rates)
     return LinkLoads(force, torque, generalized, dissipation, r)
