@@ -49,8 +49,10 @@ def _solve_balance(law: str, residual: Callable[[Array, Array | None], Array],
         value, jac = residual(v, None), jax.jacfwd(lambda u: residual(u, None))(v)
         newton = v - jnp.linalg.solve(jac, value)
         ratio = ratio_at(v)
-        frozen = jax.jacfwd(lambda u, r=ratio: residual(u, r))(v)  # linear in u
-        kachanov = v - jnp.linalg.solve(frozen, residual(v, ratio))
+        # Linear in u, and -frozen is the resistance with R frozen: symmetric positive
+        # definite, so solved without LAPACK's pivoting (and its call).
+        frozen = jax.jacfwd(lambda u, r=ratio: residual(u, r))(v)
+        kachanov = v + solve_spd(-frozen, residual(v, ratio))
         v = jnp.where(size_of(newton) < size_of(kachanov), newton, kachanov)
     return v
 
