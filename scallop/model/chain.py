@@ -144,9 +144,9 @@ UNROLL = 8
 def contract(a: Array, b: Array) -> Array:
     """a @ b, for a (..., k) and b (k,) or (k, p), as a sum of k products when k <= UNROLL.
 
-    XLA's CPU compiler makes each matrix product a kernel of its own, a library call for
-    five links (their field evaluation: 10 products, about 1.5 us of 5.8), while a sum of
-    products fuses with what comes before and after it."""
+    XLA's CPU compiler makes each matrix product a kernel of its own (10 in one evaluation of
+    the vector field), while a sum of products fuses with what comes before and after it:
+    five links, Carreau, 5.1 -> 3.3 us per evaluation."""
     k = a.shape[-1]
     if k > UNROLL:
         return a @ b
