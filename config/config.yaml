@@ -112,8 +112,8 @@ chunk_size: auto
 recordings: true
 
 # Sweep tables get d_settled_speed_m_per_s/d_<key>, the settled speed's derivative by the key
-# each point varies (forward sensitivities at the run's tolerances; about 1.5 runs' cost
-# per point; none for imposed Fourier or polygon gaits).
+# each point varies (forward sensitivities at a tenth of the run's tolerances; about 2.5
+# runs' cost per point; none for imposed Fourier or polygon gaits).
 sweep_slopes: true
 
 # Lie-bracket accessibility analysis (results/accessibility/): bracket depth of the

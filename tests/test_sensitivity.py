@@ -254,10 +254,10 @@ def test_other_drives_match_central_differences(changes, keys):
 
 
 def test_sweep_slope_at_the_default_tolerances_matches_differences():
-    """The slope a sweep writes, at the run's own (default) tolerances, at a low-viscosity
+    """The slope a sweep writes for a run at the default tolerances, at a low-viscosity
     point of the default grids (n 0.5, mu0 0.2 Pa s, 100 s), against central differences of
-    the simulator's settled speed at rtol 1e-11. Tolerances 100 times looser gave this slope
-    the wrong sign."""
+    the simulator's settled speed at rtol 1e-11. Solved at the run's own tolerances it was
+    2.5 % off; 100 times looser ones gave it the wrong sign."""
     base = scenario_params("asymmetric").with_overrides({"fluid.n": 0.5,
                                                          "fluid.mu0_Pa_s": 0.2})
     tight = base.with_overrides({"solver.rtol": 1e-11, "solver.atol": 1e-13})
@@ -268,6 +268,6 @@ def test_sweep_slope_at_the_default_tolerances_matches_differences():
 
     central = (speed(0.2 + h) - speed(0.2 - h)) / (2 * h)
     slope = swept_sensitivities(base, (key,), simulate(base))
-    # The default tolerances (rtol 1e-8) leave about 1e-2 of this small slope.
+    # Torque and slope solved at a tenth of the run's tolerances leave about 2.5e-3 of it.
     assert slope[derivative_name("settled_speed_m_per_s", key)] == pytest.approx(central,
-                                                                                rel=2e-2)
+                                                                                rel=1e-2)

@@ -773,14 +773,23 @@ def format_table(sens: Sensitivities, metrics: Sequence[str] = METRICS) -> str:
     return f"{closing}{values}\n" + "\n".join(lines) + "\n"
 
 
+#: The sweep slopes' tolerances, as a fraction of the run's; a balanced closing torque is
+#: solved again at them. The slope by mu0 at n 0.5, mu0 0.2 Pa s (3.50e-6 m/s per Pa s by
+#: central differences at rtol 1e-11) is a near-cancellation of the direct effect and the
+#: torque's: the run's own balanced torque, 8.5e-12 relative off the converged one, puts it
+#: 1.5 % off even with the slope solved ten times tighter, and 2.5 % at the run's own
+#: tolerances. Torque and slope both at a tenth: 2.5e-3 there, 4e-5 at n 0.3.
+SLOPE_TOLERANCE_FACTOR = 0.1
+
+
 def swept_sensitivities(params: RunParams, swept: Sequence[str], traj: Trajectory
                         ) -> dict[str, float]:
     """d(settled speed)/d(swept key) for each differentiable swept key of a sweep point,
-    under the names of ``derivative_name`` (for the run's metrics record), at the run's own
-    tolerances (100 times looser ones put the slope by mu0 at mu0 = 0.2 Pa s 6 % off, and at
-    n = 0.5 gave it the wrong sign). Keys that are not differentiable (e.g. the solver's), and
-    drives without a rescaled form, give nothing; a run that did not end ``ok``, or whose
-    differentiated solve fails, gives NaN (its metrics are not settled values)."""
+    under the names of ``derivative_name`` (for the run's metrics record), solved at
+    SLOPE_TOLERANCE_FACTOR times the run's tolerances, a balanced closing torque too. Keys
+    that are not differentiable (e.g. the solver's), and drives without a rescaled form, give
+    nothing; a run that did not end ``ok``, or whose differentiated solve fails, gives NaN
+    (its metrics are not settled values)."""
     if not differentiable(params):  # an imposed Fourier or polygon gait: no slope columns
         return {}
     keys = [k for k in swept if k in parameter_keys(params)]
@@ -790,9 +799,15 @@ def swept_sensitivities(params: RunParams, swept: Sequence[str], traj: Trajector
         return {}
     if traj.status == "ok":
         try:
-            sens = sensitivities(params, keys,
-                                 traj.tau_close_N_m, traj.closing_rule)
-            return {n: sens.derivatives[metric][k] for n, k in zip(names, keys)}
+            solver = params.solver
+            tighter = params.with_overrides({
+                "solver.rtol": solver.rtol * SLOPE_TOLERANCE_FACTOR,
+                "solver.atol": solver.atol * SLOPE_TOLERANCE_FACTOR})
+            tau, rule = ((traj.tau_close_N_m, traj.closing_rule)
+                         if traj.closing_rule != "balanced" else resolve_tau_close(tighter))
+            if rule == traj.closing_rule:  # else the tighter solve found no balance: NaN
+                sens = sensitivities(tighter, keys, tau, rule)
+                return {n: sens.derivatives[metric][k] for n, k in zip(names, keys)}
         except SimulationError:
             pass
     return {n: math.nan for n in names}

@@ -69,8 +69,8 @@ def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print,
              slopes: bool = True, watch: Stopwatch | None = None) -> list[dict]:
     """Simulate each job and write its files; returns the metrics, in order. With ``slopes``,
     each run's metrics also hold d(settled speed)/d(each key its point varies), by a
-    forward-sensitivity solve at the run's tolerances (about 1.5
-    runs' cost, and its compilation once per process). ``watch`` (default: a fresh one)
+    forward-sensitivity solve at a tenth of the run's tolerances (about 2.5 runs' cost with
+    its balanced torque, and its compilation once per process). ``watch`` (default: a fresh one)
     accumulates the seconds of each phase (balanced root solve, main integration, metrics,
     slopes, Parquet, Rerun) for the benchmarks.
 

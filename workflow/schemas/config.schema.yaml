@@ -175,7 +175,7 @@ properties:
     type: boolean
     default: true
   sweep_slopes:
-    description: "Give every sweep table the column d_settled_speed_m_per_s/d_<key> for the key each point varies (a forward-sensitivity solve per run at the run's tolerances, about 1.5 runs' cost; none for imposed Fourier or polygon gaits)."
+    description: "Give every sweep table the column d_settled_speed_m_per_s/d_<key> for the key each point varies (a forward-sensitivity solve per run at a tenth of the run's tolerances, about 2.5 runs' cost; none for imposed Fourier or polygon gaits)."
     type: boolean
     default: true
   accessibility:
