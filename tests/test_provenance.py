@@ -3,6 +3,7 @@ hashed without docstrings and comments; editing one layer re-runs only the jobs 
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import shutil
 import subprocess
@@ -58,6 +59,30 @@ def test_exported_programs_are_keyed_by_the_traced_model_only():
     inside = relative(p for p in traced if p.is_relative_to(PACKAGE_ROOT / "model"))
     assert {"model/integrate.py", "model/motion.py", "model/fluid.py"} <= inside
     assert "model/simulation.py" not in inside  # it calls the program; it is not traced
+
+
+def test_the_sensitivity_export_is_keyed_by_its_module_and_the_model(tmp_path):
+    """The sensitivity program's traced code (``integrate.traced_code_digest``) is its own
+    module, outside the model, and the model modules it imports: an edit to either misses
+    the old export, an edit to a module it does not trace does not (a copy of the package,
+    digested by its own copy of provenance)."""
+    package = tmp_path / "scallop"
+    shutil.copytree(PACKAGE_ROOT, package, ignore=shutil.ignore_patterns("__pycache__"))
+    spec = importlib.util.spec_from_file_location("copied_provenance",
+                                                  package / "pipeline/provenance.py")
+    copied = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(copied)
+    source = package / "analysis/sensitivity.py"
+    before = copied.code_digest(source, within="model")
+    for edited, misses in (("analysis/sensitivity.py", True), ("model/motion.py", True),
+                           ("model/fluid_laws.py", True), ("analysis/metrics.py", False),
+                           ("pipeline/batch.py", False)):
+        path = package / edited
+        text = path.read_text()
+        path.write_text(text + "\n_EDITED = 1\n")
+        copied._parsed.cache_clear()
+        assert (copied.code_digest(source, within="model") != before) == misses, edited
+        path.write_text(text)
 
 
 def _copy_repository(target: Path) -> Path:

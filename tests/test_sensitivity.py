@@ -271,3 +271,43 @@ def test_sweep_slope_at_the_default_tolerances_matches_differences():
     # Torque and slope solved at a tenth of the run's tolerances leave about 2.5e-3 of it.
     assert slope[derivative_name("settled_speed_m_per_s", key)] == pytest.approx(central,
                                                                                 rel=1e-2)
+
+
+def test_the_program_is_exported_and_read_back_unchanged(tmp_path, monkeypatch):
+    """With exports on (in a folder of its own), the sensitivity program is written to disk
+    under its key; read back in place of a new process's trace (tracing made impossible), it
+    gives the outputs of the program jitted without export to the last bit. Other directions
+    or another Structure are another program (another file)."""
+    from pathlib import Path
+
+    import jax
+
+    from scallop.analysis import sensitivity as module
+    from scallop.model import jaxconfig
+    from scallop.model.integrate import _export_path
+
+    # Tsit5 in a Newtonian fluid: the quickest program to trace (twice here).
+    params = _point("given_closing", {"solver.method": "tsit5", "fluid.law": "newtonian"})
+    keys = parameter_keys(params)
+    tau, _, closing = module._closing(params, None, None)
+    st, args = module._setup(params, keys, tau, closing)
+    key, treedef = module._program_key(st, args), jax.tree.structure(args)
+    plain = module._compiled(key, treedef, None)(*args)  # jitted, not exported
+    monkeypatch.setitem(jaxconfig._cache, "dir", tmp_path)
+    path = _export_path(key, Path(module.__file__))
+    module._program(st, args)  # traced and written (compiled only when called)
+    assert [p.name for p in tmp_path.iterdir()] == [path.name]
+
+    def no_trace(*args, **kwargs):
+        raise AssertionError("traced again")
+
+    monkeypatch.setattr(jax.export, "export", no_trace)
+    loaded = module._compiled.__wrapped__(key, treedef, path)(*args)
+    assert len(loaded) == len(plain) == 5
+    for a, b in zip(plain, loaded):
+        assert np.asarray(a).dtype == np.asarray(b).dtype
+        assert np.array_equal(a, b)  # bit for bit
+    fewer = module._program_key(*module._setup(params, keys[:2], tau, closing))
+    other = module._program_key(st._replace(method="dopri8"), args)
+    assert len({path, _export_path(fewer, Path(module.__file__)),
+                _export_path(other, Path(module.__file__))}) == 3

@@ -50,18 +50,18 @@ import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
 import numpy as np
 
-from ..model import jaxconfig
 from ..model.chain import Chain
 from ..model.drive import SmoothWave, SquareWave, pad_times
 from ..model.fluid import Medium, Quadrature, Resistance, resistance
 from ..model.gaits import Polygon
-from ..model.integrate import solver_setup
+from ..model.integrate import _export_path, compiled, solver_setup, stopped
 from ..model.motion import (
     PROGRAM_KINDS,
     Model,
@@ -520,12 +520,46 @@ def _row_metrics(st: Structure, rows, a: FieldArgs, skip, n_cycles, theta0):
                       opened, closed])
 
 
+class ProgramKey(NamedTuple):
+    """What fixes an exported sensitivity program: the Structure and the shapes and dtypes
+    of the arguments' leaves (the direction count is the call's, not the Structure's)."""
+
+    structure: Structure
+    shapes: tuple[tuple[tuple[int, ...], str], ...]  #: (shape, dtype name) of each leaf
+    kind: str = "sensitivity"  #: names the exported program
+
+
+def _program(st: Structure, args: tuple) -> Callable:
+    """The compiled program of ``_run(st)`` for arguments shaped as ``args``: exported to
+    disk like the integrator's (``model.integrate.compiled``), keyed by the Structure, the
+    arguments' shapes and dtypes and the traced code (this module and the model)."""
+    key = _program_key(st, args)
+    return _compiled(key, jax.tree.structure(args), _export_path(key, Path(__file__)))
+
+
+def _program_key(st: Structure, args: tuple) -> ProgramKey:
+    """The ProgramKey of ``st`` called with ``args`` (arrays or Python numbers)."""
+    return ProgramKey(st, tuple((tuple(np.shape(leaf)), jnp.result_type(leaf).name)
+                                for leaf in jax.tree.leaves(args)))
+
+
 @lru_cache(maxsize=16)
-def _program(st: Structure):
-    """Jitted (vec, dirs, y0, fixed, jump_s, save_s, pick, skip, n_cycles, theta0, rtol,
-    atol) -> (metrics, their derivatives (metric, direction), solver result). ``dirs`` (k, P)
-    are the directions; for a balanced closing torque the last is the torque's, and the
-    derivatives returned are the total ones along the others (k - 1 columns)."""
+def _compiled(key: ProgramKey, treedef, path: Path | None) -> Callable:
+    run = _run(key.structure)
+
+    def flat(*leaves):
+        return run(*jax.tree.unflatten(treedef, leaves))
+
+    call = compiled(flat, tuple(jax.ShapeDtypeStruct(*shape) for shape in key.shapes), path)
+    return lambda *args: call(*jax.tree.leaves(args))
+
+
+def _run(st: Structure) -> Callable:
+    """(vec, dirs, y0, fixed, jump_s, save_s, pick, skip, n_cycles, theta0, rtol, atol) ->
+    (metrics, their derivatives (metric, direction), and whether the solve collided, reached
+    max_steps or failed otherwise). ``dirs`` (k, P) are the directions; for a balanced closing
+    torque the last is the torque's, and the derivatives returned are the total ones along
+    the others (k - 1 columns)."""
     import diffrax
     import optimistix as optx
 
@@ -579,9 +613,9 @@ def _program(st: Structure):
             dr = tangents[:, -1, 3] - tangents[:, -2, 3]
             dtau = -dr[:-1] / dr[-1]
             jac = jac[:, :-1] + jac[:, -1:] * dtau[None, :]
-        return values, jac, sol.result
+        return values, jac, *stopped(sol)
 
-    return jaxconfig.jit(run)
+    return run
 
 
 def _save_points(form, segments, m: int, skip: int, n_cycles: int) -> np.ndarray:
@@ -715,8 +749,8 @@ def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
             raise ValueError(f"cannot differentiate by {k!r} for this run; choose from {allowed}")
     tau_close_N_m, closing_rule, closing = _closing(params, tau_close_N_m, closing_rule)
     st, args = _setup(params, keys, tau_close_N_m, closing)
-    metric_values, jac, result = _program(st)(*args)
-    _check(result)
+    metric_values, jac, *stops = _program(st, args)(*args)
+    _check(*stops)
     metric_values, jac = np.asarray(metric_values), np.asarray(jac)
     if not (np.all(np.isfinite(metric_values)) and np.all(np.isfinite(jac))):
         raise SimulationError("the differentiated solve gave non-finite values")
@@ -743,14 +777,14 @@ def _require_supported(params: RunParams) -> None:
                               f"{params.drive.kind!r}; one of {sorted(DRIVE_FORMS)}")
 
 
-def _check(result) -> None:
-    import diffrax
-
-    if result == diffrax.RESULTS.event_occurred:
+def _check(collided, max_steps_reached, failed) -> None:
+    if collided:
         raise SimulationError("the links collide before t_end_s: no settled metrics to "
                               "differentiate")
-    if result != diffrax.RESULTS.successful:
-        raise SimulationError(f"the differentiated solve failed: {result}")
+    if max_steps_reached:
+        raise SimulationError("the differentiated solve failed: it reached solver.max_steps")
+    if failed:
+        raise SimulationError("the differentiated solve failed")
 
 
 def format_table(sens: Sensitivities, metrics: Sequence[str] = METRICS) -> str:

@@ -5,7 +5,9 @@ All physical parameters enter as traced arrays, so one program serves every para
 of a given array layout (output rows, padded cycle and switch counts, quadrature nodes).
 Programs are kept per process, and, after ``jaxconfig.enable_compilation_cache()``,
 exported to disk (``jax.export``) so that a new process neither traces nor compiles them
-again: tracing diffrax costs about a second, compiling it two to three.
+again: tracing diffrax costs about a second, compiling it two to three. ``compiled`` and
+``_export_path`` are the one exporter: the balanced torque's root solve (``balance``) and the
+forward-sensitivity solve (``analysis.sensitivity``) go through them too.
 """
 
 from __future__ import annotations
@@ -169,9 +171,9 @@ TRACED_LIBRARIES = ("jax", "jaxlib", "diffrax", "equinox", "optimistix")
 
 @lru_cache(maxsize=4)
 def traced_code_digest(source: Path = Path(__file__)) -> str:
-    """Digest of the code traced into a program: ``source`` (default this module) and the
-    ``scallop.model`` modules it imports, docstrings and comments left out
-    (``pipeline.provenance``)."""
+    """Digest of the code traced into a program: ``source`` (default this module; it may lie
+    outside ``scallop.model``, as ``analysis.sensitivity`` does) and the ``scallop.model``
+    modules it imports, docstrings and comments left out (``pipeline.provenance``)."""
     from ..pipeline.provenance import code_digest
 
     return code_digest(source, within="model")

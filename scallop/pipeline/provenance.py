@@ -132,13 +132,14 @@ def digest(files: tuple[Path, ...]) -> str:
 
 def code_digest(*roots: str | os.PathLike, within: str | None = None) -> str:
     """Digest of the package code that importing ``roots`` runs; ``within`` (a subpackage
-    folder such as ``'model'``) keeps only the files under it.
+    folder such as ``'model'``) keeps only the files under it, and the roots themselves.
 
     The workflow gives each rule the digest of its script, so a job re-runs when code it
     imports changes and only then."""
     files = closure(*roots)
     if within is not None:
-        files = tuple(p for p in files if p.is_relative_to(PACKAGE_ROOT / within))
+        own = {Path(root).resolve() for root in roots}
+        files = tuple(p for p in files if p in own or p.is_relative_to(PACKAGE_ROOT / within))
     return digest(files)
 
 

@@ -24,8 +24,9 @@ sweeps:
 # chunks, and each job's start-up (imports, loading programs) costs seconds.
 chunk_size: 6
 recordings: true
-# The slopes' differentiated solve compiles in every job that has one (about 15 s); one test
-# (test_workflow's slopes test) switches them on.
+# The slopes' differentiated solve costs the first job that has one about 15 s to trace and
+# compile (later jobs load it from the program cache); one test (test_workflow's slopes test)
+# switches them on.
 sweep_slopes: false
 accessibility:
   depth: 2
