@@ -273,6 +273,7 @@ def test_sweep_slope_at_the_default_tolerances_matches_differences():
                                                                                 rel=1e-2)
 
 
+@pytest.mark.slow
 def test_the_program_is_exported_and_read_back_unchanged(tmp_path, monkeypatch):
     """With exports on (in a folder of its own), the sensitivity program is written to disk
     under its key; read back in place of a new process's trace (tracing made impossible), it
@@ -286,9 +287,10 @@ def test_the_program_is_exported_and_read_back_unchanged(tmp_path, monkeypatch):
     from scallop.model import jaxconfig
     from scallop.model.integrate import _export_path
 
-    # Tsit5 in a Newtonian fluid: the quickest program to trace (twice here).
+    # Tsit5 in a Newtonian fluid, one direction: a small program (traced and compiled twice
+    # here: 4 s with the XLA cache warm, 20 s cold at load 4).
     params = _point("given_closing", {"solver.method": "tsit5", "fluid.law": "newtonian"})
-    keys = parameter_keys(params)
+    keys = ("fluid.mu0_Pa_s",)
     tau, _, closing = module._closing(params, None, None)
     st, args = module._setup(params, keys, tau, closing)
     key, treedef = module._program_key(st, args), jax.tree.structure(args)
@@ -307,7 +309,8 @@ def test_the_program_is_exported_and_read_back_unchanged(tmp_path, monkeypatch):
     for a, b in zip(plain, loaded):
         assert np.asarray(a).dtype == np.asarray(b).dtype
         assert np.array_equal(a, b)  # bit for bit
-    fewer = module._program_key(*module._setup(params, keys[:2], tau, closing))
+    more = module._program_key(*module._setup(params, keys + ("drive.period_s",), tau,
+                                               closing))
     other = module._program_key(st._replace(method="dopri8"), args)
-    assert len({path, _export_path(fewer, Path(module.__file__)),
+    assert len({path, _export_path(more, Path(module.__file__)),
                 _export_path(other, Path(module.__file__))}) == 3
