@@ -38,7 +38,7 @@ RECORDINGS = config.get("recordings", True)
 # them, editing a figure module only the figures, and the command line or the docs nothing.
 SCRIPTS = Path(workflow.main_snakefile).parent / "workflow/scripts"
 CODE = {script.stem: code_digest(script) for script in sorted(SCRIPTS.glob("*.py"))}
-# It is the only parameter of the simulation and recording jobs: which points a chunk holds is
+# It is the only parameter of the simulation jobs: which points a chunk holds is
 # in its outputs (a point's folder is a hash of its parameters), so changing chunk_size re-runs
 # nothing.
 ACCESSIBILITY_DEPTH = config.get("accessibility", {}).get("depth", 4)
