@@ -29,10 +29,13 @@ from .fluid import Medium, Quadrature, Resistance
 from .gaits import Fourier, Polygon
 from .motion import Model, Spec, collision_margin, diagnose, state_scale, vector_field
 
-#: Names of the program's outputs, in order.
+#: Names of the program's outputs, in order: the output rows then the final instant, with
+#: every diagnostic; the metric grid (grid_*), with only what the metrics read there; how the
+#: solve ended.
 OUTPUTS = ("ts", "ys", "torque_N_m", "input_power_W", "dissipation_W", "kinetic_energy_J",
-           "carreau_factor_min", "carreau_factor_max", "collided", "max_steps_reached",
-           "failed", "steps")
+           "carreau_factor_min", "carreau_factor_max",
+           "grid_ts", "grid_ys", "grid_kinetic_energy_J",
+           "collided", "max_steps_reached", "failed", "steps")
 
 
 class ProgramKey(NamedTuple):
@@ -49,6 +52,7 @@ class ProgramKey(NamedTuple):
     law: str = "carreau"  #: fluid law
     dynamics: str = "inertial"  #: 'inertial' or 'overdamped'
     gait_size: int = 0  #: polygon vertices or Fourier harmonics (square-wave torque: 0)
+    n_out: int = 1  #: of the save instants, the output rows (the rest: the metric grid)
 
     @property
     def spec(self) -> Spec:
@@ -129,15 +133,27 @@ def stopped(sol) -> tuple[jax.Array, jax.Array, jax.Array]:
 
 
 def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, atol):
-    """Integrate from t = 0 to t_end, saving at ts_save (non-decreasing) and at the final
-    instant (the collision time if the links collide). Returns the arrays of OUTPUTS."""
+    """Integrate from t = 0 to t_end, saving at ts_save (its first ``key.n_out`` instants the
+    output rows, the rest the metric grid, each part non-decreasing) and at the final instant
+    (the collision time if the links collide). Returns the arrays of OUTPUTS."""
     import diffrax
 
     scale = state_scale(model)
-    sol = diffeqsolve(key, model, drive, y0 / scale, 0.0, t_end,
-                      diffrax.SaveAt(ts=ts_save, t1=True), jump_ts, rtol, atol)
-    ys, diag = jax.vmap(partial(diagnose, key.spec, model, drive))(sol.ts, sol.ys * scale)
-    return (sol.ts, ys, *diag, *stopped(sol), sol.stats["num_steps"])
+    saveat = diffrax.SaveAt(subs=(diffrax.SubSaveAt(ts=ts_save[:key.n_out]),
+                                  diffrax.SubSaveAt(ts=ts_save[key.n_out:]),
+                                  diffrax.SubSaveAt(t1=True)))
+    sol = diffeqsolve(key, model, drive, y0 / scale, 0.0, t_end, saveat, jump_ts, rtol, atol)
+    (out_ts, grid_ts, final_ts), (out_ys, grid_ys, final_ys) = sol.ts, sol.ys
+    rows = jax.vmap(partial(diagnose, key.spec, model, drive))
+    ts = jnp.concatenate([out_ts, final_ts])
+    ys, diag = rows(ts, jnp.concatenate([out_ys, final_ys]) * scale)
+    # Of diagnose on the grid the compiler keeps only what is returned: the state a row
+    # reports (respond's q and qdot: an imposed gait's angles, the overdamped rates; the
+    # integrated state otherwise) and the kinetic energy. The torque, powers and Carreau
+    # factors at its 4,096 instants were a third of the asymmetric run's CPU time.
+    grid_ys, grid_diag = rows(grid_ts, grid_ys * scale)
+    return (ts, ys, *diag, grid_ts, grid_ys, grid_diag.kinetic_energy_J, *stopped(sol),
+            sol.stats["num_steps"])
 
 
 def example_arguments(key: ProgramKey):

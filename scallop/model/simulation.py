@@ -62,8 +62,10 @@ class Trajectory:
     cycle_times_s: np.ndarray  #: (c,) starts of the periods reached, 0 included [s]
     cycle_states: np.ndarray  #: (c, 10) state, input work and dissipation at those instants
     #: the metric grid: SAMPLES_PER_PERIOD instants per period from 0, then the final
-    #: instant; same keys as ``columns``. Metrics read it, never the output rows, so they do
-    #: not depend on solver.output_rate_Hz.
+    #: instant. Metrics read it, never the output rows, so they do not depend on
+    #: solver.output_rate_Hz. It carries what they read: time_s, the state, work_in_J,
+    #: dissipated_J, kinetic_energy_J and the link poses, not the torques, powers or Carreau
+    #: factors of ``columns``.
     samples: dict[str, np.ndarray]
     status: str  #: 'ok', 'collided' or 'failed'
     t_final_s: float  #: t_end, the collision time, or the last instant reached [s]
@@ -249,19 +251,12 @@ def _pad(values: np.ndarray, size: int, fill: float) -> np.ndarray:
     return np.concatenate([values, np.full(size - values.size, fill)])
 
 
-def _row_mask(values: np.ndarray, reached: int) -> np.ndarray:
-    """True on the first ``reached`` rows, broadcast against ``values``."""
-    mask = np.arange(values.shape[0]) < reached
-    return mask.reshape((-1,) + (1,) * (values.ndim - 1))
-
-
 class _Call(NamedTuple):
     """One run's arguments for the compiled integrator, and what is needed to read its
     outputs back."""
 
     key: ProgramKey
     args: tuple
-    order: np.ndarray  #: sorting permutation of the save instants
     n_out: int  #: output rows actually wanted
     n_grid: int  #: metric-grid instants actually wanted (every per_period-th a cycle start)
     layout: Layout
@@ -282,21 +277,20 @@ def _prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, lay
     # k / per_period in periods, so that every per_period-th instant is exactly k T.
     n_grid = min(int(np.floor(t_end_s / period * layout.per_period + 1e-9)) + 1, layout.n_grid)
     grid_ts = np.minimum(period * (np.arange(n_grid) / layout.per_period), t_end_s)
-    # One sorted list of save times; `order` splits the saved states back afterwards.
+    # The output rows, then the metric grid: each in order, as the program saves them.
     save_ts = np.concatenate([_pad(out_ts, layout.n_out, t_end_s),
                               _pad(grid_ts, layout.n_grid, t_end_s)])
-    order = np.argsort(save_ts, kind="stable")
     spec = spec_of(params)
     key = ProgramKey(spec.kind, solver.method, solver.max_steps, solver.quadrature_nodes,
                      save_ts.size, layout.n_jump, links=params.geometry.links, law=spec.law,
-                     dynamics=spec.dynamics, gait_size=_gait_size(params))
+                     dynamics=spec.dynamics, gait_size=_gait_size(params), n_out=layout.n_out)
     args = (
         Model.from_params(params), drive_arrays(params, tau_close_N_m, jump_ts, t_end_s),
         jnp.asarray(initial_state(params)), jnp.asarray(float(t_end_s)),
-        jnp.asarray(save_ts[order]), jnp.asarray(jump_ts),
+        jnp.asarray(save_ts), jnp.asarray(jump_ts),
         jnp.asarray(solver.rtol), jnp.asarray(solver.atol),
     )
-    return _Call(key, args, order, out_ts.size, n_grid, layout, t_end_s, solver.max_steps,
+    return _Call(key, args, out_ts.size, n_grid, layout, t_end_s, solver.max_steps,
                  stage)
 
 
@@ -313,30 +307,35 @@ def _failure(call: _Call, raw: dict[str, np.ndarray], reached_s: float,
     return None
 
 
+def _first_non_finite_s(ts: np.ndarray, ys: np.ndarray) -> float:
+    """The earliest instant reached whose saved state is not finite (+inf: none) [s]."""
+    bad = np.isfinite(ts) & ~np.all(np.isfinite(ys), axis=1)
+    return float(np.min(ts[bad], initial=np.inf))
+
+
 def _collect(call: _Call, raw: dict[str, np.ndarray]) -> dict:
-    """Split one run's outputs into output rows, cycle starts and the end, and say why the
-    solver stopped early, if it did (``failure``)."""
-    unsort = np.empty_like(call.order)
-    unsort[call.order] = np.arange(call.order.size)
-    # diffrax packs what it saved first, the final instant next, then +inf padding. A
-    # failed solve saves up to its last accepted step; rows with a non-finite state are not
-    # results, so the run ends at the last finite one.
+    """Split one run's outputs into output rows, metric grid and the final instant, and say
+    why the solver stopped early, if it did (``failure``)."""
     rows = {name: raw[name] for name in ("ts", "ys", *DIAGNOSTICS)}
-    reached = int(np.count_nonzero(np.isfinite(raw["ts"])))
-    finite = np.all(np.isfinite(raw["ys"][:reached]), axis=1)
-    last = reached - 1 if finite.all() else max(int(np.argmin(finite)) - 1, 0)
-    final = {k: v[last] for k, v in rows.items()}
-    saved = {k: np.where(_row_mask(v, last), v, np.inf if k == "ts" else np.nan)[:-1][unsort]
-             for k, v in rows.items()}
-    start = call.layout.n_out
+    out = {k: v[: call.n_out] for k, v in rows.items()}
+    final = {k: v[call.layout.n_out] for k, v in rows.items()}
+    grid = {k: raw[f"grid_{k}"][: call.n_grid] for k in ("ts", "ys", "kinetic_energy_J")}
+    # diffrax saves +inf at the instants it did not reach. A failed solve may have saved
+    # states that are not finite: they are not results, so the run ends at the last output
+    # row before the first of them.
+    bad_s = min(_first_non_finite_s(raw["ts"], raw["ys"]),
+                _first_non_finite_s(raw["grid_ts"], raw["grid_ys"]))
+    if bad_s < np.inf:
+        last = max(int(np.count_nonzero(out["ts"] < bad_s)) - 1, 0)
+        final = {k: v[last] for k, v in out.items()}
     return dict(
-        out={k: v[: call.n_out] for k, v in saved.items()},
-        grid={k: v[start: start + call.n_grid] for k, v in saved.items()},
+        out=out,
+        grid=grid,
         final=final,
         per_period=call.layout.per_period,
         collided=bool(raw["collided"]),
         steps=int(raw["steps"]),
-        failure=_failure(call, raw, float(final["ts"]), diverged=not finite.all()),
+        failure=_failure(call, raw, float(final["ts"]), diverged=bad_s < np.inf),
     )
 
 
@@ -369,11 +368,12 @@ def _balance_arguments(p: RunParams, tau_start_N_m: float, xtol_rel: float,
     """One run's two-period ProgramKey and arguments for the compiled root solve
     (model.balance)."""
     call = _prepare(p, tau_start_N_m, 2 * p.drive.period_s, BALANCE_LAYOUT, stage=BALANCE_STAGE)
-    unsort = np.argsort(call.order, kind="stable")
-    start = call.layout.n_out  # rows of the cycle starts 0, T, 2 T
+    # Its save instants, the output row 0 then the cycle starts 0, T, 2 T (padded with 2 T),
+    # are in order, as the root solve's own saving needs them: T and 2 T are rows 2 and 3.
+    start = call.layout.n_out
     return call.key, (call.args, np.float64(tau_start_N_m),
             np.float64(p.drive.opening_fraction * p.drive.period_s),
-            unsort[start + 1], unsort[start + 2], np.float64(xtol_rel),
+            start + 1, start + 2, np.float64(xtol_rel),
             np.float64(log_slope_hint), np.float64(_closing_torque_unused_until(p, call)))
 
 
@@ -526,7 +526,7 @@ def _not_started(params: RunParams, failure: str) -> Trajectory:
 def _up_to_final(params: RunParams, saved: dict[str, np.ndarray], final: dict,
                  t_final: float) -> dict:
     """The saved instants reached, then the final one if it is later; as named columns,
-    with every joint, torque and link pose of the chain."""
+    with every joint, link pose and (if saved) torque of the chain."""
     keep = np.isfinite(saved["ts"]) & (saved["ts"] <= t_final)
     rows = {k: v[keep] for k, v in saved.items()}
     if not rows["ts"].size or t_final > rows["ts"][-1]:
@@ -535,10 +535,10 @@ def _up_to_final(params: RunParams, saved: dict[str, np.ndarray], final: dict,
     n_links = params.geometry.links
     columns = {"time_s": rows.pop("ts")}
     columns.update({name: states[:, i] for i, name in enumerate(state_names(n_links))})
-    torques = rows.pop("torque_N_m")
-    if n_links == 2:
+    torques = rows.pop("torque_N_m", None)
+    if torques is not None and n_links == 2:
         columns["torque_N_m"] = torques[:, 0]
-    else:
+    elif torques is not None:
         columns.update({f"torque_{j}_N_m": torques[:, j - 1] for j in range(1, n_links)})
     columns.update(rows)
     work, dissipated = work_index(n_links)
