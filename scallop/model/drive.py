@@ -11,7 +11,7 @@ from typing import NamedTuple
 import jax
 import jax.numpy as jnp
 import numpy as np
-from jax import Array
+from jax import Array, lax
 
 
 class SquareWave(NamedTuple):
@@ -49,14 +49,28 @@ def pad_times(t: np.ndarray, size: int) -> np.ndarray:
     return np.concatenate([t, np.full(size - t.size, np.inf)])
 
 
+def count_passed(ts: Array, t: Array) -> Array:
+    """(J,) how many of each row's sorted instants ``ts`` (J, n) are <= t, as
+    ``searchsorted(side="right")`` counts them, by the same exact comparisons: every b-th
+    instant (b about sqrt n) is compared first, which finds the block of b that holds t, then
+    that block's. At N = 5 (4 joints of 256 padded instants) 32 comparisons a joint instead of
+    256 take 90 instead of 270 ns."""
+    n = ts.shape[-1]
+    b = 1 << ((n.bit_length() - 1) // 2)  # 16 for n = 256
+    ts = jnp.pad(ts, ((0, 0), (0, -n % b)), constant_values=jnp.inf)
+    blocks = jnp.sum(ts[:, ::b] <= t, axis=-1)  # blocks whose first instant is passed
+    start = jnp.maximum(blocks - 1, 0) * b
+    last = jax.vmap(lambda row, s: lax.dynamic_slice(row, (s,), (b,)))(ts, start)
+    return start + jnp.sum(last <= t, axis=-1)
+
+
 def square_wave_torque(wave: SquareWave, t: Array) -> Array:
     """(J,) actuation torque of each joint at time t [N m].
 
     The stroke is read off the count of switching instants passed, which are the very values
     the step-size controller steps onto (``jump_ts``), so a step that ends just before a
     switch never sees the next stroke's torque through rounding."""
-    passed = jax.vmap(lambda ts: jnp.searchsorted(ts, t, side="right", method="compare_all"))(
-        wave.switch_times_s)
+    passed = count_passed(wave.switch_times_s, t)
     opening = (passed + wave.initial_stroke) % 2 == 0
     return jnp.where(opening, wave.tau_open_N_m, -wave.tau_close_N_m)
 
