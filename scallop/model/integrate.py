@@ -150,7 +150,7 @@ def _solve(key: ProgramKey, model, drive, y0, t_end, ts_save, jump_ts, rtol, ato
     # Of diagnose on the grid the compiler keeps only what is returned: the state a row
     # reports (respond's q and qdot: an imposed gait's angles, the overdamped rates; the
     # integrated state otherwise) and the kinetic energy. The torque, powers and Carreau
-    # factors at its 4,096 instants were a third of the asymmetric run's CPU time.
+    # factors at its 4,096 instants cost about 3 ms of the asymmetric run's 44 ms.
     grid_ys, grid_diag = rows(grid_ts, grid_ys * scale)
     return (ts, ys, *diag, grid_ts, grid_ys, grid_diag.kinetic_energy_J, *stopped(sol),
             sol.stats["num_steps"])
