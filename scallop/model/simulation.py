@@ -64,8 +64,8 @@ class Trajectory:
     #: the metric grid: SAMPLES_PER_PERIOD instants per period from 0, then the final
     #: instant. Metrics read it, never the output rows, so they do not depend on
     #: solver.output_rate_Hz. It carries what they read: time_s, the state, work_in_J,
-    #: dissipated_J, kinetic_energy_J and the link poses, not the torques, powers or Carreau
-    #: factors of ``columns``.
+    #: dissipated_J, kinetic_energy_J and the link poses; the torques, powers and Carreau
+    #: factors are computed for ``columns`` only.
     samples: dict[str, np.ndarray]
     status: str  #: 'ok', 'collided' or 'failed'
     t_final_s: float  #: t_end, the collision time, or the last instant reached [s]
