@@ -37,6 +37,39 @@ def test_syntax_hash_ignores_docstrings_and_comments_only(tmp_path):
     assert hashes["base"] == hashes["documented"] != hashes["changed"]
 
 
+def test_files_are_parsed_one_at_a_time_across_threads(tmp_path, monkeypatch):
+    """Two threads digesting at once (a job's writer thread and its main thread) never parse
+    together: CPython 3.11's syntax-tree builder is not safe for that."""
+    import ast
+    import threading
+    import time
+
+    from scallop.pipeline import provenance
+
+    inside, most = [0], [0]
+    parse = ast.parse
+
+    def slow_parse(*args, **kwargs):
+        inside[0] += 1
+        most[0] = max(most[0], inside[0])
+        time.sleep(0.02)  # long enough for the other thread to arrive
+        inside[0] -= 1
+        return parse(*args, **kwargs)
+
+    monkeypatch.setattr(provenance.ast, "parse", slow_parse)
+    paths = []
+    for i in range(4):
+        paths.append(tmp_path / f"m{i}.py")
+        paths[-1].write_text(f"x = {i}\n")
+    threads = [threading.Thread(target=lambda p=p: provenance._parsed.__wrapped__(p))
+               for p in paths]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert most[0] == 1
+
+
 def test_each_job_depends_on_its_own_layer():
     figures = relative(closure(SCRIPTS / "scenario_figure.py"))
     tables = relative(closure(SCRIPTS / "sweep_table.py"))

@@ -16,6 +16,7 @@ from __future__ import annotations
 import ast
 import hashlib
 import os
+import threading
 from functools import cache
 from pathlib import Path
 
@@ -35,10 +36,18 @@ def _strip_docstrings(tree: ast.Module) -> ast.Module:
     return tree
 
 
+#: One parse at a time: CPython 3.11's syntax-tree builder keeps its recursion depth in
+#: interpreter state, so two threads parsing at once (a job's writer thread taking the
+#: trajectories' digest while the main thread keys an exported program) can fail with
+#: "SystemError: AST constructor recursion depth mismatch", which stopped a sweep job.
+_PARSE_LOCK = threading.Lock()
+
+
 @cache
 def _parsed(path: Path) -> tuple[str, tuple[str, ...]]:
     """(hash of the docstring-free syntax tree, dotted names this file imports)."""
-    tree = ast.parse(path.read_bytes(), filename=str(path))
+    with _PARSE_LOCK:
+        tree = ast.parse(path.read_bytes(), filename=str(path))
     imports = _imports(tree, _module_name(path) if _inside(path) else None, path.name)
     dump = ast.dump(_strip_docstrings(tree), annotate_fields=False, include_attributes=False)
     return hashlib.sha256(dump.encode()).hexdigest(), imports
