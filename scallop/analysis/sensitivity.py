@@ -520,7 +520,7 @@ def _row_metrics(st: Structure, rows, a: FieldArgs, skip, n_cycles, theta0):
                       opened, closed])
 
 
-class ProgramKey(NamedTuple):
+class SensitivityKey(NamedTuple):
     """What fixes an exported sensitivity program: the Structure and the shapes and dtypes
     of the arguments' leaves (the direction count is the call's, not the Structure's)."""
 
@@ -537,14 +537,14 @@ def _program(st: Structure, args: tuple) -> Callable:
     return _compiled(key, jax.tree.structure(args), _export_path(key, Path(__file__)))
 
 
-def _program_key(st: Structure, args: tuple) -> ProgramKey:
-    """The ProgramKey of ``st`` called with ``args`` (arrays or Python numbers)."""
-    return ProgramKey(st, tuple((tuple(np.shape(leaf)), jnp.result_type(leaf).name)
+def _program_key(st: Structure, args: tuple) -> SensitivityKey:
+    """The SensitivityKey of ``st`` called with ``args`` (arrays or Python numbers)."""
+    return SensitivityKey(st, tuple((tuple(np.shape(leaf)), jnp.result_type(leaf).name)
                                 for leaf in jax.tree.leaves(args)))
 
 
 @lru_cache(maxsize=16)
-def _compiled(key: ProgramKey, treedef, path: Path | None) -> Callable:
+def _compiled(key: SensitivityKey, treedef, path: Path | None) -> Callable:
     run = _run(key.structure)
 
     def flat(*leaves):
