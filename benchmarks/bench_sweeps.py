@@ -105,8 +105,8 @@ BREAKDOWN = (
     ("integration", ("integration",)),
     ("metrics", ("metrics",)),
     ("sweep slopes (forward mode)", ("slopes",)),
-    ("Parquet (writer thread)", ("parquet",)),
-    ("Rerun (writer thread)", ("rerun",)),
+    ("Parquet", ("parquet",)),
+    ("Rerun", ("rerun",)),
 )
 
 
@@ -142,13 +142,11 @@ def breakdown(run: Run, points: int) -> None:
     job_wall = sum(j["ended_unix_s"] - j["started_unix_s"] for j in point_jobs)
     job_cpu = sum(j["cpu_s"] for j in point_jobs)
     core_seconds = CORES * run.seconds
-    # The writer thread's Parquet and Rerun time overlaps the next point's integration: the phases
-    # can sum to more than the jobs' wall time; the jobs' wall time is what cores spent.
-    in_jobs = sum(wall.values()) - wall.get("writer_wait", 0.0)
+    in_jobs = sum(wall.values())
     rows = [(label, sum(wall.get(p, 0.0) for p in phases),
              sum(cpu.get(p, 0.0) for p in phases) if phases[0] not in ("startup", "compile")
              else math.nan) for label, phases in BREAKDOWN]
-    rows.append(("in jobs, not in a phase (minus writer overlap)", job_wall - in_jobs, math.nan))
+    rows.append(("in jobs, not in a phase", job_wall - in_jobs, math.nan))
     others = [j for j in run.jobs if j not in point_jobs]
     for job in others:
         rows.append((f"job {job['name']}", job["ended_unix_s"] - job["started_unix_s"],
@@ -170,6 +168,10 @@ def breakdown(run: Run, points: int) -> None:
     print(f"  {len(point_jobs)} simulation jobs; programs compiled in jobs: {compiled}; CPU of "
           f"Snakemake's own process {other_cpu:.1f} s; of Snakemake and every job "
           f"{run.cpu_s:.0f} s = {run.cpu_s / CORES:.0f} s on {CORES} idle cores")
+    print("  timeline [s from Snakemake's start]: " + "; ".join(
+        f"{j['name'].removeprefix('simulate_')} {j['started_unix_s'] - run.started_unix_s:.1f}"
+        f" to {j['ended_unix_s'] - run.started_unix_s:.1f}"
+        for j in sorted(run.jobs, key=lambda j: j["started_unix_s"])))
 
 
 def baseline_per_point(table: pd.DataFrame, sample: int = 6) -> float:

@@ -38,8 +38,8 @@ def test_syntax_hash_ignores_docstrings_and_comments_only(tmp_path):
 
 
 def test_files_are_parsed_one_at_a_time_across_threads(tmp_path, monkeypatch):
-    """Two threads digesting at once (a job's writer thread and its main thread) never parse
-    together: CPython 3.11's syntax-tree builder is not safe for that."""
+    """Two threads digesting at once (say a caller's file-writing thread and its main
+    thread) never parse together: CPython 3.11's syntax-tree builder is not safe for that."""
     import ast
     import threading
     import time

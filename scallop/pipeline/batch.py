@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,32 +73,29 @@ def run_jobs(jobs: Sequence[RunJob], log: Callable[[str], None] = print,
     accumulates the seconds of each phase (balanced root solve, main integration, metrics,
     slopes, Parquet, Rerun) for the benchmarks.
 
-    Files are written by one background thread while the next point integrates (JAX, Arrow
-    and Rerun release the GIL), which hides most of the writing. A run
+    Each point's files are written before the next point starts, in this one thread: a
+    workflow job is given one core, so a writing thread beside the integration gained
+    nothing (two jobs on two cores ran the 1,000-point sweep in 75 s either way), and its
+    overlap kept the benchmark from splitting a point's cost. A run
     that collides or that the solver cannot finish (status ``failed``, its reason in the
     file's metadata) is a result like any other; a writing failure raises."""
     watch = watch if watch is not None else Stopwatch()
     results = []
-    with ThreadPoolExecutor(max_workers=1) as writer:
-        pending = []
-        for job, layout in zip(jobs, shared_layouts([j.params for j in jobs])):
-            start = time.perf_counter()
-            with watch.phase("balance"):
-                closing = _closing(job.params)
-            with watch.phase("integration"):
-                traj = simulate(job.params, layout=layout, **closing)
-            with watch.phase("metrics"):
-                metrics = run_metrics(traj)
-            if slopes:  # for the sweep table's d(settled speed)/d(varied key) columns
-                with watch.phase("slopes"):
-                    metrics.update(swept_sensitivities(
-                        job.params, (job.point or {}).get("varied", ()), traj))
-            pending.append(writer.submit(_write, job, traj, metrics, watch))
-            log(f"{job.recording_id}: {metrics['status']}, displacement "
-                f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s"
-                + (f"; {traj.failure}" if traj.failure else ""))
-            results.append(metrics)
-        with watch.phase("writer_wait"):
-            for future in pending:
-                future.result()  # re-raises a failed write
+    for job, layout in zip(jobs, shared_layouts([j.params for j in jobs])):
+        start = time.perf_counter()
+        with watch.phase("balance"):
+            closing = _closing(job.params)
+        with watch.phase("integration"):
+            traj = simulate(job.params, layout=layout, **closing)
+        with watch.phase("metrics"):
+            metrics = run_metrics(traj)
+        if slopes:  # for the sweep table's d(settled speed)/d(varied key) columns
+            with watch.phase("slopes"):
+                metrics.update(swept_sensitivities(
+                    job.params, (job.point or {}).get("varied", ()), traj))
+        _write(job, traj, metrics, watch)
+        log(f"{job.recording_id}: {metrics['status']}, displacement "
+            f"{metrics['displacement_m'] * 1e6:.3f} um, {time.perf_counter() - start:.2f} s"
+            + (f"; {traj.failure}" if traj.failure else ""))
+        results.append(metrics)
     return results

@@ -37,8 +37,8 @@ def _strip_docstrings(tree: ast.Module) -> ast.Module:
 
 
 #: One parse at a time: CPython 3.11's syntax-tree builder keeps its recursion depth in
-#: interpreter state, so two threads parsing at once (a job's writer thread taking the
-#: trajectories' digest while the main thread keys an exported program) can fail with
+#: interpreter state, so two threads parsing at once (once a job's file-writing thread taking
+#: the trajectories' digest while its main thread keyed an exported program) can fail with
 #: "SystemError: AST constructor recursion depth mismatch", which stopped a sweep job.
 _PARSE_LOCK = threading.Lock()
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 #: Phases of a job, in the order the benchmark prints them.
 PHASES = ("startup", "imports", "plan", "compile", "balance", "integration", "metrics", "slopes",
-          "parquet", "read", "rerun", "writer_wait", "write", "figure")
+          "parquet", "read", "rerun", "write", "figure")
 #: JAX's monitoring events that time tracing, lowering and compilation (or loading from the
 #: persistent cache). Traces nest (a jitted function traced inside another), so their spans
 #: are merged, never summed.
