@@ -40,12 +40,14 @@ class JobCost(NamedTuple):
     point_s: float
 
 
-#: Measured on the 2-core development machine (logs/timings/): a simulation job starts in
-#: about 3 s of CPU (interpreter, imports 1.2 s, loading its compiled programs 1-2 s) and a
-#: point costs about 0.15 s with its files (Parquet 7 ms, Rerun 20 ms); with sweep slopes the
-#: forward-mode solve adds about 12 s of tracing per job and 0.2 s per point.
-SIMULATION_COST = JobCost(3.0, 0.15)
-SLOPES_COST = JobCost(12.0, 0.2)
+#: Measured on the 2-core development machine (logs/timings/, benchmarks/bench_sweeps.py): a
+#: simulation job starts in about 3 s of CPU (interpreter, imports 1.4 s, loading its compiled
+#: programs 1.2 s) and a point of the 1,000-point sweep costs about 0.12 s with its files
+#: (balanced torque 24 ms, integration 67 ms, Parquet 9 ms, Rerun 18 ms); with sweep slopes
+#: a job also loads the exported forward-mode program (about 2 s) and a point costs about 0.2 s
+#: more (64-point sweep: 0.17 s of wall a point).
+SIMULATION_COST = JobCost(3.0, 0.12)
+SLOPES_COST = JobCost(2.0, 0.2)
 #: The cores ``auto_chunk_size`` plans for: fixed, so that the jobs of a config do not depend
 #: on the command line (``snakemake -n`` lists those ``-c2`` runs). On a cluster, give
 #: ``chunk_size`` as a number.
@@ -173,8 +175,8 @@ def auto_chunk_size(points: int, cost: JobCost, cores: int = AUTO_CORES) -> int:
     of unequal cost (a product grid's first key varies slowest, and the cost with it) make the
     cores end apart by about a job's share of the difference, ``g P c / (2 cores m)`` for a
     spread ``g`` of about half; the sum is least at ``m = sqrt(P c / (4 cores s))``. For the
-    simulations without slopes: one job below 20 points, 2 up to about 350, 4 for 1,000
-    (250 points each), instead of 63 at 16 points a job."""
+    simulations without slopes: one job below 25 points, 2 up to about 450, 4 for 1,000
+    (250 points each), instead of 63 at 16 points a job; with slopes 6 for 1,000."""
     if points * cost.point_s < cost.start_s:
         return max(1, points)
     per_core = max(1, round(math.sqrt(points * cost.point_s / (4 * cores * cost.start_s))))
