@@ -30,6 +30,7 @@ nav:
   - Validation: validation.md
   - Gradients and optimisation: gradients.md
   - Workflow: workflow.md
+  - Speed: speed.md
   - Inputs and limits: inputs.md
   - API reference:
       - Overview: api/index.md
