@@ -25,7 +25,8 @@ from scallop.pipeline.sweeps import (
 try:
     for extra_file in workflow.overwrite_configfiles:  # --configfile: repeated keys
         check_config_file(extra_file)
-    checked = check_config(config, load_schema(Path(workflow.basedir) / "workflow/schemas/config.schema.yaml"))
+    config_schema = load_schema(Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
+    checked = check_config(config, config_schema)
     config.clear()
     config.update(checked)
     PLAN = build_plan(config)
