@@ -11,6 +11,7 @@ to generalised forces by virtual work.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import NamedTuple
 
 import jax.numpy as jnp
@@ -73,6 +74,7 @@ class Quadrature(NamedTuple):
     weights: Array  #: (k,), summing to 1
 
     @classmethod
+    @lru_cache(maxsize=8)  # NumPy's solve for the nodes: about 0.4 ms, twice a sweep point
     def gauss_legendre(cls, k: int) -> Quadrature:
         x, w = np.polynomial.legendre.leggauss(k)
         return cls(jnp.asarray((x + 1) / 2), jnp.asarray(w / 2))

@@ -82,21 +82,17 @@ class Model(NamedTuple):
                        tuple(drag_width))
         medium = Medium.from_params(params.fluid)
         return cls(chain, medium, resistance(medium, chain, params.fluid.given_drag),
-                   _quadrature(params.solver.quadrature_nodes))
+                   Quadrature.gauss_legendre(params.solver.quadrature_nodes))
 
 
-# The points of a sweep share their geometry and quadrature, and each point builds its model
-# twice (root solve, run): built once, they spare each model about 1 ms of eager JAX
-# operations and NumPy's Gauss-Legendre nodes (asymmetric run 45 -> 43 ms, root solve 14 ->
-# 12 ms). JAX arrays are immutable, so sharing them is safe.
+# The points of a sweep share their geometry, and each point builds its model twice (root
+# solve, run): built once, its chain spares each model about 1 ms of eager JAX operations
+# (with the cached quadrature: asymmetric run 45 -> 43 ms, root solve 14 -> 12 ms). JAX arrays
+# are immutable, so sharing them is safe. Chain.build itself also takes traced per-link
+# values (analysis.sensitivity), which cannot be cache keys.
 @lru_cache(maxsize=64)
 def _chain(length, thickness, mass, drag_width) -> Chain:
     return Chain.build(length, thickness, mass, drag_width)
-
-
-@lru_cache(maxsize=8)
-def _quadrature(nodes: int) -> Quadrature:
-    return Quadrature.gauss_legendre(nodes)
 
 
 def spec_of(params: RunParams) -> Spec:
