@@ -41,11 +41,12 @@ class JobCost(NamedTuple):
 
 
 #: Measured on the 2-core development machine (logs/timings/, benchmarks/bench_sweeps.py): a
-#: simulation job starts in about 3 s of CPU (interpreter, imports 1.4 s, loading its compiled
-#: programs 1.2 s) and a point of the 1,000-point sweep costs about 0.12 s with its files
-#: (balanced torque 24 ms, integration 67 ms, Parquet 9 ms, Rerun 18 ms); with sweep slopes
-#: a job also loads the exported forward-mode program (about 2 s) and a point costs about 0.2 s
-#: more (64-point sweep: 0.17 s of wall a point).
+#: simulation job started in about 3 s of CPU (interpreter, imports 1.4 s, loading its compiled
+#: programs 1.2 s), 2 to 3 s since imports take 0.7 s; a point of the 1,000-point sweep costs
+#: about 0.12 s with its files (balanced torque 23 ms, integration 64 ms, Parquet 9 ms, Rerun
+#: 17 ms); with sweep slopes a job also loads the exported forward-mode program (about 2 s)
+#: and a point costs about 0.2 s more (64-point sweep: 0.17 s of wall a point). Two jobs of
+#: 500 points and four of 250 took the same time, so the start-up is left at 3 s.
 SIMULATION_COST = JobCost(3.0, 0.12)
 SLOPES_COST = JobCost(2.0, 0.2)
 #: The cores ``auto_chunk_size`` plans for: fixed, so that the jobs of a config do not depend
