@@ -47,7 +47,11 @@ def polygon_shape(gait: Polygon, t):
     count = gait.side_ends.shape[0]
     side = jnp.minimum(jnp.searchsorted(gait.side_ends, phase, side="right"), count - 1)
     start = jnp.where(side == 0, 0.0, gait.side_ends[side - 1])
-    u = jnp.clip((phase - start) / (gait.side_ends[side] - start), 0.0, 1.0)
+    u = (phase - start) / (gait.side_ends[side] - start)
+    # Kept in [0, 1] against rounding by where, not clip: at a vertex u = 0 exactly, and
+    # clip's derivative there is 1/2 (JAX splits a tie of max(u, 0) evenly), which halved the
+    # rate the rows at the corners of a linear polygon reported (the next side's, one-sided).
+    u = jnp.where(u < 0.0, 0.0, jnp.where(u > 1.0, 1.0, u))
     step = jnp.where(gait.smooth > 0, smoothstep(u), u)
     here, there = gait.vertices_rad[side], gait.vertices_rad[(side + 1) % count]
     return here + (there - here) * step
