@@ -36,6 +36,10 @@ FLUIDS: dict[str, dict[str, float]] = {"carreau": {}, "newtonian": {"fluid.n": 1
 #: links of 1 mm (total length 3 mm, the size of a small crustacean's appendage), Newtonian,
 #: drag given with the ratio b_perp / b_par = 2 (b_par = 1 mPa s, water-like), no inertia.
 #: The displacement per cycle in body lengths depends on none of the numbers but the ratio.
+#: The solver's default settling rule applies (the first solver.settle_cycles = 2 cycles are
+#: transient): an overdamped imposed gait repeats its motion from its first cycle, so it loses
+#: nothing but two cycles of the mean, while a chain with inertia or driven by torques starts
+#: at rest and settles.
 PURCELL_BASE: dict[str, dict[str, Any]] = {
     "geometry": {"links": 3, "shape": "filament", "length_m": 1e-3, "thickness_m": 2e-5,
                  "mass_kg": 1e-9},
@@ -43,8 +47,7 @@ PURCELL_BASE: dict[str, dict[str, Any]] = {
               "b_par_Pa_s": 1e-3, "b_perp_Pa_s": 2e-3},
     "drive": {"kind": "polygon", "timing": "linear"},
     "initial": {"theta_rad": 0.0},
-    "solver": {"dynamics": "overdamped", "t_end_s": 10.0, "output_rate_Hz": 100.0,
-               "settle_cycles": 0},
+    "solver": {"dynamics": "overdamped", "t_end_s": 10.0, "output_rate_Hz": 100.0},
 }
 
 #: name -> (dotted overrides of the Purcell base, what it shows)

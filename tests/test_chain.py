@@ -111,7 +111,7 @@ def test_power_balance_closes_for_three_and_five_links(n_links):
     m = run_metrics(traj)
     assert m["work_in_J"] > 0 and m["kinetic_energy_change_J"] != 0
     assert m["power_balance_residual"] < 1e-9
-    assert np.ptp(traj.columns["link_1_x_m"]) > 1e-6  # it moves
+    assert np.ptp(traj.columns["link_x_m"][:, 0]) > 1e-6  # it moves
 
 
 def _displacement(params):

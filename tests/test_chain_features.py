@@ -13,7 +13,7 @@ import pytest
 
 from scallop.analysis.metrics import run_metrics
 from scallop.model.fluid import link_loads
-from scallop.model.motion import state_names
+from scallop.model.motion import state_of
 from scallop.model.simulation import simulate
 from scallop.model.system import build
 from scallop.params import RunParams
@@ -88,8 +88,8 @@ def end_segments(traj, row):
     c = traj.columns
     ends = []
     for i in (1, 3):
-        base = np.array([c[f"link_{i}_x_m"][row], c[f"link_{i}_y_m"][row]])
-        angle = c[f"link_{i}_angle_rad"][row]
+        base = np.array([c["link_x_m"][row, i - 1], c["link_y_m"][row, i - 1]])
+        angle = c["link_angle_rad"][row, i - 1]
         ends.append((base, base + LINK * np.array([math.cos(angle), math.sin(angle)])))
     return ends
 
@@ -104,7 +104,7 @@ def test_links_one_and_three_collide_where_their_distance_is_their_thickness():
     assert segment_distance(a0, a1, b0, b1) > THICK
     t_end = traj.columns["time_s"][-1]
     assert 0.0 < t_end < 0.5  # during the folding half of the cycle
-    alpha = np.array([traj.columns["alpha_1_rad"][-1], traj.columns["alpha_2_rad"][-1]])
+    alpha = traj.columns["alpha_rad"][-1]
     assert np.all(alpha > 0.5)
 
 
@@ -194,10 +194,10 @@ def test_torque_driven_overdamped_run_balances_power_without_kinetic_energy():
     model = build(params)
     c = traj.columns
     for row in np.linspace(1, len(c["time_s"]) - 1, 5).astype(int):
-        y = np.array([c[name][row] for name in state_names(3)])
+        y = state_of(c, row)
         loads = link_loads(params.fluid.effective_law, model.medium, model.resistance,
                            model.chain, model.quad, jnp.asarray(y[:5]), jnp.asarray(y[5:]))
-        tau = np.array([c["torque_1_N_m"][row], c["torque_2_N_m"][row]])
+        tau = c["torque_N_m"][row]
         q_fluid = np.asarray(loads.generalized_N)
         assert np.max(np.abs(q_fluid[:3])) < 1e-9 * np.max(np.abs(tau))
         np.testing.assert_allclose(q_fluid[3:], -tau, rtol=1e-9)

@@ -165,7 +165,7 @@ def test_sweeps_over_links_amplitude_and_arms_run_end_to_end(tmp_path):
     assert [json.loads(text) for text in arms_table["geometry_length_m"]] == arms
 
 
-def test_sweeps_of_chains_plot_the_net_displacement():
+def test_sweeps_of_chains_plot_the_displacement_per_settled_cycle():
     import pandas as pd
 
     from scallop.pipeline.figures import CHAIN_SWEEP_PANELS, SWEEP_PANELS, sweep_panels
@@ -174,5 +174,5 @@ def test_sweeps_of_chains_plot_the_net_displacement():
     assert sweep_panels(pd.DataFrame({"geometry_links": links[:1]})) == SWEEP_PANELS
     # One chain in the sweep (N = 2 and 3 points of a sweep over N) is enough.
     assert sweep_panels(pd.DataFrame({"geometry_links": links})) == CHAIN_SWEEP_PANELS
-    assert {metric for metric, _ in CHAIN_SWEEP_PANELS} == {"displacement_m",
-                                                           "mean_speed_m_per_s"}
+    assert {metric for metric, _ in CHAIN_SWEEP_PANELS} == {"displacement_per_cycle_m",
+                                                           "settled_speed_m_per_s"}

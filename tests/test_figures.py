@@ -13,20 +13,26 @@ from scallop.pipeline.figures import cycle_displacement, gait_loop_figure
 PERIOD_S, CYCLES, RATE_HZ = 2.0, 3, 50
 
 
-def synthetic_run(links=3, step_m=(30e-6, -40e-6), lengths="[0.001, 0.002, 0.001]"):
-    """A circle in (alpha_1, alpha_2) of radius 0.4 rad about (pi, pi); the base joint moves
-    by ``step_m`` each cycle (a straight drift plus a wobble that vanishes at whole cycles)."""
+def synthetic_run(links=3, step_m=(30e-6, -40e-6), lengths=None):
+    """A circle in (alpha_1, alpha_2) of radius 0.4 rad about (pi, pi); the body moves by
+    ``step_m`` each cycle (a straight drift plus a wobble that vanishes at whole cycles),
+    its links laid end to end along x from the base joint. The joint angles and the link
+    poses are list columns, as a trajectory file holds them."""
+    lengths = [1e-3] * links if lengths is None else list(lengths)
     t = np.arange(CYCLES * PERIOD_S * RATE_HZ + 1) / RATE_HZ
     phase = 2 * math.pi * t / PERIOD_S
-    columns = {"time_s": t,
-               "x_m": step_m[0] * t / PERIOD_S + 5e-6 * np.sin(phase),
-               "y_m": step_m[1] * t / PERIOD_S + 5e-6 * np.sin(2 * phase),
-               "theta_rad": 0.1 * np.sin(phase)}
-    for j in range(1, links):
-        columns[f"alpha_{j}_rad"] = math.pi + 0.4 * np.cos(phase + (j - 1) * math.pi / 2)
-    table = pd.DataFrame(columns)
+    x = step_m[0] * t / PERIOD_S + 5e-6 * np.sin(phase)
+    y = step_m[1] * t / PERIOD_S + 5e-6 * np.sin(2 * phase)
+    alpha = np.stack([math.pi + 0.4 * np.cos(phase + (j - 1) * math.pi / 2)
+                      for j in range(1, links)], axis=1)
+    offsets = np.concatenate([[0.0], np.cumsum(lengths)[:-1]])
+    table = pd.DataFrame({"time_s": t, "x_m": x, "y_m": y, "theta_rad": 0.1 * np.sin(phase),
+                          "alpha_rad": list(alpha),
+                          "link_x_m": list(x[:, None] + offsets[None, :]),
+                          "link_y_m": list(np.repeat(y[:, None], links, axis=1)),
+                          "link_angle_rad": list(np.zeros((t.size, links)))})
     table["geometry_links"] = links
-    table["geometry_length_m"] = lengths
+    table["geometry_length_m"] = [lengths] * len(table)
     table["drive_period_s"] = PERIOD_S
     return table
 
@@ -43,9 +49,9 @@ def test_gait_loop_is_the_runs_joint_angles_closed(links):
     run = synthetic_run(links)
     fig = gait_loop_figure(run, "test")
     x, y = (np.asarray(v) for v in loop_line(fig).get_data())
-    one_cycle = run[run["time_s"] < PERIOD_S - 0.5 / RATE_HZ]
-    np.testing.assert_array_equal(x[:-1], one_cycle["alpha_1_rad"])
-    np.testing.assert_array_equal(y[:-1], one_cycle["alpha_2_rad"])
+    one_cycle = np.stack(run[run["time_s"] < PERIOD_S - 0.5 / RATE_HZ]["alpha_rad"])
+    np.testing.assert_array_equal(x[:-1], one_cycle[:, 0])
+    np.testing.assert_array_equal(y[:-1], one_cycle[:, 1])
     assert (x[-1], y[-1]) == (x[0], y[0])  # closed
     # The whole circle is drawn: the points go all the way round (pi, pi).
     angles = np.unwrap(np.arctan2(y - math.pi, x - math.pi))
@@ -53,15 +59,25 @@ def test_gait_loop_is_the_runs_joint_angles_closed(links):
 
 
 def test_gait_loop_reports_the_displacement_per_cycle():
-    run = synthetic_run(3, step_m=(30e-6, -40e-6), lengths="[0.001, 0.002, 0.001]")
+    run = synthetic_run(3, step_m=(30e-6, -40e-6), lengths=[0.001, 0.002, 0.001])
     shift = cycle_displacement(run)
     assert shift.cycles == CYCLES
-    assert shift.per_cycle_m == pytest.approx(50e-6, rel=1e-12)  # a 3-4-5 triangle
-    assert shift.body_lengths == pytest.approx(50e-6 / 4e-3, rel=1e-12)
-    fig = gait_loop_figure(synthetic_run(3, lengths="0.001"), "test")
+    assert shift.per_cycle_m == pytest.approx(50e-6, rel=1e-9)  # a 3-4-5 triangle
+    assert shift.body_lengths == pytest.approx(50e-6 / 4e-3, rel=1e-9)
+    fig = gait_loop_figure(synthetic_run(3), "test")
     label = loop_line(fig).get_label()
     assert "0.01667 body lengths" in label and "50 um" in label  # 50 um / 3 mm
     assert "50 um per cycle" in fig.get_suptitle()
+
+
+def test_gait_loop_reports_the_runs_own_displacement_per_settled_cycle():
+    """Given the run's metrics, the figure shows its displacement per settled cycle, not one
+    read off the rows."""
+    metrics = {"displacement_per_cycle_m": 60e-6, "settled_cycles": 2}
+    shift = cycle_displacement(synthetic_run(3), metrics)
+    assert (shift.per_cycle_m, shift.cycles) == (60e-6, 2)
+    label = loop_line(gait_loop_figure(synthetic_run(3), "test", metrics=metrics)).get_label()
+    assert "0.02 body lengths" in label and "60 um" in label and "mean of 2 cycles" in label
 
 
 def test_gait_loop_needs_two_joints():

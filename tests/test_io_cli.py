@@ -24,7 +24,16 @@ from scallop.io.recording import (
     sample_counts,
     write_recording,
 )
-from scallop.io.trajectory import UNITS, parameter_fields, read_record, unit_of, write_trajectory
+from scallop.io.trajectory import (
+    LIST,
+    UNITS,
+    parameter_fields,
+    read_record,
+    read_saved,
+    unit_of,
+    write_trajectory,
+)
+from scallop.model.simulation import COLUMNS
 
 
 def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
@@ -33,14 +42,20 @@ def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
     write_trajectory(path, asymmetric_run, metrics)
     table = pq.read_table(path)
     parameters = [f.name for f in parameter_fields()]
-    # The two-link columns in their order, then the link poses, then the parameters.
-    poses = [n for n in asymmetric_run.columns if n not in UNITS]
-    assert poses and all(n.startswith("link_") for n in poses)
-    assert table.column_names == list(UNITS) + poses + parameters
+    # The columns in their order (the body's, the joints' and the links' poses), then the
+    # parameters.
+    assert table.column_names == list(COLUMNS) + parameters
+    assert set(COLUMNS) == set(UNITS)
     assert table.num_rows == 2001  # 20 Hz over 100 s, both ends included
-    for name in (*UNITS, *poses):
+    for name in COLUMNS:
         assert table.schema.field(name).metadata[b"unit"].decode() == unit_of(name)
-    assert unit_of("link_1_x_m") == "m" and unit_of("alphadot_2_rad_per_s") == "rad/s"
+    assert unit_of("link_x_m") == "m" and unit_of("alphadot_rad_per_s") == "rad/s"
+    assert unit_of("link_angle_rad") == "rad"
+    # per joint: one value per row for two links; per link: two
+    assert table.schema.field("alpha_rad").type == LIST  # list<element: double>
+    assert {len(v) for v in table.column("alpha_rad").to_pylist()} == {1}
+    assert {len(v) for v in table.column("link_x_m").to_pylist()} == {2}
+    assert table.schema.field("x_m").type == "double"
     # every parameter is a constant column, typed; a closing rule is null
     params = asymmetric_run.params
     assert set(table.column("fluid_n").to_pylist()) == {params.fluid.n}
@@ -49,12 +64,18 @@ def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
     assert table.column("drive_tau_close_N_m").null_count == (
         table.num_rows if isinstance(params.drive.tau_close_N_m, str) else 0)
     assert table.column("drive_alpha_min_rad").null_count == table.num_rows  # torque drive
+    # the per-link geometry as the values used, the numbered keys that gave them too
+    assert table.column("geometry_length_m").to_pylist()[0] == [0.8e-3, 0.8e-3]
+    assert table.column("geometry_length_1_m").to_pylist()[0] == 0.8e-3
     record = read_record(path)
     assert record["scallop_version"] == __version__
     assert record["status"] == "ok"
     assert record["params"] == asymmetric_run.params.to_dict()
     assert record["metrics"]["displacement_m"] == metrics["displacement_m"]
     np.testing.assert_array_equal(table.column("x_m").to_numpy(), asymmetric_run.columns["x_m"])
+    saved = read_saved(path)
+    for name in COLUMNS:
+        np.testing.assert_array_equal(saved.columns[name], asymmetric_run.columns[name])
     assert list(tmp_path.iterdir()) == [path]  # no temporary left behind
 
 
@@ -164,8 +185,13 @@ def test_cli_simulates_purcells_swimmer_with_every_link(tmp_path):
     assert proc.stdout.startswith("purcell_square: displacement ")
     assert proc.stdout.strip().endswith("status ok")
     table = pq.read_table(out)
-    for name in ("alpha_1_rad", "alpha_2_rad", "torque_2_N_m", "link_3_x_m", "link_3_angle_rad"):
-        assert name in table.column_names
+    assert table.column_names[:len(COLUMNS)] == list(COLUMNS)  # the two-link file's columns
+    for name, count in (("alpha_rad", 2), ("torque_N_m", 2), ("link_x_m", 3),
+                        ("link_angle_rad", 3)):
+        assert {len(v) for v in table.column(name).to_pylist()} == {count}
+    # a chain given by one length for every link: those lengths, no numbered two-link keys
+    assert table.column("geometry_length_m").to_pylist()[0] == [1e-3] * 3
+    assert table.column("geometry_length_1_m").null_count == table.num_rows
     counts = sample_counts(rrd)
     assert {f"/{LINKS}", "/plots/angle_rad/alpha_2", "/plots/torque_nN_um/joint_2"} <= set(counts)
     assert read_record(out)["params"]["geometry"]["links"] == 3
@@ -335,10 +361,10 @@ def test_cli_set_takes_a_list_in_brackets(tmp_path, capsys):
     out = tmp_path / "p.parquet"
     assert main(["simulate", "--scenario", "purcell_square", "--set", "solver.t_end_s=1",
                  "--set", "geometry.length_m=[0.5e-3, 1e-3, 0.5e-3]", "--out", str(out)]) == 0
-    table = pq.read_table(out).to_pandas()
+    table = pq.read_table(out)
+    x, y = (np.stack(table.column(f"link_{c}_m").to_numpy(zero_copy_only=False)) for c in "xy")
     # The middle link is the one between the two joints: 1 mm from joint 1 to joint 2.
-    gap = np.hypot(table["link_3_x_m"] - table["link_2_x_m"],
-                   table["link_3_y_m"] - table["link_2_y_m"])
+    gap = np.hypot(x[:, 2] - x[:, 1], y[:, 2] - y[:, 1])
     np.testing.assert_allclose(gap, 1e-3, rtol=1e-12)
 
 

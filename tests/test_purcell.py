@@ -21,8 +21,8 @@ TIGHT = {"solver.rtol": 1e-10, "solver.atol": 1e-12}
 
 def middle_link_pose(columns, row):
     """(x, y) of the middle link's centre [m] and its heading from link 1 to link 3 [rad]."""
-    angle = columns["link_2_angle_rad"][row]  # link 2 points away from the base joint 1
-    centre = np.array([columns["link_2_x_m"][row], columns["link_2_y_m"][row]])
+    angle = columns["link_angle_rad"][row, 1]  # link 2 points away from the base joint 1
+    centre = np.array([columns["link_x_m"][row, 1], columns["link_y_m"][row, 1]])
     return centre + LINK_M / 2 * np.array([math.cos(angle), math.sin(angle)]), angle
 
 

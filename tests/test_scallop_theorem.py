@@ -2,11 +2,12 @@
 inertia a reciprocal gait gives no net motion, however unequal its opening and closing
 times; the same gait in the Carreau fluid swims."""
 
+import math
+
 import numpy as np
 import pytest
 
 from scallop import RunParams
-from scallop.analysis.metrics import per_cycle_axial_displacement_m
 from scallop.model.simulation import simulate
 
 NOMINAL_MASS_KG = 61.76e-9
@@ -23,9 +24,13 @@ def gait(mass_factor, n, method="dopri8", **solver):
 
 
 def per_cycle(params):
+    """The hinge's displacement along the initial body axis over each whole cycle after the
+    first (the shape repeats, so every body point moves alike), and its excursion."""
     traj = simulate(params)
     excursion = np.ptp(traj.columns["x_m"])
-    return per_cycle_axial_displacement_m(traj)[1:], excursion
+    theta0 = params.initial.theta_rad
+    along = traj.cycle_states[:, :2] @ np.array([math.cos(theta0), math.sin(theta0)])
+    return np.diff(along)[1:], excursion
 
 
 @pytest.mark.slow

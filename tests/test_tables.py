@@ -5,16 +5,20 @@ from __future__ import annotations
 import pandas as pd
 
 from scallop.pipeline.status import status_counts
-from scallop.pipeline.tables import MAIN_METRICS, page_columns, run_summary, summary_page
+from scallop.pipeline.tables import (
+    MAIN_METRICS,
+    SWEEP_METRICS,
+    page_columns,
+    run_summary,
+    summary_page,
+)
 
 
 def table(**extra) -> pd.DataFrame:
     """A sweep table's columns in the file order: the point, parameters, metrics."""
     columns = ["sweep", "point", "scenario", "varied", "geometry_length_1_m", "fluid_mu0_Pa_s",
-               "fluid_n", "drive_period_s", "solver_t_end_s", "status", "t_final_s",
-               "displacement_m", "axial_displacement_m", "mean_speed_m_per_s",
-               "axial_displacement_per_cycle_m", "settled_speed_m_per_s", "alpha_range_rad",
-               "energy_per_cycle_J", "closing_rule", "failure", *extra]
+               "fluid_n", "drive_period_s", "solver_t_end_s", *SWEEP_METRICS, "failure",
+               *extra]
     return pd.DataFrame(columns=columns)
 
 

@@ -32,7 +32,7 @@ from jax import Array
 from ..model.chain import joint_torque_forces, link_torque_forces, mass_matrix
 from ..model.dynamics import accelerations, solve_spd
 from ..model.fluid import link_loads
-from ..model.motion import STATE_NAMES, state_names
+from ..model.motion import state_names, state_of
 from ..model.system import System, build
 from ..params import TWO_PI, ParameterError, RunParams
 from ..scenarios import FLUIDS
@@ -345,7 +345,7 @@ def moving_state(base: RunParams | None = None, time_s: float = MOVING_TIME_S,
     row = int(np.argmin(np.abs(columns["time_s"] - time_s)))
     if abs(columns["time_s"][row] - time_s) > 1e-9 * max(1.0, time_s):
         raise ParameterError("time_s", time_s, "is not an output instant of the run")
-    return np.array([columns[name][row] for name in STATE_NAMES])
+    return state_of(columns, row)
 
 
 def default_cases(base: RunParams | None = None,

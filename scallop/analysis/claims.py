@@ -12,8 +12,10 @@ Thresholds, one per claim:
   whose axis spans hundreds of micrometres;
 - "negligible" / "net" displacement: the symmetric gait below 5 % of the asymmetric one, the
   asymmetric one above 10 times the symmetric one;
-- theta constant: below 1e-10 rad, the solver's default absolute tolerance on the angle. The
-  model's mirror symmetry leaves the body angle unforced, so any drift is numerical;
+- theta constant: its largest net rotation over whole cycles, |theta(kT) - theta(0)|
+  (``theta_drift_rad``), below 1e-10 rad, the solver's default absolute tolerance on the
+  angle. The model's mirror symmetry leaves the body angle unforced, so any drift is
+  numerical;
 - speed "about 1-2 um/s": the paper's own range, 1 to 2 um/s, for the mean speed of the
   asymmetric run.
 """
@@ -29,7 +31,7 @@ Metrics = Mapping[str, Mapping[str, Any]]  #: scenario name -> run metrics
 PAPER_FACTOR = 1.5  #: "around X": within X / 1.5 .. 1.5 X
 NEGLIGIBLE_FRACTION = 0.05  #: symmetric / asymmetric displacement below this is negligible
 NET_FACTOR = 10.0  #: the asymmetric displacement is "net" above this many symmetric ones
-THETA_DRIFT_RAD = 1e-10  #: largest |theta - theta0| of a straight-line motion [rad]
+THETA_DRIFT_RAD = 1e-10  #: largest |theta(kT) - theta(0)| of a straight-line motion [rad]
 SPEED_RANGE_UM_PER_S = (1.0, 2.0)  #: the paper's "about 1-2 um/s"
 
 
@@ -83,7 +85,8 @@ CLAIMS: tuple[Claim, ...] = (
     Claim("long_period", "greater displacement than T = 4 s",
           "long_period / asymmetric settled speed", "1", math.nan, "> 1",
           _ratio("long_period", "asymmetric", "settled_speed_m_per_s"), lambda r: r > 1),
-    Claim("all five", "theta stays constant (straight-line motion)", "largest |theta - theta0|",
+    Claim("all five", "theta stays constant (straight-line motion)",
+          "largest net rotation over whole cycles |theta(kT) - theta(0)|",
           "rad", math.nan, f"< {THETA_DRIFT_RAD:g} rad",
           lambda m: max(run["theta_drift_rad"] for run in m.values()),
           lambda drift: drift < THETA_DRIFT_RAD),

@@ -1,9 +1,11 @@
 """Sensitivities of a run's settled metrics to its parameters: the forward sensitivity
 equations integrated with the state, by the simulator's own solver.
 
-The settled metrics (speed, axial displacement, actuation work and fluid dissipation per
-cycle, and the efficiency: displacement per dissipated energy) depend on the states at the
-cycle starts k T only.
+The settled metrics (``METRICS``: the displacement of the swimming point per cycle and the
+speed, both along the net direction of motion; the axial displacement, speed and efficiency
+along the body axis; actuation work and fluid dissipation per cycle, and the efficiency:
+displacement per dissipated energy) depend on the states at the cycle starts k T only, by
+the functions of ``analysis.body`` that ``analysis.metrics.run_metrics`` calls too.
 
 Rescaled time. Every instant a joint's torque switches (joint j opens at T (k + phi_j) and
 closes at T (k + phi_j + d_j)) and every cycle start is a breakpoint; sorted within one
@@ -67,7 +69,7 @@ from ..model.closing import resolve_tau_close
 from ..model.dynamics import BODY
 from ..model.fluid import Quadrature
 from ..model.integrate import compiled, export_path
-from ..model.motion import collision_margin, vector_field, work_index
+from ..model.motion import collision_margin, vector_field
 from ..model.simulation import Trajectory
 from ..model.solve import solve, stopped
 from ..model.system import (
@@ -81,10 +83,18 @@ from ..model.system import (
     structure_of,
 )
 from ..params import RunParams
+from .body import settled
+from .metrics import settled_metrics, transient_cycles
 
-#: The settled metrics, units in the names, in the order of the derivative arrays.
+#: The settled metrics, units in the names, in the order of the derivative arrays: those of
+#: ``analysis.body.Settled`` that are smooth where a swimmer swims (not its directions,
+#: undefined at rest, nor the lateral motion and the rotation, zero for a mirror-symmetric
+#: swimmer whatever its parameters).
 METRICS = ("settled_speed_m_per_s", "axial_displacement_per_cycle_m", "energy_per_cycle_J",
-           "dissipated_per_cycle_J", "efficiency_m_per_J")
+           "dissipated_per_cycle_J", "efficiency_m_per_J", "displacement_per_cycle_m",
+           "axial_speed_m_per_s", "axial_efficiency_m_per_J")
+#: The metrics ``format_table`` shows by default.
+SHOWN = METRICS[:5]
 #: Also differentiated, for constraints on a stroke: the closing torque used (joint 1's; a
 #: function of the others when balanced), and joint 1's angle at the end of its last opening
 #: stroke and of its last closing stroke (where a square-wave stroke turns: its largest and
@@ -210,19 +220,14 @@ def _rescaled_field(st: Program):
     return rescaled
 
 
-def _row_metrics(st: Program, rows, a: FieldArgs, skip, n_cycles, theta0):
+def _row_metrics(st: Program, rows, a: FieldArgs, skip, n_cycles):
     """METRICS then STROKE from the states (physical units) at (settle start, the drive's
-    stroke points, the end)."""
+    stroke points, the end), by ``analysis.body.settled``."""
     start, end = rows[0], rows[-1]
     opened, closed = st.drive.stroke(rows[1:-1, BODY])
-    work, dissipated_at = work_index(st.structure.links)
-    along = jnp.stack([start[:2], end[:2]]) @ jnp.stack([jnp.cos(theta0), jnp.sin(theta0)])
-    count = n_cycles - skip
-    per_cycle = (along[1] - along[0]) / count
-    dissipated = (end[dissipated_at] - start[dissipated_at]) / count
-    return jnp.stack([per_cycle / a.period_s, per_cycle, (end[work] - start[work]) / count,
-                      dissipated, per_cycle / dissipated, st.drive.closing_value(a.drive),
-                      opened, closed])
+    motion = settled(_system(st, a).chain, start, end, n_cycles - skip, a.period_s)
+    return jnp.stack([getattr(motion, name) for name in METRICS]
+                     + [st.drive.closing_value(a.drive), opened, closed])
 
 
 class SensitivityKey(NamedTuple):
@@ -260,7 +265,7 @@ def _compiled(key: SensitivityKey, treedef, path: Path | None) -> Callable:
 
 
 def _run(st: Program) -> Callable:
-    """(vec, dirs, y0, fixed, jump_s, save_s, pick, skip, n_cycles, theta0, rtol, atol) ->
+    """(vec, dirs, y0, fixed, jump_s, save_s, pick, skip, n_cycles, rtol, atol) ->
     (metrics, their derivatives (metric, direction), and whether the solve collided, reached
     max_steps or failed otherwise). ``dirs`` (k, P) are the directions; for a balanced closing
     torque the last is the torque's, and the derivatives returned are the total ones along
@@ -271,7 +276,7 @@ def _run(st: Program) -> Callable:
     rescaled = _rescaled_field(st)
     drive = st.drive
 
-    def run(vec, dirs, y0, fixed, jump_s, save_s, pick, skip, n_cycles, theta0, rtol, atol):
+    def run(vec, dirs, y0, fixed, jump_s, save_s, pick, skip, n_cycles, rtol, atol):
         batched = dict(in_axes=0, out_axes=(None, 0))
         a, a_dot = jax.vmap(lambda d: jax.jvp(lambda v: _arguments(st, v, fixed), (vec,), (d,)),
                             **batched)(dirs)
@@ -309,7 +314,7 @@ def _run(st: Program) -> Callable:
         tangents = jnp.moveaxis(saved[:, size:].reshape(saved.shape[0], -1, size), 1, 0) * scale
 
         def metrics(r, args):
-            return _row_metrics(st, r[:-2], args, skip, n_cycles, theta0)
+            return _row_metrics(st, r[:-2], args, skip, n_cycles)
 
         values, jac = jax.vmap(lambda dr, da: jax.jvp(metrics, (rows, a), (dr, da)),
                                **batched)(tangents, a_dot)
@@ -336,24 +341,11 @@ def _save_points(drive: Drive, where, m: int, skip: int, n_cycles: int) -> np.nd
 
 
 def cycle_metrics(traj: Trajectory) -> dict[str, float]:
-    """The settled metrics of METRICS from a simulated run's cycle starts, by the rules of
-    ``analysis.metrics.run_metrics`` (the first ``settle_cycles`` cycles are transient)."""
-    states = traj.cycle_states
-    cycles = states.shape[0] - 1
-    skip = traj.params.solver.settle_cycles if cycles > traj.params.solver.settle_cycles else 0
-    theta0 = traj.params.initial.theta_rad
-    work, dissipated_at = work_index(traj.params.geometry.links)
-    along = states[:, :2] @ np.array([math.cos(theta0), math.sin(theta0)])
-    count = cycles - skip
-    per_cycle = (along[-1] - along[skip]) / count
-    dissipated = (states[-1, dissipated_at] - states[skip, dissipated_at]) / count
-    return {
-        "settled_speed_m_per_s": per_cycle / traj.params.period_s,
-        "axial_displacement_per_cycle_m": per_cycle,
-        "energy_per_cycle_J": (states[-1, work] - states[skip, work]) / count,
-        "dissipated_per_cycle_J": dissipated,
-        "efficiency_m_per_J": per_cycle / dissipated,
-    }
+    """The settled metrics of METRICS from a simulated run's cycle starts, as
+    ``analysis.metrics.run_metrics`` reports them (the first ``settle_cycles`` cycles are
+    transient)."""
+    values = settled_metrics(traj)
+    return {name: values[name] for name in METRICS}
 
 
 def derivative_name(metric: str, parameter: str) -> str:
@@ -409,7 +401,7 @@ def _setup(params: RunParams, keys: Sequence[str], tau_close_N_m, closing: str):
     if n_cycles < 1 or (closing == "balanced" and n_cycles < 2):
         raise SimulationError("sensitivities need at least one whole period before t_end_s "
                               "(two for a balanced closing torque)")
-    skip = solver.settle_cycles if n_cycles > solver.settle_cycles else 0
+    skip = transient_cycles(n_cycles, solver.settle_cycles)
     found = entries(params, 0.0 if tau_close_N_m is None else tau_close_N_m)
     breaks, where = _merge_breaks(drive, joints, found.keys)
     m = len(breaks)
@@ -431,7 +423,7 @@ def _setup(params: RunParams, keys: Sequence[str], tau_close_N_m, closing: str):
     return st, (jnp.asarray([found.values[n] for n in names]), jnp.asarray(dirs),
                 jnp.asarray(initial_state(params)), fixed, jnp.asarray(pad_times(jump, n_jump)),
                 jnp.asarray(save[order]), jnp.asarray(np.argsort(order)), float(skip),
-                float(n_cycles), float(params.initial.theta_rad), solver.rtol, solver.atol)
+                float(n_cycles), solver.rtol, solver.atol)
 
 
 def sensitivities(params: RunParams, wrt: Sequence[str] | None = None,
@@ -478,7 +470,7 @@ def _check(collided, max_steps_reached, failed) -> None:
         raise SimulationError("the differentiated solve failed")
 
 
-def format_table(sens: Sensitivities, metrics: Sequence[str] = METRICS) -> str:
+def format_table(sens: Sensitivities, metrics: Sequence[str] = SHOWN) -> str:
     """Plain-text table: one row per parameter, its value, d metric / d parameter (SI) for
     each metric, then the elasticity of each metric ((p/m) dm/dp)."""
     head = ["parameter", "value"] + [f"d_{m}" for m in metrics] + [f"elasticity_{m}"

@@ -42,12 +42,18 @@ SCENE_AXES = rr.ViewCoordinates.RIGHT_HAND_Y_UP
 
 
 class Series(NamedTuple):
-    """A plotted time series: the trajectory column, the factor to the plotted unit, and
-    the series name with that unit."""
+    """A plotted time series: the trajectory column (with the joint, for a column of one
+    value per joint), the factor to the plotted unit, and the series name with that unit."""
 
     column: str
     factor: float
     name: str
+    joint: int | None = None  #: 0-based joint of a per-joint column (alpha_rad, torque_N_m)
+
+    def values(self, columns: dict) -> np.ndarray:
+        """(rows,) the plotted values, in the plotted unit."""
+        values = columns[self.column]
+        return (values if self.joint is None else values[:, self.joint]) * self.factor
 
 
 #: time-series entity (unit in the path) -> what it plots
@@ -57,8 +63,8 @@ SERIES = {
     "plots/hinge_velocity_um_per_s/x": Series("xdot_m_per_s", UM_PER_M, "dx/dt [um/s]"),
     "plots/hinge_velocity_um_per_s/y": Series("ydot_m_per_s", UM_PER_M, "dy/dt [um/s]"),
     "plots/angle_rad/theta": Series("theta_rad", 1.0, "theta [rad]"),
-    "plots/angle_rad/alpha": Series("alpha_rad", 1.0, "alpha [rad]"),
-    "plots/torque_nN_um": Series("torque_N_m", NN_UM_PER_N_M, "torque [nN um]"),
+    "plots/angle_rad/alpha": Series("alpha_rad", 1.0, "alpha [rad]", joint=0),
+    "plots/torque_nN_um": Series("torque_N_m", NN_UM_PER_N_M, "torque [nN um]", joint=0),
     "plots/carreau_factor/min": Series("carreau_factor_min", 1.0, "min [1]"),
     "plots/carreau_factor/max": Series("carreau_factor_max", 1.0, "max [1]"),
 }
@@ -124,34 +130,30 @@ def blueprint(eye: Eye) -> rrb.Blueprint:
 def _link_strips_um(traj: Trajectory) -> np.ndarray:
     """(rows, N, 2, 2): per row, per link, its base point and its tip [um].
 
-    From the trajectory's link pose columns (base point link_i_x_m, link_i_y_m and direction
-    link_i_angle_rad, docs/chain.md), so no JAX call: an eager one would recompile for every
-    new row count (every collided run), about 0.5 s each. Two links: both base points are
-    the hinge, link 1 at theta + alpha/2, link 2 at theta - alpha/2."""
+    From the trajectory's link poses (base points link_x_m, link_y_m and directions
+    link_angle_rad, one per link, docs/chain.md), so no JAX call: an eager one would
+    recompile for every new row count (every collided run), about 0.5 s each. Two links:
+    both base points are the hinge, link 1 at theta + alpha/2, link 2 at theta - alpha/2."""
     c, g = traj.columns, traj.params.geometry
-    strips = []
-    for i, length in enumerate(g.per_link("length"), start=1):
-        base = np.column_stack([c[f"link_{i}_x_m"], c[f"link_{i}_y_m"]])
-        phi = c[f"link_{i}_angle_rad"]
-        tip = base + length * np.column_stack([np.cos(phi), np.sin(phi)])
-        strips.append(np.stack([base, tip], axis=1))
-    return np.stack(strips, axis=1) * UM_PER_M
+    base = np.stack([c["link_x_m"], c["link_y_m"]], axis=-1)  # (rows, N, 2)
+    phi = c["link_angle_rad"]
+    length = np.asarray(g.per_link("length"))[None, :, None]
+    tip = base + length * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+    return np.stack([base, tip], axis=2) * UM_PER_M
 
 
 def _series(columns: dict) -> dict[str, Series]:
     """Time-series entity -> what it plots: SERIES for two links; for longer chains every
     joint's angle and torque instead of alpha and the one torque."""
-    if "alpha_rad" in columns:
+    joints = columns["alpha_rad"].shape[1]
+    if joints == 1:
         return SERIES
-    out = {k: v for k, v in SERIES.items() if v.column in columns}
-    joints = sorted((name for name in columns if name.startswith("alpha_")
-                     and name.endswith("_rad") and "dot" not in name),
-                    key=lambda name: int(name.split("_")[1]))
-    for name in joints:
-        j = name.split("_")[1]
-        out[f"plots/angle_rad/alpha_{j}"] = Series(name, 1.0, f"alpha_{j} [rad]")
-        out[f"plots/torque_nN_um/joint_{j}"] = Series(f"torque_{j}_N_m", NN_UM_PER_N_M,
-                                                      f"joint {j} torque [nN um]")
+    out = {k: v for k, v in SERIES.items() if v.joint is None}
+    for j in range(1, joints + 1):
+        out[f"plots/angle_rad/alpha_{j}"] = Series("alpha_rad", 1.0, f"alpha_{j} [rad]",
+                                                   joint=j - 1)
+        out[f"plots/torque_nN_um/joint_{j}"] = Series("torque_N_m", NN_UM_PER_N_M,
+                                                      f"joint {j} torque [nN um]", joint=j - 1)
     return out
 
 
@@ -209,7 +211,7 @@ def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None
     send(TRAIL, rr.LineStrips3D.columns(strips=_strips(np.stack([previous, hinge], axis=1))))
     for entity, series in _series(c).items():
         style(entity, rr.SeriesLines(names=series.name))
-        send(entity, rr.Scalars.columns(scalars=c[series.column] * series.factor))
+        send(entity, rr.Scalars.columns(scalars=series.values(c)))
 
 
 def write_recording(path: str | os.PathLike, traj: Trajectory, *, application_id: str,

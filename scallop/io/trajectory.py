@@ -2,9 +2,15 @@
 
 Rows are the saved instants; the schema metadata key ``scallop`` holds JSON with the run's
 parameters, metrics, status and the package version. Each column also carries its unit in
-the field metadata key ``unit``. Every parameter is also a constant column, ``fluid.n`` as
-``fluid_n``, with the same columns and types in every file (keys of the other drive kinds are
-null), so that a folder of runs reads as one table; a run of a sweep adds ``scenario``.
+the field metadata key ``unit``. The columns and their types are the same in every file,
+whatever the chain and the drive: the body's quantities (``x_m``, ``theta_rad``, the powers,
+the energies) one float per row, the joints' (``alpha_rad``, ``alphadot_rad_per_s``,
+``torque_N_m``) a ``list<double>`` of N - 1 per row, the links' poses (``link_x_m``,
+``link_y_m``, ``link_angle_rad``) a ``list<double>`` of N. Every parameter is also a constant
+column, ``fluid.n`` as ``fluid_n``: the per-link geometry as the lists of the values actually
+used (``geometry_length_m``), a key that does not apply to the run null (the numbered
+two-link keys of a chain given by lists, the keys of the other drive kinds), so that a folder
+of runs reads as one table; a run of a sweep adds ``scenario``.
 """
 
 from __future__ import annotations
@@ -14,6 +20,7 @@ import os
 from functools import cache
 from typing import TYPE_CHECKING
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
@@ -25,12 +32,14 @@ if TYPE_CHECKING:  # the model (and JAX) only for annotations
 
 METADATA_KEY = b"scallop"
 
+#: The unit of each trajectory column (a list column's: that of each of its values).
 UNITS = {
     "time_s": "s", "x_m": "m", "y_m": "m", "theta_rad": "rad", "alpha_rad": "rad",
     "xdot_m_per_s": "m/s", "ydot_m_per_s": "m/s", "thetadot_rad_per_s": "rad/s",
     "alphadot_rad_per_s": "rad/s", "torque_N_m": "N m", "input_power_W": "W",
     "dissipation_W": "W", "kinetic_energy_J": "J", "carreau_factor_min": "1 (dimensionless)",
     "carreau_factor_max": "1 (dimensionless)", "work_in_J": "J", "dissipated_J": "J",
+    "link_x_m": "m", "link_y_m": "m", "link_angle_rad": "rad",
 }
 
 
@@ -45,10 +54,23 @@ def unit_of(name: str) -> str:
     return unit
 
 
+#: The per-link geometry: a column each of the values actually used, one per link.
+PER_LINK = {"length_m": "length", "width_m": "width", "thickness_m": "thickness",
+            "mass_kg": "mass"}
+#: The numbered keys of two links, and the per-link key that replaces them when it is given.
+NUMBERED = {f"{quantity}_{i}_{unit}": f"{quantity}_{unit}" for quantity, unit in (
+    ("length", "m"), ("thickness", "m"), ("mass", "kg")) for i in (1, 2)}
+#: A list column's type; its element named as Parquet names it, so that a table written and
+#: read back has the same schema.
+LIST = pa.list_(pa.field("element", pa.float64()))
+
+
 def parameter_fields() -> list[pa.Field]:
     """One typed column per parameter of every section (all drive kinds), in section order:
-    floats as float64, integers as int64, names (``drive.kind``, ``solver.method``) as strings;
-    a closing torque given as a rule ('balanced', ...) is null (the rule is in the record)."""
+    floats as float64, integers as int64, the per-link geometry as list<double>, names
+    (``drive.kind``, ``solver.method``) as strings, other lists (per-joint drive values,
+    vertices) as JSON text; a closing torque given as a rule ('balanced', ...) is null (the
+    rule is in the record)."""
     return list(_parameter_fields())
 
 
@@ -58,7 +80,6 @@ def _parameter_fields() -> tuple[pa.Field, ...]:
 
     from ..params import RunParams
 
-    # A chain's per-link and per-joint values (one number or a list) are stored as JSON text.
     arrow = {"float": pa.float64(), "int": pa.int64(), "closing": pa.float64(),
              "optional": pa.float64()}
     fields: dict[str, pa.Field] = {}
@@ -67,19 +88,45 @@ def _parameter_fields() -> tuple[pa.Field, ...]:
             for f in dataclasses.fields(cls):
                 name = f"{section}_{f.name}"
                 kind = "str" if f.name == "kind" else cls._NON_FLOAT.get(f.name, "float")
-                fields.setdefault(name, pa.field(name, arrow.get(kind, pa.string()),
+                per_link = section == "geometry" and f.name in PER_LINK
+                arrow_type = LIST if per_link else arrow.get(kind, pa.string())
+                fields.setdefault(name, pa.field(name, arrow_type,
                                                  metadata={"parameter": f"{section}.{f.name}"}))
     return tuple(fields.values())
 
 
-def parameter_values(params: dict) -> dict[str, object]:
-    """``RunParams.to_dict()`` flattened to the columns of ``parameter_fields`` (None where
-    the run has no such parameter or gives a rule instead of a number)."""
-    flat = {f"{section}_{key}": value for section, values in params.items()
+def _effective_geometry(geometry: dict) -> dict[str, object]:
+    """The geometry's columns: each per-link quantity as the list of the values used (the
+    width only for plates), the numbered keys only where no per-link list replaces them, the
+    wave number only for plates (a filament's drag does not read it)."""
+    from ..params.geometry import Geometry
+
+    g = Geometry.from_dict(geometry)
+    values = dict(geometry)
+    for name, quantity in PER_LINK.items():
+        values[name] = list(g.per_link(quantity))
+    if g.shape != "plate":
+        values["width_m"] = values["wave_number_per_m"] = None
+    for name, listed in NUMBERED.items():
+        if geometry.get(listed) is not None:
+            values[name] = None
+    return values
+
+
+def parameter_values(params: dict, lists_as_text: bool = False) -> dict[str, object]:
+    """``RunParams.to_dict()`` flattened to the columns of ``parameter_fields``: None where
+    the run has no such parameter, where it does not apply (``_effective_geometry``) or gives a
+    rule instead of a number; the per-link geometry as lists (as JSON text with
+    ``lists_as_text``, for tables)."""
+    sections = dict(params)
+    sections["geometry"] = _effective_geometry(params.get("geometry") or {})
+    flat = {f"{section}_{key}": value for section, values in sections.items()
             for key, value in values.items()}
 
     def value(f: pa.Field):
         v = flat.get(f.name)
+        if pa.types.is_list(f.type):
+            return json.dumps(v) if lists_as_text and v is not None else v
         if pa.types.is_floating(f.type) and isinstance(v, str):
             return None
         if pa.types.is_string(f.type) and v is not None and not isinstance(v, str):
@@ -107,14 +154,31 @@ def run_record(traj: Trajectory, metrics: dict, point: dict | None = None) -> di
     return record
 
 
+def column_field(name: str, values: np.ndarray) -> pa.Field:
+    """The field of a trajectory column: float64 for (rows,), list<double> for (rows, k)
+    (one value per joint or per link), its unit in the metadata."""
+    return pa.field(name, pa.float64() if values.ndim == 1 else LIST,
+                    metadata={"unit": unit_of(name)})
+
+
+def _column_array(values: np.ndarray) -> pa.Array:
+    """(rows,) as float64, (rows, k) as a list<double> of k per row, without a Python list."""
+    values = np.asarray(values, dtype=float)
+    if values.ndim == 1:
+        return pa.array(values, type=pa.float64())
+    rows, k = values.shape
+    offsets = pa.array(np.arange(rows + 1, dtype=np.int32) * k, type=pa.int32())
+    return pa.ListArray.from_arrays(offsets, pa.array(values.ravel(), type=pa.float64()),
+                                    type=LIST)
+
+
 def trajectory_table(traj: Trajectory, metrics: dict, point: dict | None = None) -> pa.Table:
-    # The two-link columns first, in their usual order, then those of longer chains and the
-    # link poses, then the parameters as constant columns.
-    names = [n for n in UNITS if n in traj.columns]
-    names += [n for n in traj.columns if n not in UNITS]
-    fields = [pa.field(name, pa.float64(), metadata={"unit": unit_of(name)}) for name in names]
+    """The run as an Arrow table: its columns (``Trajectory.columns``, in their order), then
+    ``scenario`` for a sweep point, then the parameters as constant columns."""
+    names = list(traj.columns)
+    fields = [column_field(name, traj.columns[name]) for name in names]
     rows = traj.columns["time_s"].size
-    columns = {name: traj.columns[name] for name in names}
+    columns = {name: _column_array(traj.columns[name]) for name in names}
     constants = parameter_values(traj.params.to_dict())
     if point is not None:
         fields.append(pa.field("scenario", pa.string()))

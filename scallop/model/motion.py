@@ -48,6 +48,32 @@ def work_index(n_links: int) -> tuple[int, int]:
 
 WORK, DISSIPATED = work_index(2)
 
+#: A trajectory's columns of the integrated state, the same for every N: the body's
+#: coordinates and rates one number per row, the joints' angles and rates one array of N - 1
+#: per row (``state_columns``), then the running input work and dissipation.
+STATE_COLUMNS = ("x_m", "y_m", "theta_rad", "alpha_rad", "xdot_m_per_s", "ydot_m_per_s",
+                 "thetadot_rad_per_s", "alphadot_rad_per_s", "work_in_J", "dissipated_J")
+#: The columns of STATE_COLUMNS that hold one value per joint.
+JOINT_STATE_COLUMNS = ("alpha_rad", "alphadot_rad_per_s")
+
+
+def state_columns(states, n_links: int) -> dict:
+    """(rows, 2n + 2) states (NumPy) as the named STATE_COLUMNS: (rows,) for the body,
+    (rows, N - 1) for the joints."""
+    n = n_links + 2
+    q, rates = states[:, :n], states[:, n:2 * n]
+    work, dissipated = work_index(n_links)
+    values = (q[:, 0], q[:, 1], q[:, 2], q[:, BODY:], rates[:, 0], rates[:, 1], rates[:, 2],
+              rates[:, BODY:], states[:, work], states[:, dissipated])
+    return dict(zip(STATE_COLUMNS, values))
+
+
+def state_of(columns: dict, row: int):
+    """(2n,) q and qdot at ``row`` of trajectory columns (``state_columns``'s inverse)."""
+    import numpy as np
+
+    return np.concatenate([np.atleast_1d(columns[name][row]) for name in STATE_COLUMNS[:8]])
+
 
 def shape_motion(shape, arrays, t: Array) -> tuple[Array, Array, Array]:
     """(angles [rad], rates [rad/s], accelerations [rad/s^2]), each (J,), of an imposed gait

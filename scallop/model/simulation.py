@@ -22,7 +22,7 @@ from .calls import DIAGNOSTICS, initial_state, prepare, run_calls
 from .chain import topology
 from .closing import balance_each, resolve_tau_close
 from .layout import Layout
-from .motion import DISSIPATED, STATE_NAMES, WORK, state_names, work_index
+from .motion import state_columns
 
 __all__ = ["Trajectory", "simulate", "simulate_many"]
 
@@ -34,14 +34,17 @@ class Trajectory:
     params: RunParams  #: the parameters as given (tau_close may be a rule)
     tau_close_N_m: float | None  #: the closing torque used (torque drives) [N m]
     closing_rule: str  #: how it was chosen: balanced, zero_mean, given, or why not balanced
-    columns: dict[str, np.ndarray]  #: one array per output column, units in the names
+    #: one array per output column, units in the names (``COLUMNS``): (rows,) for the body,
+    #: (rows, N - 1) for the joints, (rows, N) for the links
+    columns: dict[str, np.ndarray]
     cycle_times_s: np.ndarray  #: (c,) starts of the periods reached, 0 included [s]
-    cycle_states: np.ndarray  #: (c, 10) state, input work and dissipation at those instants
+    #: (c, 2n + 2) state, input work and dissipation at those instants
+    cycle_states: np.ndarray
     #: the metric grid: SAMPLES_PER_PERIOD instants per period from 0, then the final
     #: instant. Metrics read it, never the output rows, so they do not depend on
     #: solver.output_rate_Hz. It carries what they read: time_s, the state, work_in_J,
-    #: dissipated_J, kinetic_energy_J and the link poses; the torques, powers and Carreau
-    #: factors are computed for ``columns`` only.
+    #: dissipated_J, kinetic_energy_J and the link poses, laid out as ``columns``; the
+    #: torques, powers and Carreau factors are computed for ``columns`` only.
     samples: dict[str, np.ndarray]
     status: str  #: 'ok', 'collided' or 'failed'
     t_final_s: float  #: t_end, the collision time, or the last instant reached [s]
@@ -59,9 +62,20 @@ class Trajectory:
         return self.columns["time_s"]
 
 
+#: A trajectory's columns, in order, the same for every N and drive: the body's one number
+#: per row, the joints' (JOINT_COLUMNS) N - 1 and the links' (LINK_COLUMNS) N.
+COLUMNS = ("time_s", "x_m", "y_m", "theta_rad", "alpha_rad", "xdot_m_per_s", "ydot_m_per_s",
+           "thetadot_rad_per_s", "alphadot_rad_per_s", "torque_N_m", "input_power_W",
+           "dissipation_W", "kinetic_energy_J", "carreau_factor_min", "carreau_factor_max",
+           "work_in_J", "dissipated_J", "link_x_m", "link_y_m", "link_angle_rad")
+JOINT_COLUMNS = ("alpha_rad", "alphadot_rad_per_s", "torque_N_m")
+LINK_COLUMNS = ("link_x_m", "link_y_m", "link_angle_rad")
+
+
 def link_pose_columns(params: RunParams, q: np.ndarray) -> dict[str, np.ndarray]:
-    """link_i_x_m, link_i_y_m (the base point P_i, the end nearer the base joint) and
-    link_i_angle_rad (its direction phi_i, away from the base joint) for q (rows, n)."""
+    """link_x_m, link_y_m (the base points P_i, the ends nearer the base joint) and
+    link_angle_rad (the directions phi_i, away from the base joint), each (rows, N), for q
+    (rows, n)."""
     g = params.geometry
     topo = topology(g.links)
     jac = np.concatenate([np.ones((g.links, 1)), topo.angle_map], axis=1)
@@ -69,12 +83,7 @@ def link_pose_columns(params: RunParams, q: np.ndarray) -> dict[str, np.ndarray]
     arm = np.asarray(g.per_link("length"))[None, :, None] * np.stack(
         [np.cos(phi), np.sin(phi)], axis=-1)
     base = q[:, None, :2] + topo.base_map @ arm  # einsum: 1.2 ms on the 8,192-row grid, @ 0.2
-    columns = {}
-    for i in range(g.links):
-        columns[f"link_{i + 1}_x_m"] = base[:, i, 0]
-        columns[f"link_{i + 1}_y_m"] = base[:, i, 1]
-        columns[f"link_{i + 1}_angle_rad"] = phi[:, i]
-    return columns
+    return {"link_x_m": base[..., 0], "link_y_m": base[..., 1], "link_angle_rad": phi}
 
 
 def simulate(params: RunParams, tau_close_N_m: float | None = None,
@@ -119,13 +128,13 @@ def _not_started(params: RunParams, failure: str) -> Trajectory:
     """A run that failed before its main integration: its initial state is all it has; the
     diagnostics there (torque, power, Carreau factors) were never computed, so NaN."""
     y0 = initial_state(params)
-    columns = {"time_s": np.zeros(1)}
-    columns.update({name: y0[i: i + 1] for i, name in enumerate(STATE_NAMES)})
+    joints = params.geometry.joints
+    columns = {"time_s": np.zeros(1), **state_columns(y0[None], params.geometry.links)}
     columns.update({name: np.full(1, np.nan) for name in DIAGNOSTICS})
+    columns["torque_N_m"] = np.full((1, joints), np.nan)
     columns["kinetic_energy_J"] = np.zeros(1)  # it starts at rest
-    columns["work_in_J"] = y0[WORK: WORK + 1]
-    columns["dissipated_J"] = y0[DISSIPATED: DISSIPATED + 1]
-    columns.update(link_pose_columns(params, y0[None, :params.geometry.links + 2]))
+    columns.update(link_pose_columns(params, y0[None, :joints + 3]))
+    columns = {name: columns[name] for name in COLUMNS}
     return Trajectory(params=params, tau_close_N_m=None, closing_rule="balanced (failed)",
                       columns=columns, cycle_times_s=np.zeros(1), cycle_states=y0[None],
                       samples=columns, status="failed", t_final_s=0.0, steps=0,
@@ -134,27 +143,17 @@ def _not_started(params: RunParams, failure: str) -> Trajectory:
 
 def _up_to_final(params: RunParams, saved: dict[str, np.ndarray], final: dict,
                  t_final: float) -> dict:
-    """The saved instants reached, then the final one if it is later; as named columns,
-    with every joint, link pose and (if saved) torque of the chain."""
+    """The saved instants reached, then the final one if it is later; as named columns
+    (``COLUMNS``: the torques only if saved)."""
     keep = np.isfinite(saved["ts"]) & (saved["ts"] <= t_final)
     rows = {k: v[keep] for k, v in saved.items()}
     if not rows["ts"].size or t_final > rows["ts"][-1]:
         rows = {k: np.concatenate([v, np.asarray(final[k])[None]]) for k, v in rows.items()}
     states = rows.pop("ys")
     n_links = params.geometry.links
-    columns = {"time_s": rows.pop("ts")}
-    columns.update({name: states[:, i] for i, name in enumerate(state_names(n_links))})
-    torques = rows.pop("torque_N_m", None)
-    if torques is not None and n_links == 2:
-        columns["torque_N_m"] = torques[:, 0]
-    elif torques is not None:
-        columns.update({f"torque_{j}_N_m": torques[:, j - 1] for j in range(1, n_links)})
-    columns.update(rows)
-    work, dissipated = work_index(n_links)
-    columns["work_in_J"] = states[:, work]
-    columns["dissipated_J"] = states[:, dissipated]
+    columns = {"time_s": rows.pop("ts"), **state_columns(states, n_links), **rows}
     columns.update(link_pose_columns(params, states[:, :n_links + 2]))
-    return columns
+    return {name: columns[name] for name in COLUMNS if name in columns}
 
 
 def _trajectory(params: RunParams, tau_close_N_m, rule: str, raw) -> Trajectory:

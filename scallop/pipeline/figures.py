@@ -15,7 +15,6 @@ figure is registered with a GUI, so importing this module changes nothing in the
 
 from __future__ import annotations
 
-import json
 import os
 import textwrap
 from typing import NamedTuple
@@ -35,6 +34,7 @@ NAMES = {
     "time_s": "time", "torque_N_m": "torque", "x_m": "hinge x", "y_m": "hinge y",
     "alpha_rad": "angle alpha", "theta_rad": "angle theta",
     "alpha_1_rad": "joint angle alpha_1", "alpha_2_rad": "joint angle alpha_2",
+    "displacement_per_cycle_m": "displacement per settled cycle",
     "fluid_n": "power index n", "fluid_mu0_Pa_s": "zero-shear viscosity mu0",
     "fluid_lambda_s": "relaxation time lambda", "fluid_mu_inf_Pa_s": "viscosity mu_inf",
     "drive_period_s": "period T", "drive_tau_open_N_m": "opening torque",
@@ -81,6 +81,15 @@ def value_text(column: str, value) -> str:
 
 PANELS = tuple((column, axis(column).label, axis(column).factor)
                for column in ("torque_N_m", "x_m", "y_m", "alpha_rad", "theta_rad"))
+
+
+def column_values(trajectory: pd.DataFrame, column: str) -> np.ndarray:
+    """A trajectory column as NumPy: (rows,) for a body column, (rows, k) for a column of
+    one list per row (a value per joint or per link: ``alpha_rad``, ``link_x_m``)."""
+    values = trajectory[column].to_numpy()
+    if len(values) and isinstance(values[0], (np.ndarray, list)):
+        return np.stack([np.asarray(v, dtype=float) for v in values])
+    return values.astype(float)
 
 
 def save_figure(fig: Figure, path: str | os.PathLike) -> None:
@@ -145,7 +154,7 @@ def scenario_figure(trajectory: pd.DataFrame, title: str,
     fig = Figure(figsize=(7, 9))
     axes = fig.subplots(len(PANELS), 1, sharex=True)
     for ax, (column, label, factor) in zip(axes, PANELS):
-        ax.plot(t, trajectory[column] * factor, lw=0.8)
+        ax.plot(t, column_values(trajectory, column) * factor, lw=0.8)  # a line per joint
         if note:
             ax.axvline(t_final, color="tab:red", ls="--", lw=1.0, label=f"run ends: {status}")
         ax.set_ylabel(label)
@@ -163,39 +172,48 @@ def scenario_figure(trajectory: pd.DataFrame, title: str,
 class CycleDisplacement(NamedTuple):
     """Net displacement per gait cycle of a run."""
 
-    per_cycle_m: float  #: |r(k T) - r(0)| / k of the base joint over the k whole cycles [m]
+    per_cycle_m: float  #: of the swimming point (``analysis.body``) per cycle [m]
     body_lengths: float  #: the same in total body lengths (sum of the link lengths)
-    cycles: int  #: k, the whole cycles in the run
-    end_index: int  #: the row at t = k T
+    cycles: int  #: the cycles it is the mean of
     period_end_index: int  #: the row at t = T
 
 
 def total_length_m(trajectory: pd.DataFrame) -> float:
-    """Sum of the link lengths [m], from the run's parameter columns (``geometry_length_m``:
-    one number for every link or a JSON list; two links may give the numbered keys)."""
-    row = trajectory.iloc[0]
-    links = int(row["geometry_links"])
-    listed = row.get("geometry_length_m")
-    if isinstance(listed, str) or (listed is not None and np.isfinite(listed)):
-        value = json.loads(listed) if isinstance(listed, str) else listed
-        return float(np.sum(value) if isinstance(value, list) else links * float(value))
-    return float(row["geometry_length_1_m"] + row["geometry_length_2_m"])
+    """Sum of the link lengths [m], from the run's parameter column ``geometry_length_m``
+    (the lengths used, one per link)."""
+    return float(np.sum(trajectory["geometry_length_m"].iloc[0]))
 
 
-def cycle_displacement(trajectory: pd.DataFrame) -> CycleDisplacement:
-    """Net displacement per cycle over the run's whole gait cycles (period ``drive_period_s``).
-    After a whole cycle the shape is back where it started, so the base joint's displacement
-    is the body's (up to the net rotation, zero for the gaits drawn here)."""
+def _centroid_m(trajectory: pd.DataFrame, row: int) -> np.ndarray:
+    """(2,) the swimming point at ``row``: the length-weighted centroid of the links'
+    midpoints, from the link poses (``analysis.body.centroid``'s definition, in NumPy: the
+    figures do not import JAX) [m]."""
+    length = np.asarray(trajectory["geometry_length_m"].iloc[0], dtype=float)
+    phi = np.asarray(trajectory["link_angle_rad"].iloc[row], dtype=float)
+    base = np.stack([np.asarray(trajectory[f"link_{c}_m"].iloc[row], dtype=float)
+                     for c in "xy"], axis=-1)
+    mid = base + 0.5 * length[:, None] * np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+    return length @ mid / length.sum()
+
+
+def cycle_displacement(trajectory: pd.DataFrame, metrics: dict | None = None
+                       ) -> CycleDisplacement:
+    """Net displacement per cycle: the run's own (``metrics``' displacement_per_cycle_m, the
+    mean over its settled cycles) when given, else that of the swimming point over the run's
+    whole cycles, read off the rows nearest the cycle starts."""
     t = trajectory["time_s"].to_numpy()
     period = float(trajectory["drive_period_s"].iloc[0])
     cycles = int(np.floor((t[-1] - t[0]) / period * (1 + 1e-9)))
     if cycles < 1:
         raise ValueError(f"the run lasts {t[-1] - t[0]:g} s, less than one period {period:g} s")
-    end = int(np.argmin(np.abs(t - (t[0] + cycles * period))))
     first = int(np.argmin(np.abs(t - (t[0] + period))))
-    x, y = trajectory["x_m"].to_numpy(), trajectory["y_m"].to_numpy()
-    per_cycle = float(np.hypot(x[end] - x[0], y[end] - y[0])) / cycles
-    return CycleDisplacement(per_cycle, per_cycle / total_length_m(trajectory), cycles, end,
+    if metrics is not None and np.isfinite(metrics.get("displacement_per_cycle_m", np.nan)):
+        per_cycle, cycles = float(metrics["displacement_per_cycle_m"]), metrics["settled_cycles"]
+    else:
+        end = int(np.argmin(np.abs(t - (t[0] + cycles * period))))
+        per_cycle = float(np.linalg.norm(_centroid_m(trajectory, end)
+                                         - _centroid_m(trajectory, 0))) / cycles
+    return CycleDisplacement(per_cycle, per_cycle / total_length_m(trajectory), int(cycles),
                              first)
 
 
@@ -205,8 +223,9 @@ def _unfinished_loop(trajectory: pd.DataFrame, title: str, status: str,
     of the loop, and why there is no displacement per cycle."""
     fig = Figure(figsize=(6, 6.3))
     ax = fig.subplots()
-    if len(trajectory) and {"alpha_1_rad", "alpha_2_rad"} <= set(trajectory):
-        ax.plot(trajectory["alpha_1_rad"], trajectory["alpha_2_rad"], lw=1.2, color="grey",
+    if len(trajectory) and "alpha_rad" in trajectory:
+        alpha = column_values(trajectory, "alpha_rad")
+        ax.plot(alpha[:, 0], alpha[:, 1], lw=1.2, color="grey",
                 label="the run as far as it went")
         ax.legend(loc="lower right", fontsize=8)
     t_final = float(trajectory["time_s"].iloc[-1]) if len(trajectory) else None
@@ -222,23 +241,25 @@ def _unfinished_loop(trajectory: pd.DataFrame, title: str, status: str,
 
 def gait_loop_figure(trajectory: pd.DataFrame, title: str,
                      path: str | os.PathLike | None = None, status: str = "ok",
-                     failure: str | None = None) -> Figure:
+                     failure: str | None = None, metrics: dict | None = None) -> Figure:
     """A chain's gait as a loop in shape space: joint angle 1 against joint angle 2 over the
     first cycle (N >= 3; for N > 3 the first two joints), closed, with the net displacement
-    per cycle in total body lengths and in micrometres. A run that did not end ok, or lasts
-    less than a cycle, gets what it has of the loop and why. Saved as PNG when ``path`` is
-    given."""
+    per cycle of the swimming point in total body lengths and in micrometres (the run's
+    ``metrics`` when given: its settled cycles; ``cycle_displacement``). A run that did not
+    end ok, or lasts less than a cycle, gets what it has of the loop and why. Saved as PNG
+    when ``path`` is given."""
     links = int(trajectory["geometry_links"].iloc[0]) if len(trajectory) else 3
     if links < 3:
         raise ValueError(f"a loop in shape space needs two joints (N >= 3 links), got N = {links}")
     try:
-        shift = cycle_displacement(trajectory) if status == "ok" and len(trajectory) else None
+        shift = (cycle_displacement(trajectory, metrics) if status == "ok" and len(trajectory)
+                 else None)
     except ValueError:  # shorter than one period
         shift = None
     if shift is None:
         return _saved(_unfinished_loop(trajectory, title, status, failure), path)
-    cycle = trajectory.iloc[:shift.period_end_index]
-    a1, a2 = cycle["alpha_1_rad"].to_numpy(), cycle["alpha_2_rad"].to_numpy()
+    alpha = column_values(trajectory.iloc[:shift.period_end_index], "alpha_rad")
+    a1, a2 = alpha[:, 0], alpha[:, 1]
     label = (f"net displacement per cycle: {shift.body_lengths:.4g} body lengths "
              f"({shift.per_cycle_m * 1e6:.4g} um; mean of {shift.cycles} cycles)")
     fig = Figure(figsize=(6, 6.3))
@@ -263,11 +284,11 @@ def gait_loop_figure(trajectory: pd.DataFrame, title: str,
 
 SWEEP_PANELS = tuple((metric, axis(metric).label)
                      for metric in ("axial_displacement_m", "settled_speed_m_per_s"))
-#: A chain's initial body axis (the bisector at its base joint) is not the direction it swims
-#: in (Purcell's square of half-side a starts at an angle a to it): its sweeps show the net
-#: displacement and the mean speed instead.
+#: A sweep of chains shows the displacement per settled cycle and the settled speed, both of
+#: the swimming point along its net direction of motion (``analysis.body``): the base joint's
+#: displacement at t_end swings with the shape.
 CHAIN_SWEEP_PANELS = tuple((metric, axis(metric).label)
-                           for metric in ("displacement_m", "mean_speed_m_per_s"))
+                           for metric in ("displacement_per_cycle_m", "settled_speed_m_per_s"))
 
 
 def sweep_panels(table: pd.DataFrame) -> tuple[tuple[str, str], ...]:
@@ -289,9 +310,9 @@ def sweep_figure(table: pd.DataFrame, swept: list[tuple[str, str]], mode: str, t
     parameter for a one-at-a-time sweep (its line: the points at the scenario's value of the
     other keys, the scenario's own point included); for a product, the first parameter on
     the axis and one line per value of the rest. Both in micrometres; a sweep of chains
-    (``sweep_panels``) shows the net displacement and the mean speed. Runs that collided or
-    failed are marked (``_mark_unfinished``), and the title counts the runs by status.
-    Saved as PNG when ``path`` is given."""
+    (``sweep_panels``) shows the displacement per settled cycle and the settled speed. Runs
+    that collided or failed are marked (``_mark_unfinished``), and the title counts the runs
+    by status. Saved as PNG when ``path`` is given."""
     panels = sweep_panels(table)
     if mode == "product":
         fig = Figure(figsize=(6.5, 7))

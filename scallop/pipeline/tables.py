@@ -11,26 +11,32 @@ import pandas as pd
 from ..analysis.claims import CLAIMS
 from .status import status_counts
 
-#: Metrics copied into sweep tables, units in the names.
+#: Metrics copied into sweep tables, units in the names (``analysis.metrics.run_metrics``):
+#: the run's totals (the base joint's), then the motion per settled cycle (the swimming
+#: point's, ``analysis.body``), the joint angles' range, the energies and how the run ended.
 SWEEP_METRICS = (
     "status", "t_final_s", "displacement_m", "axial_displacement_m", "mean_speed_m_per_s",
-    "axial_displacement_per_cycle_m", "settled_speed_m_per_s", "settled_cycles", "alpha_min_rad",
-    "alpha_max_rad", "alpha_range_rad", "energy_per_cycle_J", "tau_close_N_m", "theta_drift_rad",
+    "displacement_per_cycle_m", "settled_speed_m_per_s", "axial_displacement_per_cycle_m",
+    "lateral_displacement_per_cycle_m", "axial_speed_m_per_s", "swimming_direction_rad",
+    "direction_of_motion_rad", "rotation_per_cycle_rad", "settled_cycles", "alpha_min_rad",
+    "alpha_max_rad", "alpha_range_rad", "energy_per_cycle_J", "dissipated_per_cycle_J",
+    "efficiency_m_per_J", "axial_efficiency_m_per_J", "tau_close_N_m", "theta_drift_rad",
     "power_balance_residual", "closing_rule",
 )
 #: The columns that say which point a row is, before its parameters and metrics.
 POINT_COLUMNS = ("sweep", "point", "scenario", "varied")
 #: The metrics a sweep's page shows first, after the point and the parameters it sweeps.
 MAIN_METRICS = (
-    "status", "axial_displacement_m", "settled_speed_m_per_s", "displacement_m",
-    "mean_speed_m_per_s", "axial_displacement_per_cycle_m", "energy_per_cycle_J",
-    "alpha_range_rad",
+    "status", "axial_displacement_m", "settled_speed_m_per_s", "displacement_per_cycle_m",
+    "swimming_direction_rad", "displacement_m", "mean_speed_m_per_s",
+    "axial_displacement_per_cycle_m", "energy_per_cycle_J", "alpha_range_rad",
 )
 
 
 def _parameter_dtypes() -> dict[str, str]:
     """pandas dtypes of the parameter columns, so that a column null in every row of one
-    sweep (a key of another drive kind) keeps its type and the tables concatenate."""
+    sweep (a key of another drive kind) keeps its type and the tables concatenate; the
+    per-link geometry's lists are JSON text in a table (hashable, readable in CSV)."""
     import pyarrow as pa
 
     from ..io.trajectory import parameter_fields
@@ -57,7 +63,7 @@ def sweep_table(records: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
         point = record["point"]
         row = {key: point[key] for key in POINT_COLUMNS[:-1]}
         row["varied"] = ",".join(point["varied"])
-        row.update(parameter_values(record["params"]))
+        row.update(parameter_values(record["params"], lists_as_text=True))
         row.update({name: record["metrics"][name] for name in SWEEP_METRICS})
         row["failure"] = record.get("failure")  # why a 'failed' run stopped, else None
         row.update({name: value for name, value in record["metrics"].items()

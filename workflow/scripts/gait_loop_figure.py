@@ -14,7 +14,8 @@ def main(trajectory, scenario, png):
 
     record = read_record(trajectory)  # a collided or failed run is marked on its figure
     gait_loop_figure(pd.read_parquet(trajectory), f"scenario {scenario}", png,
-                     status=record["status"], failure=record.get("failure"))
+                     status=record["status"], failure=record.get("failure"),
+                     metrics=record["metrics"])  # the run's displacement per settled cycle
 
 
 sys.stderr = open(snakemake.log[0], "w")
