@@ -149,17 +149,19 @@ def test_sweeps_over_links_amplitude_and_arms_run_end_to_end(tmp_path):
     import pandas as pd
 
     links = pd.read_parquet(workdir / "results/tables/links.parquet")
-    assert list(links["geometry_links"]) == [2, 3] and set(links["status"]) == {"ok"}
+    assert list(links["geometry_links"]) == [2, 3, 5] and set(links["status"]) == {"ok"}
     assert not any(c.startswith("d_settled_speed") for c in links)  # no slopes of a chain
     body = links["geometry_links"] * 1e-3  # equal links of 1 mm
-    per_cycle = links["displacement_m"] / 2 / body
-    # Two links flap reciprocally: Newtonian and overdamped, they do not swim; three do.
-    assert per_cycle[0] < 1e-9 and per_cycle[1] > 1e-3
+    per_cycle = links["displacement_per_cycle_m"] / body
+    # Two links flap reciprocally: Newtonian and overdamped, they do not swim; three and five
+    # do, the same way (tail first: against the wave).
+    assert per_cycle[0] < 1e-9 and per_cycle[1] > 1e-3 and per_cycle[2] > 1e-3
+    assert (np.abs(links["swimming_direction_rad"][1:]) > 0.95 * math.pi).all()
     runs = sorted((workdir / "results/runs/sweep=links").glob("point=*/trajectory.parquet"))
     assert [p.parent.name for p in runs] == sorted(f"point={p}" for p in links["point"])
     amplitude = pd.read_parquet(workdir / "results/tables/amplitude.parquet")
     # Purcell's swimmer goes further per cycle the larger its square.
-    assert amplitude["displacement_m"].is_monotonic_increasing
+    assert amplitude["displacement_per_cycle_m"].is_monotonic_increasing
     arms_table = pd.read_parquet(workdir / "results/tables/arms.parquet")
     arms = CHAINS["sweeps"]["arms"]["grid"]["geometry.length_m"]
     assert [json.loads(text) for text in arms_table["geometry_length_m"]] == arms
@@ -176,3 +178,90 @@ def test_sweeps_of_chains_plot_the_displacement_per_settled_cycle():
     assert sweep_panels(pd.DataFrame({"geometry_links": links})) == CHAIN_SWEEP_PANELS
     assert {metric for metric, _ in CHAIN_SWEEP_PANELS} == {"displacement_per_cycle_m",
                                                            "settled_speed_m_per_s"}
+
+
+def trajectory_files(results):
+    return sorted((results / "runs").glob("sweep=*/point=*/trajectory.parquet"))
+
+
+def read_everything(results):
+    """(rows, columns) of the runs tree as each plain reader reads it, after checking that
+    every file has the same columns and types."""
+    import duckdb
+    import pandas as pd
+    import polars as pl
+    import pyarrow.dataset as ds
+    import pyarrow.parquet as pq
+
+    from scallop.io.dataset import HIVE_TYPES, runs_dataset
+
+    runs = results / "runs"
+    schemas = [pq.read_schema(p).remove_metadata() for p in trajectory_files(results)]
+    assert all(schema.equals(schemas[0]) for schema in schemas)
+    frame = pd.read_parquet(runs)
+    polars = pl.scan_parquet(str(runs / "**/*.parquet"), hive_partitioning=True).collect()
+    sql = duckdb.sql(f"FROM read_parquet('{runs}/**/*.parquet', hive_partitioning = true, "
+                     f"hive_types = {HIVE_TYPES})")
+    arrow = ds.dataset(str(runs), format="parquet", partitioning="hive").to_table()
+    current = runs_dataset(runs).to_table()
+    return {"pandas": (len(frame), set(frame.columns)),
+            "polars": (polars.height, set(polars.columns)),
+            "duckdb": (len(sql), set(sql.columns)),
+            "pyarrow": (arrow.num_rows, set(arrow.column_names)),
+            "runs_dataset": (current.num_rows, set(current.column_names))}
+
+
+def expected(results):
+    import pyarrow.parquet as pq
+
+    files = trajectory_files(results)
+    rows = sum(pq.read_metadata(p).num_rows for p in files)
+    return rows, set(pq.read_schema(files[0]).names) | {"sweep", "point"}
+
+
+@pytest.mark.slow
+def test_every_reader_reads_every_row_and_column_of_two_link_and_chain_runs(tmp_path):
+    """The paper's two-link runs and chains of 3 and 5 links in one tree: pandas, polars,
+    duckdb, pyarrow's dataset and runs_dataset each return every row and every column, and
+    again after a sweep is added. The tables report Purcell's square at its displacement per
+    cycle as its speed, and every run's energy per cycle is its work per cycle."""
+    import pandas as pd
+    import pyarrow.parquet as pq
+
+    from tests.reference import purcell_gsp as gsp
+
+    workdir = make_workdir(tmp_path, "config_chains")
+    snakemake(workdir)
+    results = workdir / "results"
+    readers = read_everything(results)
+    assert all(got == expected(results) for got in readers.values()), readers
+    scenarios = pd.read_parquet(results / "tables/scenarios.parquet").set_index("scenario")
+    square = gsp.integrate_gait(gsp.square_gait(math.pi / 3), with_cost=False).net_pose
+    assert scenarios.loc["purcell_square", "settled_speed_m_per_s"] == pytest.approx(
+        math.hypot(*square[:2]) * 3e-3 / 1.0, rel=1e-6)
+    index = pd.read_parquet(results / "runs.parquet")
+    assert set(index["status"]) == {"ok"}
+    for row in index.itertuples():
+        path = results / "runs" / f"sweep={row.sweep}" / f"point={row.point}/trajectory.parquet"
+        c = pq.read_table(path, columns=["time_s", "work_in_J"]).to_pandas()
+        period = row.drive_period_s
+        start, end = (row.transient_cycles * period,
+                      (row.transient_cycles + row.settled_cycles) * period)
+        at = {t: c["work_in_J"][np.argmin(np.abs(c["time_s"] - t))] for t in (start, end)}
+        work = (at[end] - at[start]) / row.settled_cycles
+        assert row.energy_per_cycle_J == pytest.approx(work, rel=1e-9), row.point
+    # chains' numbered two-link keys are null, their lengths those used
+    chains = index[index["geometry_links"] > 2]
+    assert chains["geometry_length_1_m"].isna().all()
+    assert all(json.loads(text) == [1e-3] * n for text, n in zip(
+        chains[chains["sweep"] == "links"]["geometry_length_m"],
+        chains[chains["sweep"] == "links"]["geometry_links"]))
+
+    config = load_config("config_chains")
+    config["sweeps"]["wide"] = {"scenario": "purcell_square",
+                                "grid": {"drive.amplitude_rad": [0.3, 0.4]}}
+    make_workdir(workdir, config)
+    snakemake(workdir)
+    readers = read_everything(results)
+    assert all(got == expected(results) for got in readers.values()), readers
+    assert len(trajectory_files(results)) == len(index) + 2

@@ -454,3 +454,96 @@ def test_damaged_files_are_named_and_set_aside(tmp_path, asymmetric_run):
     assert [p.name for p in moved] == [".cut.parquet.damaged", ".cut.rrd.damaged",
                                        ".plain.parquet.damaged"]
     assert good.is_file() and not cut.exists() and not rrd.exists()
+
+
+# --- one schema for every run: the runs tree read by every plain reader -------------------
+
+MIXED = {  # two links and chains, torques and imposed gaits, ok, collided and failed runs
+    "torque": ("asymmetric", {"solver.t_end_s": 8.0, "drive.tau_close_N_m": 6e-14}),
+    "prescribed": ("asymmetric", {"drive.kind": "prescribed", "solver.t_end_s": 8.0}),
+    "collided": ("asymmetric", {"solver.t_end_s": 20.0, "drive.tau_close_N_m": 2e-13}),
+    "failed": ("asymmetric", {"solver.t_end_s": 8.0, "drive.tau_close_N_m": 6e-14,
+                              "solver.max_steps": 10}),
+    "purcell": ("purcell_square", {"solver.t_end_s": 2.0}),
+    "wave_5": ("travelling_wave", {"geometry.links": 5, "solver.t_end_s": 1.0}),
+}
+
+
+@pytest.fixture(scope="module")
+def mixed_tree(tmp_path_factory):  # six runs: a slow fixture (its tests are marked slow)
+    """A runs tree (sweep=<kind>/point=<name>/trajectory.parquet) of the MIXED runs."""
+    from scallop.model.simulation import simulate
+    from scallop.scenarios import scenario_params
+
+    root = tmp_path_factory.mktemp("mixed") / "runs"
+    runs = {}
+    for name, (scenario, changes) in MIXED.items():
+        traj = simulate(scenario_params(scenario, changes))
+        runs[name] = traj
+        sweep = "chains" if traj.params.geometry.links > 2 else "two_links"
+        path = root / f"sweep={sweep}" / f"point={name}" / "trajectory.parquet"
+        path.parent.mkdir(parents=True)
+        write_trajectory(path, traj, run_metrics(traj), {"scenario": scenario})
+    return root, runs
+
+
+@pytest.mark.slow
+def test_every_file_has_the_same_columns_and_types_whatever_the_chain_and_drive(mixed_tree):
+    root, runs = mixed_tree
+    assert {t.status for t in runs.values()} == {"ok", "collided", "failed"}
+    schemas = {p.parent.name: pq.read_schema(p).remove_metadata()
+               for p in root.glob("*/*/trajectory.parquet")}
+    first = next(iter(schemas.values()))
+    assert all(schema.equals(first) for schema in schemas.values())
+    assert first.names[:len(COLUMNS)] == list(COLUMNS)
+    for name, traj in runs.items():
+        table = pq.read_table(next(root.glob(f"*/point={name}/trajectory.parquet")))
+        links = traj.params.geometry.links
+        for column, count in (("alpha_rad", links - 1), ("torque_N_m", links - 1),
+                              ("link_x_m", links), ("link_angle_rad", links)):
+            assert {len(v) for v in table.column(column).to_pylist()} == {count}, (name, column)
+        assert table.column("geometry_length_m").to_pylist()[0] == list(
+            traj.params.geometry.per_link("length"))
+        # a two-link key that does not apply is null, never a two-link default
+        numbered = table.column("geometry_length_1_m").null_count == table.num_rows
+        assert numbered == (traj.params.geometry.length_m is not None), name
+
+
+@pytest.mark.slow
+def test_every_plain_reader_reads_every_row_and_column_of_a_mixed_tree(mixed_tree):
+    import duckdb
+    import pandas as pd
+    import polars as pl
+    import pyarrow.dataset as ds
+
+    from scallop.io.dataset import HIVE_TYPES, runs_dataset
+
+    root, runs = mixed_tree
+    rows = sum(t.time_s.size for t in runs.values())
+    columns = set(pq.read_schema(next(root.glob("*/*/trajectory.parquet"))).names)
+    columns |= {"sweep", "point"}
+    frame = pd.read_parquet(root)
+    polars = pl.scan_parquet(str(root / "**/*.parquet"), hive_partitioning=True).collect()
+    sql = duckdb.sql(f"FROM read_parquet('{root}/**/*.parquet', hive_partitioning = true, "
+                     f"hive_types = {HIVE_TYPES})")
+    arrow = ds.dataset(str(root), format="parquet", partitioning="hive").to_table()
+    index = runs_dataset(root, current_only=False).to_table()
+    for reader, (count, names) in {
+            "pandas": (len(frame), set(frame.columns)),
+            "polars": (polars.height, set(polars.columns)),
+            "duckdb": (len(sql), set(sql.columns)),
+            "pyarrow": (arrow.num_rows, set(arrow.column_names)),
+            "runs_dataset": (index.num_rows, set(index.column_names))}.items():
+        assert (count, names) == (rows, columns), reader
+    # Joint 1 of the five-link wave, as the README's recipes read it.
+    wave = runs["wave_5"].columns["alpha_rad"][:, 0]
+    got = (pl.scan_parquet(str(root / "**/*.parquet"), hive_partitioning=True)
+           .filter(pl.col("point") == "wave_5").sort("time_s")
+           .select(pl.col("alpha_rad").list.get(0)).collect().to_series().to_numpy())
+    np.testing.assert_array_equal(got, wave)
+    got = duckdb.sql(f"SELECT alpha_rad[1] AS a FROM read_parquet('{root}/**/*.parquet', "
+                     f"hive_partitioning = true, hive_types = {HIVE_TYPES}) "
+                     "WHERE point = 'wave_5' ORDER BY time_s").df()["a"].to_numpy()
+    np.testing.assert_array_equal(got, wave)
+    pandas = np.stack(frame[frame["point"] == "wave_5"].sort_values("time_s")["alpha_rad"])
+    np.testing.assert_array_equal(pandas[:, 0], wave)

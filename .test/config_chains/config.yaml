@@ -1,6 +1,7 @@
 # Chains in the workflow (tests/test_chain_sweeps.py): the paper's five on short runs, two chain
 # scenarios from package scenarios (on their own base: 1 s cycles, here two of them), a
-# sweep over N and two over Purcell's square; no recordings.
+# sweep over N (2, 3 and 5 links in one runs tree with the two-link scenarios: the readers'
+# test) and two over Purcell's square; no recordings.
 base:
   solver:
     t_end_s: 8.0
@@ -15,10 +16,10 @@ scenarios:
   travelling_wave: {from: travelling_wave, solver.t_end_s: 2.0}
   chain: {from: purcell_square, solver.t_end_s: 2.0}
 sweeps:
-  links:                      # N = 2 flaps reciprocally (no net motion), N = 3 swims
+  links:                      # N = 2 flaps reciprocally (no net motion), N = 3 and 5 swim
     scenario: travelling_wave
     grid:
-      geometry.links: [2, 3]
+      geometry.links: [2, 3, 5]
   amplitude:                  # Purcell's square of half-side pi/6 and pi/3
     scenario: purcell_square
     grid:

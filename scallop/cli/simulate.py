@@ -13,7 +13,8 @@ def add_parser(sub) -> None:
     sim = sub.add_parser(
         "simulate", help="run one scenario and write its trajectory",
         description="Run a paper scenario (or a variation of it) and write the trajectory as "
-        "Parquet. Prints: displacement [um], axial displacement [um], mean speed [um/s], status.",
+        "Parquet. Prints the base joint's (the hinge's) displacement over the run [um], its "
+        "part along the body axis at t = 0 [um], the mean speed [um/s] and the status.",
         epilog=parameter_keys(), formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     sim.add_argument("--scenario", default="asymmetric",
@@ -32,9 +33,10 @@ def add_parser(sub) -> None:
     sim.add_argument("--rrd", type=Path, metavar="PATH.rrd",
                      help="also write a Rerun recording of the run")
     sim.add_argument("--sensitivities", action="store_true",
-                     help="also print the derivatives of the settled metrics (speed [m/s], "
-                     "axial displacement per cycle [m], work and dissipation per cycle [J], "
-                     "efficiency [m/J]) with respect to the fluid, drive and geometry "
+                     help="also print the derivatives of the settled metrics (speed along "
+                     "the net direction of motion [m/s], axial displacement per cycle [m], "
+                     "work and dissipation per cycle [J], efficiency [m/J]; per settled cycle, "
+                     "of the links' centroid) with respect to the fluid, drive and geometry "
                      "parameters (forward-mode differentiation through the solver, total "
                      "derivatives through a balanced closing torque), and their elasticities")
 

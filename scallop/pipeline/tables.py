@@ -18,10 +18,10 @@ SWEEP_METRICS = (
     "status", "t_final_s", "displacement_m", "axial_displacement_m", "mean_speed_m_per_s",
     "displacement_per_cycle_m", "settled_speed_m_per_s", "axial_displacement_per_cycle_m",
     "lateral_displacement_per_cycle_m", "axial_speed_m_per_s", "swimming_direction_rad",
-    "direction_of_motion_rad", "rotation_per_cycle_rad", "settled_cycles", "alpha_min_rad",
-    "alpha_max_rad", "alpha_range_rad", "energy_per_cycle_J", "dissipated_per_cycle_J",
-    "efficiency_m_per_J", "axial_efficiency_m_per_J", "tau_close_N_m", "theta_drift_rad",
-    "power_balance_residual", "closing_rule",
+    "direction_of_motion_rad", "rotation_per_cycle_rad", "settled_cycles", "transient_cycles",
+    "alpha_min_rad", "alpha_max_rad", "alpha_range_rad", "energy_per_cycle_J",
+    "dissipated_per_cycle_J", "efficiency_m_per_J", "axial_efficiency_m_per_J", "tau_close_N_m",
+    "theta_drift_rad", "power_balance_residual", "closing_rule",
 )
 #: The columns that say which point a row is, before its parameters and metrics.
 POINT_COLUMNS = ("sweep", "point", "scenario", "varied")
