@@ -18,7 +18,7 @@ from scallop.params import RunParams
 from scallop.scenarios import scenario_params
 from tests.reference import purcell_gsp as gsp
 from tests.test_equations import walked_points
-from tests.test_purcell import TIGHT, polygon
+from tests.test_purcell import polygon
 
 LINK_M, TOTAL_M = 1e-3, 3e-3  # the Purcell scenarios' links
 LOPSIDED = [[0.9, 0.2], [0.1, -0.7], [-0.6, -0.2], [-0.1, 0.8]]  # relative angles beta

@@ -89,11 +89,29 @@ def _central_differences(params: RunParams, keys) -> dict[str, np.ndarray]:
     return out
 
 
+#: A metric along the net direction of motion, and its part along the body axis: the first's
+#: derivative is the projection of dc's derivative on the direction of motion, which nearly
+#: cancels where the direction turns with the parameter (a chain's lengths, mu_inf) while dc's
+#: own derivative, at least its axial part, is large; its error is then that of dc's.
+ALONG_THE_AXIS = {"settled_speed_m_per_s": "axial_speed_m_per_s",
+                  "displacement_per_cycle_m": "axial_displacement_per_cycle_m",
+                  "efficiency_m_per_J": "axial_efficiency_m_per_J"}
+
+
 def _check_against_differences(sens, fd) -> float:
+    """The worst error of the derivatives against the differences, relative to the larger of
+    the difference itself, the metric's own scale |value / parameter| times 1e-2 (the
+    differences' noise is the metrics' integration error, ~1e-12 relative, over the step,
+    1e-4 relative: ~1e-8 of that scale) and, for a metric along the direction of motion, the
+    derivative of its axial part (ALONG_THE_AXIS)."""
     worst = 0.0
+    values = np.abs([sens.values[m] for m in METRICS])
     for key, column in fd.items():
         ad = np.array([sens.derivatives[m][key] for m in METRICS])
-        error = np.abs(ad - column) / np.abs(column)
+        axial = np.array([abs(column[METRICS.index(ALONG_THE_AXIS.get(m, m))])
+                          for m in METRICS])
+        scale = np.maximum(1e-2 * values / abs(sens.parameters[key]), axial)
+        error = np.abs(ad - column) / np.maximum(np.abs(column), scale)
         worst = max(worst, float(error.max()))
         assert np.all(error <= RTOL), (key, dict(zip(METRICS, error)))
     return worst

@@ -137,7 +137,7 @@ def gait_instants(params, t_final_s: float) -> tuple[np.ndarray, np.ndarray]:
     corners = params.drive.jump_times(params.geometry.joints, horizon)
     edges = np.unique(np.concatenate([[0.0], corners[corners < horizon], [horizon]]))
     values, rates = [], []
-    for a, b in zip(edges[:-1], edges[1:]) if edges.size > 1 else [(0.0, 0.0)]:
+    for a, b in list(zip(edges[:-1], edges[1:])) or [(0.0, 0.0)]:  # t_final = 0: t = 0
         t = np.linspace(a, b, max(2, int(np.ceil(GAIT_SAMPLES * (b - a) / period)) + 1))
         inset = ONE_SIDED * (b - a)
         values.append(t)

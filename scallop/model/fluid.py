@@ -14,6 +14,7 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 from jax import Array
@@ -71,7 +72,10 @@ class Quadrature(NamedTuple):
     @lru_cache(maxsize=8)  # NumPy's solve for the nodes: about 0.4 ms, twice a sweep point
     def gauss_legendre(cls, k: int) -> Quadrature:
         x, w = np.polynomial.legendre.leggauss(k)
-        return cls(jnp.asarray((x + 1) / 2), jnp.asarray(w / 2))
+        # Concrete even when first asked for inside a trace (the sensitivity program's
+        # assembly): a cached tracer would leak into every later caller.
+        with jax.ensure_compile_time_eval():
+            return cls(jnp.asarray((x + 1) / 2), jnp.asarray(w / 2))
 
 
 class LinkLoads(NamedTuple):
