@@ -215,29 +215,56 @@ def test_isotropic_drag_moves_no_gait(scenario, changes):
     assert np.ptp(c["x_m"]) > 1e-2 * LINK_M  # the base joint swings with the shape
 
 
-def test_energy_per_cycle_is_the_work_of_the_drive_over_a_cycle():
-    """The input work per settled cycle is the integral of the input power over the settled
-    cycles (trapezoids of rows 1 ms apart), for an imposed gait without inertia (where it is
-    also the dissipation) and for a three-link chain driven by joint torques with inertia."""
-    square = scenario_params("purcell_square", {"solver.t_end_s": 3.0,
-                                                "solver.output_rate_Hz": 1000.0})
-    torques = RunParams().with_overrides({
-        "geometry.links": 3, "geometry.length_m": 0.8e-3, "geometry.thickness_m": 0.1e-3,
-        "geometry.mass_kg": 61.76e-9, "initial.joint_angles_rad": [2.5, 2.5],
-        "drive.phase": [0.0, 0.3], "drive.opening_fraction": 0.6,
-        "drive.tau_close_N_m": "zero_mean", "drive.tau_open_N_m": 1.5e-14,
-        "solver.t_end_s": 12.0, "solver.output_rate_Hz": 1000.0})
-    for params in (square, torques):
-        traj = simulate(params)
-        assert traj.status == "ok"
-        m = run_metrics(traj)
-        c, period = traj.columns, params.period_s
-        start = m["transient_cycles"] * period
-        end = start + m["settled_cycles"] * period
-        rows = (c["time_s"] >= start - 1e-9) & (c["time_s"] <= end + 1e-9)
-        work = np.trapezoid(c["input_power_W"][rows], c["time_s"][rows]) / m["settled_cycles"]
-        assert work > 0
-        assert m["energy_per_cycle_J"] == pytest.approx(work, rel=2e-5)
+#: A three-link chain of the paper's plates driven by a torque at each joint, with inertia.
+TORQUE_CHAIN = {
+    "geometry.links": 3, "geometry.length_m": 0.8e-3, "geometry.thickness_m": 0.1e-3,
+    "geometry.mass_kg": 61.76e-9, "initial.joint_angles_rad": [2.5, 2.5],
+    "drive.phase": [0.0, 0.3], "drive.opening_fraction": 0.6,
+    "drive.tau_close_N_m": "zero_mean", "drive.tau_open_N_m": 1.5e-14, "solver.t_end_s": 12.0}
+
+
+def settled_rows(traj, m):
+    """The output rows at the first and the last settled cycle start."""
+    t, period = traj.columns["time_s"], traj.params.period_s
+    start = m["transient_cycles"] * period
+    return [int(np.argmin(np.abs(t - at))) for at in (start, start + m["settled_cycles"] * period)]
+
+
+@pytest.mark.parametrize("params", [scenario_params("purcell_square", {"solver.t_end_s": 3.0}),
+                                    RunParams().with_overrides(TORQUE_CHAIN)],
+                         ids=["imposed_gait", "torque_chain"])
+def test_energy_per_cycle_is_the_work_done_over_the_settled_cycles(params):
+    """The input work per settled cycle is the running input work's change over the settled
+    cycles (the trajectory's work_in_J at the cycle starts), for an imposed gait without
+    inertia (where it is also the dissipation) and a three-link chain driven by joint
+    torques with inertia (b590737 read another state there: 0 and -0.59 J)."""
+    traj = simulate(params)
+    assert traj.status == "ok"
+    m = run_metrics(traj)
+    first, last = settled_rows(traj, m)
+    work = traj.columns["work_in_J"]
+    assert m["energy_per_cycle_J"] == pytest.approx((work[last] - work[first])
+                                                    / m["settled_cycles"], rel=1e-12)
+    assert m["energy_per_cycle_J"] > 0
+    if params.solver.dynamics == "overdamped":
+        assert m["dissipated_per_cycle_J"] == pytest.approx(m["energy_per_cycle_J"], rel=1e-9)
+
+
+@pytest.mark.slow  # rows 1 ms apart: programs of their own
+@pytest.mark.parametrize("changes", [{"solver.t_end_s": 3.0}, TORQUE_CHAIN],
+                         ids=["imposed_gait", "torque_chain"])
+def test_energy_per_cycle_is_the_integral_of_the_input_power(changes):
+    """The integral of the input power over the settled cycles (trapezoids of rows 1 ms
+    apart), an independent reading of the work."""
+    params = (scenario_params("purcell_square", changes) if "geometry.links" not in changes
+              else RunParams().with_overrides(changes))
+    traj = simulate(params.with_overrides({"solver.output_rate_Hz": 1000.0}))
+    m = run_metrics(traj)
+    first, last = settled_rows(traj, m)
+    c = traj.columns
+    rows = slice(first, last + 1)
+    work = np.trapezoid(c["input_power_W"][rows], c["time_s"][rows]) / m["settled_cycles"]
+    assert m["energy_per_cycle_J"] == pytest.approx(work, rel=2e-5)
 
 
 def test_two_link_per_cycle_values_are_the_hinges():
