@@ -69,7 +69,7 @@ def reverse_gradient(params, tau: float):
     from scallop.model.system import state_scale
 
     st, args = sens_module._setup(params, WRT, tau, "balanced")
-    vec, dirs, y0, fixed, jump_s, save_s, pick, skip, n_cycles, theta0, rtol, atol = args
+    vec, dirs, y0, fixed, jump_s, save_s, pick, skip, n_cycles, rtol, atol = args
     field = sens_module._rescaled_field(st)
     adjoint = diffrax.RecursiveCheckpointAdjoint(checkpoints=CHECKPOINTS)
 
@@ -83,7 +83,7 @@ def reverse_gradient(params, tau: float):
 
     def speed(v):
         ys, a = rows(v, n_cycles, save_s)
-        return sens_module._row_metrics(st, ys[pick][:-2], a, skip, n_cycles, theta0)[0]
+        return sens_module._row_metrics(st, ys[pick][:-2], a, skip, n_cycles)[0]
 
     def residual(v):
         ys, _ = rows(v, 2.0, jnp.array([1.0, 2.0]))

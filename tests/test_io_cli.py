@@ -29,7 +29,6 @@ from scallop.io.trajectory import (
     UNITS,
     parameter_fields,
     read_record,
-    read_saved,
     unit_of,
     write_trajectory,
 )
@@ -73,9 +72,11 @@ def test_parquet_file_holds_rows_units_and_metadata(tmp_path, asymmetric_run):
     assert record["params"] == asymmetric_run.params.to_dict()
     assert record["metrics"]["displacement_m"] == metrics["displacement_m"]
     np.testing.assert_array_equal(table.column("x_m").to_numpy(), asymmetric_run.columns["x_m"])
-    saved = read_saved(path)
-    for name in COLUMNS:
-        np.testing.assert_array_equal(saved.columns[name], asymmetric_run.columns[name])
+    for name in COLUMNS:  # read back as written: (rows,), or (rows, k) for a list column
+        column = table.column(name).combine_chunks()
+        values = (column.to_numpy() if asymmetric_run.columns[name].ndim == 1 else
+                  np.asarray(column.flatten()).reshape(table.num_rows, -1))
+        np.testing.assert_array_equal(values, asymmetric_run.columns[name])
     assert list(tmp_path.iterdir()) == [path]  # no temporary left behind
 
 
