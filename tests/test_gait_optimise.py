@@ -14,7 +14,6 @@ import pytest
 from scallop.analysis.optimise import gait as go
 from scallop.analysis.optimise import optimise
 from scallop.model.simulation import simulate
-from scallop.model.system import build
 from scallop.pipeline.optimisation.gait import SHOWN_CYCLES
 from scallop.scenarios import scenario_params
 from tests.reference import purcell_gsp as gsp
@@ -54,7 +53,7 @@ def test_stored_gaits_evaluated_in_the_package_agree_with_the_reference(name):
     m = ev.metrics
     assert ref.net_pose[0] > 0.05 and abs(ref.net_pose[2]) < 1e-12
     assert m["body_lengths"] == pytest.approx(ref.net_pose[0], rel=1e-9)
-    assert abs(m["lateral_m"]) < 1e-12 * TOTAL_M and abs(m["rotation_rad"]) < 1e-12
+    assert abs(m["rotation_rad"]) < 1e-12
     assert m["gsp_efficiency"] == pytest.approx(gsp.gsp_efficiency(ref, np.zeros(2)), rel=1e-9)
     energy_J = ref.dissipated_energy * B_PAR_PA_S * TOTAL_M**3
     assert m["dissipated_J"] == pytest.approx(energy_J, rel=1e-9)
@@ -78,8 +77,8 @@ def test_derivatives_agree_with_central_differences():
     for k, column in jac.items():
         differences = np.array([rows[i][0][k] for i in range(prob.size)])
         scale = np.max(np.abs(differences))
-        if k in ("lateral_m", "rotation_rad"):  # zero for every gait of the family
-            assert np.max(np.abs(column)) < 1e-9 * np.max(np.abs(jac["displacement_m"]))
+        if k == "rotation_rad":  # zero for every gait of the family
+            assert np.max(np.abs(column)) < 1e-9 * np.max(np.abs(jac["displacement_per_cycle_m"]))
             continue
         np.testing.assert_allclose(column, differences, rtol=0, atol=1e-6 * scale)
     constraint_differences = np.stack([rows[i][1] for i in range(prob.size)], axis=1)
@@ -96,7 +95,7 @@ def test_the_displacement_does_not_depend_on_where_the_cycle_starts():
     shifted_sin = sin * np.cos(k * shift) - cos * np.sin(k * shift)
     a = go.evaluate(prob, prob.variables(mean, cos, sin)).metrics
     b = go.evaluate(prob, prob.variables(mean, shifted_cos, shifted_sin)).metrics
-    for key in ("displacement_m", "dissipated_J", "gsp_efficiency"):
+    for key in ("displacement_per_cycle_m", "dissipated_J", "gsp_efficiency"):
         assert b[key] == pytest.approx(a[key], rel=1e-9)
 
 
@@ -142,23 +141,8 @@ def test_the_optimal_gait_runs_the_same_in_the_simulator():
     c = traj.columns
     # without net rotation the body moves by the same vector every cycle
     shift = np.hypot(c["x_m"][-1] - c["x_m"][0], c["y_m"][-1] - c["y_m"][0]) / SHOWN_CYCLES
-    assert shift == pytest.approx(math.hypot(ours["displacement_m"], ours["lateral_m"]),
-                                  rel=1e-7)
+    assert shift == pytest.approx(ours["displacement_per_cycle_m"], rel=1e-7)
     assert c["dissipated_J"][-1] / SHOWN_CYCLES == pytest.approx(ours["dissipated_J"], rel=1e-7)
-
-
-def test_headings_are_unwrapped_along_any_chain():
-    import jax.numpy as jnp
-
-    for links in (3, 4, 5):
-        model = build(BASE.with_overrides({"geometry.links": links}))
-        straight = go.link_headings(model, jnp.asarray([0.0, 0.0, 0.3] + [math.pi] * (links - 1)))
-        # theta bisects the base joint: the chain lies across it, tail to head at -90 degrees
-        np.testing.assert_allclose(straight, 0.3 - math.pi / 2, atol=1e-12)
-        beta = np.linspace(0.2, 0.9, links - 1)
-        bent = go.link_headings(model, jnp.asarray([0.0, 0.0, 0.3, *(math.pi - beta)]))
-        # each joint turns the next link by its relative angle beta_j = pi - alpha_j
-        np.testing.assert_allclose(np.diff(np.asarray(bent)), beta, atol=1e-12)
 
 
 @pytest.mark.parametrize("changes, key", [

@@ -101,7 +101,7 @@ def test_run_optimisation_writes_its_results(tmp_path):
         assert (tmp_path / name).stat().st_size > 0, name
     row = table.iloc[0]
     # Faster than the paper's stroke, which is feasible under this bound.
-    assert row["optimal_settled_speed_m_per_s"] >= row["paper_settled_speed_m_per_s"]
+    assert row["optimal_axial_speed_m_per_s"] >= row["paper_axial_speed_m_per_s"]
     assert row["paper_peak_torque_margin"] >= 0
     history = pd.read_parquet(tmp_path / "history.parquet")
     assert {"fluid", "objective", "peak_torque_margin", "step"} <= set(history.columns)

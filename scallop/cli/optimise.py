@@ -62,9 +62,10 @@ def add_parser(sub) -> None:
                      "dissipated energy or the GeometricSystemPlotter efficiency (per metric "
                      "length)")
     opt.add_argument("--direction", default="forward", choices=("forward", "backward"),
-                     help="swim forward along the initial body axis (the paper's asymmetric "
-                     "stroke in the Carreau fluid) or backward (every stroke, in the Newtonian "
-                     "fluid, where inertia alone breaks the symmetry); default: forward")
+                     help="swim forward along the body axis at the settle start (the bisector "
+                     "for two links; the paper's asymmetric stroke in the Carreau fluid) or "
+                     "backward (every stroke, in the Newtonian fluid, where inertia alone "
+                     "breaks the symmetry); default: forward")
     opt.add_argument("--fluid", default="both", choices=(*d.STROKE_FLUIDS, "both"),
                      help="default: both")
     opt.add_argument("--peak-torque-N-m", type=float, default=d.PEAK_TORQUE_N_M, metavar="TAU",

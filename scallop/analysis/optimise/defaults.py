@@ -15,10 +15,11 @@ from ...scenarios import FLUIDS
 
 # --- the stroke of the torque-driven scallop (``stroke``) ---
 
-#: objective -> the metric of ``analysis.sensitivity`` it maximises (times the direction).
-#: The metrics are signed along the initial body axis, which the direction needs.
-STROKE_OBJECTIVES: dict[str, str] = {"speed": "settled_speed_m_per_s",
-                                     "efficiency": "efficiency_m_per_J"}
+#: objective -> the metric of ``analysis.sensitivity`` it maximises (times the direction):
+#: signed along the body axis at the settle start (the bisector for two links), which the
+#: forward/backward direction needs (``settled_speed_m_per_s`` is |dc| / T, >= 0).
+STROKE_OBJECTIVES: dict[str, str] = {"speed": "axial_speed_m_per_s",
+                                     "efficiency": "axial_efficiency_m_per_J"}
 #: Bound on |tau(t)| (on tau_open and the balanced tau_close of the square wave) [N m]: just
 #: above the paper's asymmetric stroke, whose balanced closing torque is 5.85e-14 N m.
 PEAK_TORQUE_N_M = 6e-14
@@ -39,7 +40,7 @@ STROKE_STARTS: dict[str, tuple[tuple[float, ...], ...]] = {
 # --- the imposed Fourier gait of an overdamped chain (``gait``) ---
 
 #: objective -> the field of ``gait.CycleMetrics`` it maximises
-GAIT_OBJECTIVES: dict[str, str] = {"displacement": "displacement_m",
+GAIT_OBJECTIVES: dict[str, str] = {"displacement": "displacement_per_cycle_m",
                                    "efficiency": "efficiency_m_per_J",
                                    "gsp_efficiency": "gsp_efficiency"}
 GAIT_OBJECTIVE = "displacement"

@@ -8,16 +8,15 @@ number of Dopri8 steps per period, so the metrics are smooth functions of the co
 and their forward-mode derivatives (``jax.jacfwd`` under diffrax's ``ForwardMode``) are the
 exact derivatives of what is computed; the chain, the fluid and the quadrature are the
 model's ``System`` (``model.system.build``). Beside the pose (x, y, theta) the solve carries
-three quadratures: the dissipated energy int P dt [J], the gait's length in the power metric
-int sqrt(P) dt [sqrt(J s)], and int (cos psi, sin psi) dt, psi being the body's mean
-direction (the length-weighted mean heading of the links, tail to head, link 1 the tail).
+two quadratures: the dissipated energy int P dt [J] and the gait's length in the power
+metric int sqrt(P) dt [sqrt(J s)].
 
 Metrics of one cycle (period T fixed by the base parameters):
 
-- displacement [m]: the length-weighted centroid of the links' centres moves by d over the
-  cycle; its component along the cycle-averaged mean direction u = int (cos psi, sin psi) dt
-  normalised. For a gait without net rotation (every gait of the 'odd' family) every point
-  of the body moves by d, and neither d nor u depends on where in the loop t = 0 is put.
+- displacement [m]: |dc|, the distance the swimming point (the length-weighted centroid of
+  the links' midpoints, ``analysis.body``: the point every run's metrics use) moves over the
+  cycle. For a gait without net rotation (every gait of the 'odd' family) every point of the
+  body moves by dc, and |dc| does not depend on where in the loop t = 0 is put.
 - efficiency [m/J]: displacement / dissipated energy per cycle, the project's measure, which
   depends on the pacing along the loop at the fixed period;
 - metric efficiency [m / sqrt(J s)]: displacement / metric length, the measure of
@@ -48,12 +47,12 @@ import numpy as np
 
 from ...drives.fourier import Fourier, fourier_shape
 from ...model import jaxconfig
-from ...model.chain import link_angles, link_poses, topology
 from ...model.dynamics import BODY
 from ...model.motion import respond
 from ...model.solve import solve
 from ...model.system import Spec, System, build
 from ...params import ParameterError, RunParams
+from ..body import centroid
 from .defaults import (
     GAIT_BOUND_RAD,
     GAIT_FAMILIES,
@@ -281,15 +280,10 @@ def gait_problem(base: RunParams, objective: str = GAIT_OBJECTIVE,
 
 
 class CycleMetrics(NamedTuple):
-    """One cycle of a gait (JAX scalars).
+    """One cycle of a gait (JAX scalars); the displacement is the swimming point's, by the
+    definition every run's metrics use (``analysis.body``)."""
 
-    METRICS: the displacement and its direction are this module's own definition (the
-    centroid of ``_centroid_and_heading``, the cycle-averaged mean heading of
-    ``cycle_metrics``), to be replaced by the shared definition of ``analysis.metrics`` (the
-    speed along the net direction of motion) once it holds for every N."""
-
-    displacement_m: jax.Array  #: along the cycle-averaged mean direction [m]
-    lateral_m: jax.Array  #: across it, positive to the left [m]
+    displacement_per_cycle_m: jax.Array  #: |dc|: the centroid's shift over the cycle [m]
     rotation_rad: jax.Array  #: net rotation of the body [rad]
     dissipated_J: jax.Array  #: fluid dissipation over the cycle [J]
     metric_length: jax.Array  #: int sqrt(P) dt [sqrt(J s)]
@@ -297,33 +291,6 @@ class CycleMetrics(NamedTuple):
     metric_efficiency: jax.Array  #: displacement / metric length [m / sqrt(J s)]
     gsp_efficiency: jax.Array  #: the same made dimensionless (module docstring)
     body_lengths: jax.Array  #: displacement / total length
-
-
-def _heading_weights(model: System) -> tuple[jax.Array, jax.Array]:
-    """(N,) weights L_i / sum L and (N,) offsets making link i's direction phi_i its heading
-    from tail (link 1's free end) to head, unwrapped so that all headings agree on the
-    straight chain: links b+1..N point away from the base joint b, towards the head, and
-    their phi_i is the heading; links 1..b point towards the tail, phi_i carries pi c_i, and
-    their heading is phi_i - pi (1 + 2 c_i)."""
-    n_links = model.chain.n_links
-    topo = topology(n_links)
-    length = model.chain.length_m
-    tail_side = np.arange(1, n_links + 1) <= topo.base_joint
-    offset = np.where(tail_side, -np.pi * (1.0 + 2.0 * topo.angle_offset), 0.0)
-    return length / jnp.sum(length), jnp.asarray(offset)
-
-
-def link_headings(model: System, q: jax.Array) -> jax.Array:
-    """(N,) heading of each link, tail to head [rad], unwrapped (``_heading_weights``)."""
-    return link_angles(model.chain, q) + _heading_weights(model)[1]
-
-
-def _centroid_and_heading(model: System, q: jax.Array) -> tuple[jax.Array, jax.Array]:
-    """Length-weighted centroid of the link centres (2,) [m] and mean heading psi [rad]."""
-    weight, _ = _heading_weights(model)
-    poses = link_poses(model.chain, q)
-    centres = (poses.base_m + poses.tip_m) / 2.0
-    return weight @ centres, weight @ link_headings(model, q)
 
 
 def cycle_metrics(law: str, model: System, gait: Fourier, steps: int) -> CycleMetrics:
@@ -342,29 +309,23 @@ def cycle_metrics(law: str, model: System, gait: Fourier, steps: int) -> CycleMe
         power = r.loads.dissipation_W
         # sqrt is not differentiable at 0 (a gait at rest): its value there is 0 either way.
         root = jnp.where(power > 0, jnp.sqrt(jnp.where(power > 0, power, 1.0)), 0.0)
-        _, psi = _centroid_and_heading(model, r.q)
-        return jnp.concatenate([r.qdot[:BODY], jnp.stack([power, root, jnp.cos(psi),
-                                                          jnp.sin(psi)])])
+        return jnp.concatenate([r.qdot[:BODY], jnp.stack([power, root])])
 
     period = gait.period_s
-    sol = solve(field, jnp.zeros(BODY + 4), 0.0, period, None, saveat=diffrax.SaveAt(t1=True),
+    sol = solve(field, jnp.zeros(BODY + 2), 0.0, period, None, saveat=diffrax.SaveAt(t1=True),
                 method="dopri8", steps=steps, max_steps=steps, adjoint=diffrax.ForwardMode())
     end = sol.ys[-1]
-    # METRICS: the displacement below (the length-weighted centroid's shift along the
-    # cycle-averaged mean heading) is this module's own definition, kept here until the shared
-    # one of analysis.metrics holds for every N; then the objectives name that metric.
-    start_c, _ = _centroid_and_heading(model, full_q(0.0, jnp.zeros(BODY)))
-    end_c, _ = _centroid_and_heading(model, full_q(period, end[:BODY]))
-    axis = end[BODY + 2:] / jnp.linalg.norm(end[BODY + 2:])
-    shift = end_c - start_c
-    along = shift @ axis
-    across = axis[0] * shift[1] - axis[1] * shift[0]
+    shift = (centroid(model.chain, full_q(period, end[:BODY]))
+             - centroid(model.chain, full_q(0.0, jnp.zeros(BODY))))
+    # |dc| does not depend on where in the loop t = 0 is put when the gait does not rotate
+    # the body (every gait of the 'odd' family); its square root is taken away from 0.
+    distance = jnp.sqrt(jnp.maximum(shift @ shift, jnp.finfo(float).tiny))
     total = jnp.sum(model.chain.length_m)
     drag = model.chain.drag_width[0] * model.resistance.b_par_Pa_s[0]
     energy, length = end[BODY], end[BODY + 1]
-    metric = along / length
-    return CycleMetrics(along, across, end[2], energy, length, along / energy, metric,
-                        metric * jnp.sqrt(drag * total), along / total)
+    metric = distance / length
+    return CycleMetrics(distance, end[2], energy, length, distance / energy, metric,
+                        metric * jnp.sqrt(drag * total), distance / total)
 
 
 def shape_samples(gait: Fourier, samples: int) -> jax.Array:

@@ -5,9 +5,10 @@ The waveform is the base drive's: the square wave ('torque') or the smooth wave
 ('smooth_torque': tanh edges and two harmonics). Variables: the opening fraction d and the
 opening torque tau_open (optionally the period); for the smooth wave also the edge width and
 the four harmonic amplitudes (up to 8 in all). The closing torque is the balanced one, so
-every stroke considered is periodic. Objective: the largest settled speed [m/s] or the largest
-efficiency (axial displacement per dissipated energy per cycle) [m/J], forward along the
-initial body axis or backward (``defaults.STROKE_OBJECTIVES`` names the metric of each).
+every stroke considered is periodic. Objective: the largest axial speed [m/s] or the largest
+axial efficiency (axial displacement per dissipated energy per cycle) [m/J], forward along the
+body axis at the settle start (the bisector) or backward (``defaults.STROKE_OBJECTIVES``
+names the metric of each).
 Constraints, explicit and differentiable:
 
 - peak torque: square wave, the balanced closing torque tau_c(d, tau_open) <= the bound
@@ -87,8 +88,9 @@ class StrokeProblem:
     cycles: int = 4  #: whole periods simulated per evaluation
     settle_cycles: int = 2  #: of which discarded as transient
     alpha_margin_rad: float = 0.05  #: kept from 0 and 2 pi [rad]
-    #: +1: swim forward along the initial body axis; -1: backward (the metric's sign flipped;
-    #: in the Newtonian fluid inertia makes every stroke swim backward)
+    #: +1: swim forward along the body axis at the settle start (the bisector); -1: backward
+    #: (the metric's sign flipped; in the Newtonian fluid inertia makes every stroke swim
+    #: backward)
     direction: int = 1
     #: the default starts, torques as fractions of the peak torque; () is the waveform's
     #: (``defaults.STROKE_STARTS``)

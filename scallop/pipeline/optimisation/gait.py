@@ -124,8 +124,10 @@ def report(problem: GaitProblem, opt: Optimum, out: Path, suffix: str) -> Report
     rows = [{**gait_row(label, problem, x), **settings,
              "run_status": traj.status if label == "optimum" else None}
             for label, x in gaits.items()]
-    frame = trajectory_table(traj, run_metrics(traj)).to_pandas()
-    gait_loop_figure(frame, f"optimal gait: largest {problem.objective}", out / f"loop{suffix}.png")
+    metrics = run_metrics(traj)
+    frame = trajectory_table(traj, metrics).to_pandas()
+    gait_loop_figure(frame, f"optimal gait: largest {problem.objective}",
+                     out / f"loop{suffix}.png", metrics=metrics)
     loops_figure(problem, gaits, f"largest {problem.objective}, {problem.harmonics} "
                  f"{problem.family} harmonics, T = {problem.base.drive.period_s:g} s",
                  out / f"loops{suffix}.png")
