@@ -14,6 +14,7 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
 from ..params import TWO_PI, RunParams
@@ -165,11 +166,12 @@ def vector_field(spec: Spec):
 
 def _segment_distance(p0, p1, q0, q1):
     """Distance between segments p0p1 and q0q1 that do not cross: the least of the four
-    endpoint-to-segment distances."""
+    endpoint-to-segment distances. Each point (..., 2): any leading axes are pairs of
+    segments, measured all at once."""
     def point_segment(x, a, b):
         d = b - a
-        u = jnp.clip(jnp.dot(x - a, d) / jnp.dot(d, d), 0.0, 1.0)
-        return jnp.linalg.norm(x - (a + u * d))
+        u = jnp.clip(jnp.sum((x - a) * d, axis=-1) / jnp.sum(d * d, axis=-1), 0.0, 1.0)
+        return jnp.linalg.norm(x - (a + u[..., None] * d), axis=-1)
 
     return jnp.minimum(jnp.minimum(point_segment(p0, q0, q1), point_segment(p1, q0, q1)),
                        jnp.minimum(point_segment(q0, p0, p1), point_segment(q1, p0, p1)))
@@ -184,7 +186,12 @@ def collision_margin(t, y, args, **kwargs):
     """Positive while no joint has folded onto itself (every alpha_j in (0, 2 pi)) and no two
     links that are not neighbours touch (their distance exceeds their mean thickness); its
     zero is the collision. Joints in rad^2, contacts in units of link 1's length (y is scaled,
-    angles integrated in radians)."""
+    angles integrated in radians).
+
+    The (N - 1)(N - 2) / 2 pairs are measured as arrays, gathered by constant indices: one
+    expression whatever N. Written out pair by pair, XLA took 10 s to compile the margin at
+    N = 8 (21 pairs; a run's program holds three copies of it), and at N = 3 to 8 it ran
+    1.0 to 5.4 times slower (docs/speed.md, "Cost with N")."""
     model, scale = args[0], args[2]  # (model, drive, scale, ...): any extra args ignored
     chain = model.chain
     n = chain.n_links + 2
@@ -192,11 +199,12 @@ def collision_margin(t, y, args, **kwargs):
     margin = jnp.min(alpha * (TWO_PI - alpha))
     pairs = contact_pairs(chain.n_links)
     if pairs:
+        first, second = (np.asarray(side) for side in zip(*pairs))
         poses = link_poses(chain, y[:n] * scale[:n])
-        gaps = [(_segment_distance(poses.base_m[i], poses.tip_m[i], poses.base_m[j], poses.tip_m[j])
-                 - (chain.thickness_m[i] + chain.thickness_m[j]) / 2) / chain.length_m[0]
-                for i, j in pairs]
-        margin = jnp.minimum(margin, jnp.min(jnp.stack(gaps)))
+        base, tip, thickness = poses.base_m, poses.tip_m, chain.thickness_m
+        gaps = (_segment_distance(base[first], tip[first], base[second], tip[second])
+                - (thickness[first] + thickness[second]) / 2) / chain.length_m[0]
+        margin = jnp.minimum(margin, jnp.min(gaps))
     return margin
 
 
