@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import jax
 import jax.numpy as jnp
-from jax import Array
+from jax import Array, lax
 
 from .dynamics import BODY, solve_spd
 from .fluid import link_loads
@@ -30,31 +30,41 @@ from .fluid import link_loads
 ITERATIONS = 10
 
 
-def _solve_balance(law: str, residual: Callable[[Array, Array | None], Array],
-                   ratio_at: Callable[[Array], Array], size: int, weight: Array) -> Array:
-    """v with residual(v, None) = 0. ``residual(v, R)`` is the fluid force (with the node
-    viscosity ratios R frozen, if given) plus the drive on the solved rows; ``ratio_at(v)``
-    the law's R at v; ``weight`` makes the rows comparable (1 for forces, 1/L for torques)."""
-    v = jnp.zeros(size)
-    # At rest R = 1 for every law: -jac is the Newtonian resistance, symmetric positive definite.
-    jac = jax.jacfwd(lambda u: residual(u, None))(v)
-    v = v + solve_spd(-jac, residual(v, None))
-    if law == "newtonian":
-        return v
+def _solve_balance(law: str, balance: Callable[[Array, Array | None], tuple[Array, Array]],
+                   size: int, weight: Array) -> Array:
+    """v with balance(v, None)[0] = 0. ``balance(v, R)`` is (the fluid force, with the node
+    viscosity ratios R frozen if given, plus the drive on the solved rows; the law's R at v);
+    ``weight`` makes the rows comparable (1 for forces, 1/L for torques)."""
+
+    def with_value(u):  # the residual, and (the residual, R) again as jacfwd's aux
+        value, ratio = balance(u, None)
+        return value, (value, ratio)
 
     def size_of(u):
-        return jnp.sum((weight * residual(u, None)) ** 2)
+        return jnp.sum((weight * balance(u, None)[0]) ** 2)
 
-    for _ in range(ITERATIONS):
-        value, jac = residual(v, None), jax.jacfwd(lambda u: residual(u, None))(v)
+    def iterate(_, v):
+        jac, (value, ratio) = jax.jacfwd(with_value, has_aux=True)(v)
+        if law == "newtonian":  # linear: -jac is the resistance, the one step exact
+            return v + solve_spd(-jac, value)
         newton = v - jnp.linalg.solve(jac, value)
-        ratio = ratio_at(v)
         # Linear in u, and -frozen is the resistance with R frozen: symmetric positive
-        # definite, so solved without LAPACK's pivoting (and its call).
-        frozen = jax.jacfwd(lambda u, r=ratio: residual(u, r))(v)
-        kachanov = v + solve_spd(-frozen, residual(v, ratio))
-        v = jnp.where(size_of(newton) < size_of(kachanov), newton, kachanov)
-    return v
+        # definite, so solved without LAPACK's pivoting (and its call). With R frozen at v's
+        # own ratios the residual at v is ``value``.
+        frozen = jax.jacfwd(lambda u: balance(u, ratio)[0])(v)
+        kachanov = v + solve_spd(-frozen, value)
+        sizes = jax.vmap(size_of)(jnp.stack([newton, kachanov]))
+        return jnp.where(sizes[0] < sizes[1], newton, kachanov)
+
+    # The first step, from rest, is Newtonian whatever the law (R = 1 and dR/dv = 0 there):
+    # both trial steps give the Newtonian solution, and for a Newtonian fluid it is exact.
+    # Then ITERATIONS more, in a loop, not as copies, each tracing the loads three times (the
+    # value with its Jacobian, the frozen Jacobian, both trial residuals at once), not
+    # seven: the copies took the two-link overdamped torque run's programs 84 s to trace
+    # (docs/speed.md, "Cost with N").
+    if law == "newtonian":
+        return iterate(0, jnp.zeros(size))
+    return lax.fori_loop(0, 1 + ITERATIONS, iterate, jnp.zeros(size))
 
 
 def _weights(model, rows: int) -> Array:
@@ -75,22 +85,18 @@ def body_velocity(law: str, model, q: Array, shape_rates: Array) -> Array:
     def full(body):
         return jnp.concatenate([body, shape_rates])
 
-    def residual(body, ratio):
-        return _loads(law, model, q, full(body), ratio).generalized_N[:BODY]
+    def balance(body, ratio):
+        loads = _loads(law, model, q, full(body), ratio)
+        return loads.generalized_N[:BODY], loads.viscosity_ratio
 
-    def ratio_at(body):
-        return _loads(law, model, q, full(body)).viscosity_ratio
-
-    return _solve_balance(law, residual, ratio_at, BODY, _weights(model, BODY))
+    return _solve_balance(law, balance, BODY, _weights(model, BODY))
 
 
 def free_velocity(law: str, model, q: Array, drive_force: Array) -> Array:
     """(n,) qdot balancing the generalised drive force (n,) with the fluid's."""
 
-    def residual(qdot, ratio):
-        return _loads(law, model, q, qdot, ratio).generalized_N + drive_force
+    def balance(qdot, ratio):
+        loads = _loads(law, model, q, qdot, ratio)
+        return loads.generalized_N + drive_force, loads.viscosity_ratio
 
-    def ratio_at(qdot):
-        return _loads(law, model, q, qdot).viscosity_ratio
-
-    return _solve_balance(law, residual, ratio_at, q.shape[0], _weights(model, q.shape[0]))
+    return _solve_balance(law, balance, q.shape[0], _weights(model, q.shape[0]))
