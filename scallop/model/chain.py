@@ -137,7 +137,10 @@ class Chain(NamedTuple):
 
 # --- kinematics ----------------------------------------------------------------------------
 
-#: Largest contracted size written out term by term in ``contract``.
+#: Largest contracted size written out term by term in ``contract``. The inertial field of a
+#: torque-driven Carreau chain, per evaluation, written out against matrix products (docs/
+#: speed.md, "Cost with N"): N = 8 5.7 against 7.3 us, N = 12 13.0 against 10.4 us, N = 20
+#: 17.9 against 16.0 us.
 UNROLL = 8
 
 
