@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 BENCH_STAMP := $(VENV)/.installed-bench
 
-.PHONY: venv sweep lint test test-fast docs bench bench-quadrature bench-profile bench-lean bench-field bench-sweeps report clean
+.PHONY: venv sweep lint test test-fast docs bench bench-quadrature bench-profile bench-lean bench-field bench-chain bench-sweeps report clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -61,6 +61,10 @@ bench-lean: $(STAMP)
 
 bench-field: $(STAMP)
 	$(BIN)/python benchmarks/bench_field.py
+
+# Cost by the number of links: cold and warm `scallop simulate` processes (a few minutes).
+bench-chain: $(STAMP)
+	$(BIN)/python benchmarks/bench_chain.py
 
 bench-sweeps: $(STAMP)
 	$(BIN)/python benchmarks/bench_sweeps.py

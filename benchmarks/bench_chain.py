@@ -1,27 +1,155 @@
-"""Speed of chains, as ratios against the two-link run in the same session.
+"""Cost of chains by their number of links N, as whole `scallop simulate` processes.
 
-    python benchmarks/bench_chain.py
+    python benchmarks/bench_chain.py                  (or: make bench-chain)
+    python benchmarks/bench_chain.py --links 2 8 20 --repeat 3
+    python benchmarks/bench_chain.py --ratios         (the in-process speed ratios below)
 
-1. A warm 100 s inertial run of three plates (torques at both joints, a quarter period
-   apart) against the warm 100 s asymmetric two-link run. Target: within 2x.
-2. A warm overdamped Newtonian run of Purcell's swimmer over 10 gait cycles
-   (``purcell_square``). Target: under 50 ms.
+For each N, a 10-cycle travelling wave (scenario ``travelling_wave``, ``geometry.links=N``,
+``solver.t_end_s=10``) runs as a process twice: cold, with an empty compilation cache of its
+own (``SCALLOP_JAX_CACHE``), then warm, with the cache the cold one filled. Then the two-link
+paper scenario over 8 s with its torque drive, inertial and overdamped, the same way. Each
+row gives the process's wall and CPU time and its peak memory (the kernel's accounting of the
+finished child, ``os.wait4``), the time JAX spent tracing and XLA compiling (or, warm,
+loading compiled programs from the cache; JAX's own monitoring events), and the main
+integration's steps and field evaluations (steps x stages of the method; the balanced
+closing torque's root solve, which the torque rows also run, is not counted). With
+``--repeat`` each figure is the median of that many cold-then-warm pairs.
 
-Each figure is the best of seven interleaved repetitions, so that load from other processes
-on a shared machine affects both sides of a ratio alike.
+``--ratios`` runs instead the chain speed checks in one process, each figure the best of
+seven interleaved repetitions: a warm 100 s inertial run of three plates against the warm
+100 s asymmetric two-link run (target within 2x), and a warm overdamped run of Purcell's
+swimmer over 10 gait cycles (target under 50 ms).
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import os
+import subprocess
 import sys
+import tempfile
+import threading
 import time
 from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from scallop.model.simulation import resolve_tau_close, simulate  # noqa: E402
-from scallop.scenarios import scenario_params  # noqa: E402
+from benchmarks.markdown import markdown_table  # noqa: E402
+from scallop.io.trajectory import read_record  # noqa: E402
+
+LINKS = (2, 3, 5, 8, 20, 50)
+#: Field evaluations per step of each explicit method (Dopri8: 13 stages, no FSAL).
+STAGES = {"dopri8": 13, "tsit5": 6}
+TRAVELLING_WAVE = ("--scenario", "travelling_wave", "--set", "solver.t_end_s=10")
+TWO_LINK_TORQUE = ("--scenario", "asymmetric", "--set", "solver.t_end_s=8")
+
+#: Run in the child: `scallop simulate` itself, with JAX's compile events summed and printed
+#: as one JSON line on stderr when it ends.
+CHILD = """
+import atexit, json, sys
+from collections import defaultdict
+import jax
+spent = defaultdict(float)
+def add(name, seconds, **_):
+    spent[name.rsplit("/", 1)[-1]] += seconds
+jax.monitoring.register_event_duration_secs_listener(add)
+atexit.register(lambda: print("BENCH " + json.dumps(spent), file=sys.stderr))
+from scallop.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+class Process(NamedTuple):
+    """One finished `scallop simulate` process."""
+
+    wall_s: float
+    cpu_s: float
+    peak_MB: float
+    trace_s: float  #: tracing to jaxprs
+    compile_s: float  #: XLA compilation (warm: loading the compiled programs from the cache)
+    steps: int  #: main integration steps (-1: the process failed or timed out)
+
+
+def simulate_process(args: tuple[str, ...], cache: Path, out: Path, timeout_s: float) -> Process:
+    env = {**os.environ, "SCALLOP_JAX_CACHE": str(cache), "PYTHONPATH": str(ROOT)}
+    log = out.with_suffix(".log")
+    start = time.perf_counter()
+    with open(log, "w") as err:
+        child = subprocess.Popen([sys.executable, "-c", CHILD, "simulate", *args, "--out",
+                                  str(out)], env=env, stdout=subprocess.DEVNULL, stderr=err)
+    timer = threading.Timer(timeout_s, child.kill)
+    timer.start()
+    # Reaped here, not by Popen, for the kernel's accounting of this child alone.
+    _, status, usage = os.wait4(child.pid, 0)
+    wall = time.perf_counter() - start
+    timer.cancel()
+    child.returncode = os.waitstatus_to_exitcode(status)
+    if child.returncode != 0:
+        nan = float("nan")
+        return Process(wall, nan, nan, nan, nan, -1)
+    spent = next((json.loads(line[6:]) for line in log.read_text().splitlines()
+                  if line.startswith("BENCH ")), {})
+    steps = int(read_record(out)["metrics"]["solver_steps"])
+    return Process(wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024,
+                   spent.get("jaxpr_trace_duration", 0.0),
+                   spent.get("backend_compile_duration", 0.0), steps)
+
+
+def cold_and_warm(args: tuple[str, ...], repeat: int, timeout_s: float) -> tuple[Process, Process]:
+    """Median of ``repeat`` pairs: a process on an empty cache, then one on the cache it
+    filled."""
+    pairs = []
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory() as scratch:
+            cache, out = Path(scratch) / "cache", Path(scratch) / "run.parquet"
+            pairs.append([simulate_process(args, cache, out, timeout_s) for _ in range(2)])
+    return tuple(Process(*(type(f)(np.median(v)) for f, v in zip(runs[0], zip(*runs))))
+                 for runs in zip(*pairs))
+
+
+def row(label: str, method: str, cold: Process, warm: Process) -> list[str]:
+    """The table's cells; a process that failed or was stopped shows its wall time and
+    dashes."""
+    def cells(p: Process, *figures: str) -> list[str]:
+        if p.steps < 0:
+            return [f"> {p.wall_s:.0f}"] + ["-"] * (len(figures) - 1)
+        return [format(getattr(p, name), spec) for name, spec in
+                (figure.split(":") for figure in figures)]
+
+    steps = warm.steps if warm.steps >= 0 else cold.steps
+    evaluations = f"{STAGES[method] * steps:,}" if steps >= 0 else "-"
+    return [label, *cells(cold, "wall_s:.1f", "cpu_s:.1f", "trace_s:.1f", "compile_s:.1f",
+                          "peak_MB:.0f"),
+            *cells(warm, "wall_s:.1f", "cpu_s:.1f", "compile_s:.1f", "peak_MB:.0f"),
+            f"{steps:,}" if steps >= 0 else "-", evaluations]
+
+
+HEADER = ["run", "cold wall [s]", "cold CPU [s]", "trace [s]", "XLA compile [s]",
+          "cold peak [MB]", "warm wall [s]", "warm CPU [s]", "cache load [s]", "warm peak [MB]",
+          "steps", "field evaluations"]
+
+
+def scaling_table(links: list[int], repeat: int, timeout_s: float) -> str:
+    rows = []
+    cases = [(f"travelling wave, N = {n}", (*TRAVELLING_WAVE, "--set", f"geometry.links={n}"))
+             for n in links]
+    cases += [("two links, torque, inertial, 8 s", TWO_LINK_TORQUE),
+              ("two links, torque, overdamped, 8 s",
+               (*TWO_LINK_TORQUE, "--set", "solver.dynamics=overdamped"))]
+    for label, args in cases:
+        cold, warm = cold_and_warm(args, repeat, timeout_s)
+        rows.append(row(label, "dopri8", cold, warm))
+        print(" | ".join(rows[-1]), file=sys.stderr, flush=True)
+    load = os.getloadavg()[0]
+    return markdown_table(HEADER, rows) + f"\n\nLoad average at the end: {load:.1f}."
+
+
+# --- in-process speed ratios --------------------------------------------------------------
 
 THREE_PLATES = {
     "geometry.links": 3, "geometry.length_m": 0.8e-3, "geometry.thickness_m": 0.1e-3,
@@ -37,7 +165,10 @@ def timed(fn):
     return time.perf_counter() - start, result
 
 
-def main() -> None:
+def speed_ratios() -> None:
+    from scallop.model.simulation import resolve_tau_close, simulate
+    from scallop.scenarios import scenario_params
+
     two = scenario_params("asymmetric")
     tau_close, _ = resolve_tau_close(two)
     three = scenario_params("asymmetric", THREE_PLATES)
@@ -59,6 +190,19 @@ def main() -> None:
           "(target < 50 ms)")
     print("first calls (tracing and compiling): " + ", ".join(
         f"{name} {seconds:.1f} s" for name, seconds in first.items()))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--links", nargs="+", type=int, default=list(LINKS))
+    parser.add_argument("--repeat", type=int, default=1, help="cold-then-warm pairs per row")
+    parser.add_argument("--timeout", type=float, default=900.0, help="per process [s]")
+    parser.add_argument("--ratios", action="store_true", help="the in-process speed ratios")
+    options = parser.parse_args()
+    if options.ratios:
+        speed_ratios()
+    else:
+        print(scaling_table(options.links, options.repeat, options.timeout))
 
 
 if __name__ == "__main__":
