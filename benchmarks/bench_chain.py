@@ -89,37 +89,41 @@ def simulate_process(args: tuple[str, ...], cache: Path, out: Path, timeout_s: f
     wall = time.perf_counter() - start
     timer.cancel()
     child.returncode = os.waitstatus_to_exitcode(status)
-    if child.returncode != 0:
-        nan = float("nan")
-        return Process(wall, nan, nan, nan, nan, -1)
+    cpu, peak = usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024
+    if child.returncode != 0:  # failed, or stopped at the time limit
+        return Process(wall, cpu, peak, float("nan"), float("nan"), -1)
     spent = next((json.loads(line[6:]) for line in log.read_text().splitlines()
                   if line.startswith("BENCH ")), {})
     steps = int(read_record(out)["metrics"]["solver_steps"])
-    return Process(wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024,
-                   spent.get("jaxpr_trace_duration", 0.0),
+    return Process(wall, cpu, peak, spent.get("jaxpr_trace_duration", 0.0),
                    spent.get("backend_compile_duration", 0.0), steps)
 
 
 def cold_and_warm(args: tuple[str, ...], repeat: int, timeout_s: float) -> tuple[Process, Process]:
     """Median of ``repeat`` pairs: a process on an empty cache, then one on the cache it
-    filled."""
+    filled (none if the first did not finish)."""
     pairs = []
     for _ in range(repeat):
         with tempfile.TemporaryDirectory() as scratch:
             cache, out = Path(scratch) / "cache", Path(scratch) / "run.parquet"
-            pairs.append([simulate_process(args, cache, out, timeout_s) for _ in range(2)])
+            cold = simulate_process(args, cache, out, timeout_s)
+            warm = (simulate_process(args, cache, out, timeout_s) if cold.steps >= 0
+                    else Process(*[float("nan")] * 5, -1))
+            pairs.append((cold, warm))
     return tuple(Process(*(type(f)(np.median(v)) for f, v in zip(runs[0], zip(*runs))))
                  for runs in zip(*pairs))
 
 
 def row(label: str, method: str, cold: Process, warm: Process) -> list[str]:
-    """The table's cells; a process that failed or was stopped shows its wall time and
-    dashes."""
+    """The table's cells; a process that failed or was stopped shows its times and peak
+    memory up to then ("> ") and no compile times."""
     def cells(p: Process, *figures: str) -> list[str]:
-        if p.steps < 0:
-            return [f"> {p.wall_s:.0f}"] + ["-"] * (len(figures) - 1)
-        return [format(getattr(p, name), spec) for name, spec in
-                (figure.split(":") for figure in figures)]
+        out = []
+        for name, spec in (figure.split(":") for figure in figures):
+            value = getattr(p, name)
+            out.append("-" if np.isnan(value) else
+                       ("> " if p.steps < 0 else "") + format(value, spec))
+        return out
 
     steps = warm.steps if warm.steps >= 0 else cold.steps
     evaluations = f"{STAGES[method] * steps:,}" if steps >= 0 else "-"
@@ -134,13 +138,14 @@ HEADER = ["run", "cold wall [s]", "cold CPU [s]", "trace [s]", "XLA compile [s]"
           "steps", "field evaluations"]
 
 
-def scaling_table(links: list[int], repeat: int, timeout_s: float) -> str:
+def scaling_table(links: list[int], torque: bool, repeat: int, timeout_s: float) -> str:
     rows = []
     cases = [(f"travelling wave, N = {n}", (*TRAVELLING_WAVE, "--set", f"geometry.links={n}"))
              for n in links]
-    cases += [("two links, torque, inertial, 8 s", TWO_LINK_TORQUE),
-              ("two links, torque, overdamped, 8 s",
-               (*TWO_LINK_TORQUE, "--set", "solver.dynamics=overdamped"))]
+    if torque:
+        cases += [("two links, torque, inertial, 8 s", TWO_LINK_TORQUE),
+                  ("two links, torque, overdamped, 8 s",
+                   (*TWO_LINK_TORQUE, "--set", "solver.dynamics=overdamped"))]
     for label, args in cases:
         cold, warm = cold_and_warm(args, repeat, timeout_s)
         rows.append(row(label, "dopri8", cold, warm))
@@ -194,7 +199,8 @@ def speed_ratios() -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--links", nargs="+", type=int, default=list(LINKS))
+    parser.add_argument("--links", nargs="*", type=int, default=list(LINKS))
+    parser.add_argument("--no-torque", action="store_true", help="leave out the two-link rows")
     parser.add_argument("--repeat", type=int, default=1, help="cold-then-warm pairs per row")
     parser.add_argument("--timeout", type=float, default=900.0, help="per process [s]")
     parser.add_argument("--ratios", action="store_true", help="the in-process speed ratios")
@@ -202,7 +208,8 @@ def main() -> None:
     if options.ratios:
         speed_ratios()
     else:
-        print(scaling_table(options.links, options.repeat, options.timeout))
+        print(scaling_table(options.links, not options.no_torque, options.repeat,
+                            options.timeout))
 
 
 if __name__ == "__main__":
