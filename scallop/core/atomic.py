@@ -1,29 +1,61 @@
 """The one way scallop writes a file: to a temporary name beside it, renamed on success.
 
 A crash, a kill or an exception never leaves half a file under the final name, and the
-temporary file is removed on failure.
+temporary file is removed on failure. What the operating system refuses (a name too long, a
+full disk, a read-only or missing folder) is an ``OutputError``: one line naming the path and
+the system's reason, the earlier file under that name left as it was.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
+
+from .errors import OutputError
+
+#: Characters of the final name kept in the temporary one: the temporary name adds a dot, 8
+#: random characters and '.tmp', and must itself fit the 255 bytes a name may have.
+TMP_STEM_CHARS = 64
+
+
+def reason(err: OSError) -> str:
+    """The system's words for ``err`` on one line: its errno's, or the errno a library
+    quotes in its message (pyarrow's '[errno 28]', HDF5's 'errno = 28', Rerun's 'os error
+    28'; HDF5's message spans lines), else the message's first 160 characters."""
+    text = " ".join(str(err.strerror or err).split())
+    found = re.search(r"(?:errno|os error)\D{0,3}(\d+)", text, re.IGNORECASE)
+    code = err.errno or (int(found.group(1)) if found else None)
+    return os.strerror(code) if code else text[:160] or type(err).__name__
+
+
+def refused(path: str | os.PathLike, err: OSError) -> OutputError:
+    """The one line for an operating-system error writing ``path``."""
+    return OutputError(path, f"cannot be written ({reason(err)}); any earlier file there is "
+                       "unchanged")
 
 
 @contextmanager
 def atomic_path(path: str | os.PathLike):
     """Yield a temporary path beside ``path``; rename it onto ``path`` only if the block
-    succeeds, so a crash never leaves a half-written file under the final name."""
+    succeeds, so a crash never leaves a half-written file under the final name. An OSError
+    (the block's own writes included) becomes an ``OutputError`` naming ``path``."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    os.chmod(tmp, 0o644)  # mkstemp's 0600 would make results unreadable to collaborators
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name[:TMP_STEM_CHARS]}.", suffix=".tmp",
+                                   dir=path.parent)
+        os.close(fd)
+        os.chmod(tmp, 0o644)  # mkstemp's 0600 would make results unreadable to collaborators
+    except OSError as err:
+        raise refused(path, err) from None
     try:
         yield Path(tmp)
         os.replace(tmp, path)
+    except OSError as err:
+        raise refused(path, err) from None
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)

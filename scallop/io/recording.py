@@ -16,6 +16,7 @@ one sweep share an application id, so the viewer opens them side by side.
 
 from __future__ import annotations
 
+import errno
 import os
 from collections import Counter
 from pathlib import Path
@@ -222,12 +223,15 @@ def write_recording(path: str | os.PathLike, traj: Trajectory, *, application_id
         raise RuntimeError("Rerun logging is disabled (RERUN=off); no recording written")
     strips = _link_strips_um(traj)
     with atomic_path(path) as tmp:
-        rec.save(tmp, default_blueprint=blueprint(top_view(strips)))
-        _send(rec, traj, strips)
-        rec.flush()
-        rec.disconnect()  # closes the file sink and writes the footer
+        try:
+            rec.save(tmp, default_blueprint=blueprint(top_view(strips)))
+            _send(rec, traj, strips)
+            rec.flush()
+            rec.disconnect()  # closes the file sink and writes the footer
+        except RuntimeError as err:  # Rerun's "Failed to write: ... (os error 28)"
+            raise OSError(str(err)) from None  # its "os error 28" names the errno
         if not rr.bindings.check_for_rrd_footer(tmp):
-            raise RuntimeError(f"{tmp}: the recording was not completely written")
+            raise OSError(errno.EIO, "the recording was not completely written")
     return path
 
 

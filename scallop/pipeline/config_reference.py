@@ -16,6 +16,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, NamedTuple
 
+from ..core.atomic import write_bytes_atomic
 from .config import _resolve, load_schema
 
 SCHEMA = Path("workflow/schemas/config.schema.yaml")
@@ -126,7 +127,8 @@ def rewrite(readme: str | Path, schema_path: str | Path = SCHEMA) -> None:
     readme = Path(readme)
     text = readme.read_text()
     start, end = text.index(BEGIN), text.index(END) + len(END)
-    readme.write_text(text[:start] + reference(load_schema(schema_path)) + text[end:])
+    write_bytes_atomic(readme, (text[:start] + reference(load_schema(schema_path))
+                                + text[end:]).encode())
 
 
 if __name__ == "__main__":
