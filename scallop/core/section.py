@@ -21,7 +21,7 @@ TWO_PI = 2.0 * math.pi
 def number(section: str, name: str, value: Any) -> float:
     """``value`` as a finite float, or a ParameterError naming ``section.name``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ParameterError(f"{section}.{name}", value, "must be a number")
+        raise ParameterError(f"{section}.{name}", value, "must be a number" + _why_not(value))
     if not math.isfinite(value):
         raise ParameterError(f"{section}.{name}", value, "must be finite")
     return float(value)
@@ -51,8 +51,23 @@ def _rows(section: str, name: str, value: Any) -> tuple[tuple[float, ...], ...] 
     return rows
 
 
+def _why_not(value: Any) -> str:
+    """Why a text that looks like a number is not one (Python's int() reads '4_0' as 40 and
+    '\u0664' as 4; YAML 1.2 and JSON read neither as a number)."""
+    if isinstance(value, str) and value.strip() and any(c.isdigit() for c in value):
+        if "_" in value:
+            return " (digits grouped with '_' are not a number; write 40, not 4_0)"
+        if not value.isascii():
+            return " (only the ASCII digits 0-9 make a number)"
+    return ""
+
+
 def _optional_number(section: str, name: str, value: Any) -> float | None:
     return None if value is None else number(section, name, value)
+
+
+def _optional_integer(section: str, name: str, value: Any) -> int | None:
+    return None if value is None else _integer(section, name, value)
 
 
 def _text(section: str, name: str, value: Any) -> str:
@@ -75,13 +90,13 @@ def _integer(section: str, name: str, value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
         if isinstance(value, float) and value.is_integer():
             return int(value)
-        raise ParameterError(f"{section}.{name}", value, "must be an integer")
+        raise ParameterError(f"{section}.{name}", value, "must be an integer" + _why_not(value))
     return value
 
 
 #: Field kind (a section's ``_NON_FLOAT`` value, 'float' by default) -> its coercion.
 COERCIONS = {"float": number, "int": _integer, "numbers": _numbers, "rows": _rows,
-             "optional": _optional_number, "str": _text}
+             "optional": _optional_number, "optional_int": _optional_integer, "str": _text}
 
 
 class Section:
