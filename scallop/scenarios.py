@@ -36,7 +36,7 @@ PURCELL_BASE: dict[str, dict[str, Any]] = {
                  "mass_kg": 1e-9},
     "fluid": {"law": "newtonian", "mu0_Pa_s": 1e-3, "n": 1.0, "lambda_s": 0.0,
               "b_par_Pa_s": 1e-3, "b_perp_Pa_s": 2e-3},
-    "drive": {"kind": "polygon", "timing": "linear"},
+    "drive": {"kind": "polygon"},  # purcell_square sets its timing: other kinds have none
     "initial": {"theta_rad": 0.0},
     "solver": {"dynamics": "overdamped", "t_end_s": 10.0, "output_rate_Hz": 100.0,
                "settle_cycles": 0},
@@ -82,19 +82,26 @@ def scenario_params(name: str, overrides: Mapping[str, Any] | None = None,
         if name not in scenarios:
             raise ParameterError("scenario", name,
                                  f"unknown scenario; known: {sorted(scenarios)}")
-        changes = {**dict(scenarios[name] or {}), **dict(overrides or {})}
+        changes = dict(scenarios[name] or {})
         origin = changes.pop(FROM_KEY, None)
         if origin is None:
-            return (base or RunParams()).with_overrides(changes)
+            return _changed(base or RunParams(), changes, overrides)
         if not isinstance(origin, str) or origin not in {*SCENARIOS, *CHAIN_SCENARIOS}:
             raise ParameterError(FROM_KEY, origin, "names no package scenario; known: "
                                  f"{sorted({*SCENARIOS, *CHAIN_SCENARIOS})}")
-        return scenario_params(origin, changes)
+        return scenario_params(origin).with_overrides({**changes, **dict(overrides or {})})
     if name in CHAIN_SCENARIOS:
-        changes = {**CHAIN_SCENARIOS[name][0], **dict(overrides or {})}
-        return (base or RunParams.from_dict(PURCELL_BASE)).with_overrides(changes)
+        return _changed(base or RunParams.from_dict(PURCELL_BASE), CHAIN_SCENARIOS[name][0],
+                        overrides)
     if name not in SCENARIOS:
         known = sorted({*SCENARIOS, *CHAIN_SCENARIOS})
         raise ParameterError("scenario", name, f"unknown scenario; known: {known}")
-    changes = {**SCENARIOS[name][0], **dict(overrides or {})}
-    return (base or RunParams()).with_overrides(changes)
+    return _changed(base or RunParams(), SCENARIOS[name][0], overrides)
+
+
+def _changed(base: RunParams, changes: Mapping[str, Any],
+             overrides: Mapping[str, Any] | None) -> RunParams:
+    """``base`` with the scenario's ``changes``, then ``overrides`` on top: two changes, so
+    that an override replaces what the scenario set (a polygon's vertices its square's size)."""
+    params = base.with_overrides(changes)
+    return params.with_overrides(overrides) if overrides else params

@@ -22,6 +22,11 @@ from scallop.model.system import Spec, build
 from scallop.params import Fluid, ParameterError, RunParams
 from tests.test_equations import random_states, walked_points
 
+#: chain_params' torque keys and start angles, removed when a test imposes a gait instead
+#: (a changed drive kind refuses to drop them silently).
+DROP_TORQUE = {"drive.opening_fraction": None, "drive.tau_close_N_m": None, "drive.phase": None,
+               "initial.joint_angles_rad": None}
+
 
 def chain_params(n_links, **overrides):
     """A chain of n plates like the paper's (0.8 mm, 0.1 mm thick), torques at every joint,
@@ -169,7 +174,7 @@ def test_inertial_runs_approach_the_overdamped_limit_as_the_masses_vanish():
     # mass: 1e-2 and 1e-3 of it leave t_v far below the 1 s period.
     gait = {"drive.kind": "polygon", "drive.period_s": 1.0, "drive.amplitude_rad": 0.8,
             "drive.timing": "smoothstep", "fluid.law": "newtonian", "solver.t_end_s": 2.0,
-            "solver.settle_cycles": 1}
+            "solver.settle_cycles": 1, **DROP_TORQUE}
     overdamped = run_metrics(simulate(chain_params(3, **gait, **{"solver.dynamics": "overdamped"})))
     errors = []
     for mass in (61.76e-9 * 1e-2, 61.76e-9 * 1e-3):

@@ -14,6 +14,9 @@ from ..core.errors import ParameterError
 from ..core.section import TWO_PI, per_link
 from .base import Drive, Entries
 
+#: Instants per harmonic at which the gait is checked to stay in (0, 2 pi).
+PATH_SAMPLES = 64
+
 
 class Fourier(NamedTuple):
     """The arrays: alpha_j(t) = mean_j + sum_k [cos_jk cos(k w t) + sin_jk sin(k w t)]."""
@@ -106,6 +109,20 @@ class FourierGait(Drive):
             if len(rows) != links - 1:
                 raise ParameterError(key, rows, f"needs {links - 1} rows, one per joint")
         super().check_chain(links)
+        # Over the period too: PATH_SAMPLES instants a harmonic, the largest excursion read
+        # to about (pi / 64)^2 / 2 = 1e-3 of the amplitude.
+        samples = PATH_SAMPLES * len(cos[0])
+        wt = TWO_PI * np.outer(np.arange(1, len(cos[0]) + 1), np.arange(samples) / samples)
+        path = (np.asarray(mean)[:, None] + np.asarray(cos) @ np.cos(wt)
+                + np.asarray(sin) @ np.sin(wt))
+        outside = (path <= 0) | (path >= TWO_PI)
+        if outside.any():
+            j, i = np.argwhere(outside)[0]
+            key = "cos_rad" if self.cos_rad is not None else "amplitude_rad"
+            raise ParameterError(f"drive.{key}", getattr(self, key),
+                                 f"folds joint {j + 1} through its neighbour at t = "
+                                 f"{i / samples:.4g} T (angle {path[j, i]:.6g} rad, must stay "
+                                 "in (0, 2 pi))")
 
     def start_angles(self, joints: int) -> tuple[float, ...]:
         mean, cos, _ = self.coefficients(joints)

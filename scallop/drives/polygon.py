@@ -20,6 +20,8 @@ from ..core.section import as_tuple
 from .base import Break, Drive, Entries
 
 TIMINGS = ("smoothstep", "linear")
+#: How far from 1 the side fractions may sum (ten of 0.1 sum to 1 - 1.1e-16).
+SUM_TOLERANCE = 1e-9
 #: The default square's corners about the centre, in joints 1 and 2 (Purcell's stroke).
 SQUARE = ((-1, -1), (-1, 1), (1, 1), (1, -1))
 
@@ -102,7 +104,8 @@ class PolygonGait(PolygonForm):
     amplitude_rad: float = math.pi / 4  #: half-side a of the default square [rad]
     centre_rad: float = math.pi  #: centre of the default square [rad]; pi is straight
     vertices_rad: tuple[tuple[float, ...], ...] | None = None  #: P vertices x joints [rad]
-    side_fractions: float | tuple[float, ...] | None = None  #: share of the period per side
+    #: fraction of the period per side, one per side (vertex), summing to 1; None: equal
+    side_fractions: float | tuple[float, ...] | None = None
     timing: str = "smoothstep"  #: 'smoothstep' or 'linear'
 
     def _check(self) -> None:
@@ -111,11 +114,17 @@ class PolygonGait(PolygonForm):
         self._require("timing", self.timing in TIMINGS, f"must be one of {TIMINGS}")
         if self.vertices_rad is not None:
             self._require("vertices_rad", len(self.vertices_rad) >= 2, "needs at least 2 vertices")
+            for key in ("amplitude_rad", "centre_rad"):  # they make the default square only
+                self._require(key, getattr(self, key) == getattr(PolygonGait, key),
+                              f"is not read: drive.vertices_rad gives the polygon; remove "
+                              f"drive.{key}")
         if self.side_fractions is not None:
             fractions = as_tuple(self.side_fractions)
             self._require("side_fractions", min(fractions) > 0, "must be > 0")
             self._require("side_fractions", len(fractions) == len(self.vertices(None)),
-                          "needs one share per side (per vertex)")
+                          f"needs one fraction per side (per vertex): {len(self.vertices(None))}")
+            self._require("side_fractions", abs(sum(fractions) - 1) <= SUM_TOLERANCE,
+                          f"must sum to 1 (fractions of the period), not {sum(fractions):.9g}")
 
     def vertices(self, joints: int | None) -> tuple[tuple[float, ...], ...]:
         if self.vertices_rad is not None:
@@ -135,11 +144,18 @@ class PolygonGait(PolygonForm):
 
     def check_chain(self, links: int) -> None:
         vertices = self.vertices(links - 1)
+        key = "vertices_rad" if self.vertices_rad is not None else "amplitude_rad"
         if any(len(v) != links - 1 for v in vertices):
-            key = "vertices_rad" if self.vertices_rad is not None else "amplitude_rad"
             raise ParameterError(f"drive.{key}", [list(v) for v in vertices],
                                  f"each vertex needs {links - 1} angles, one per joint")
         super().check_chain(links)
+        # The sides are straight in shape space, so the vertices are the gait's extremes.
+        for k, vertex in enumerate(vertices, start=1):
+            for j, angle in enumerate(vertex, start=1):
+                if not 0 < angle < 2 * math.pi:
+                    raise ParameterError(f"drive.{key}", getattr(self, key),
+                                         f"folds joint {j} through its neighbour at vertex {k} "
+                                         f"(angle {angle:.6g} rad, must lie in (0, 2 pi))")
 
     @property
     def start_key(self) -> str:  # type: ignore[override]

@@ -24,7 +24,13 @@ from ..drives import (
 from .fluid import LAWS, N_MAX, Fluid
 from .geometry import SHAPES, Geometry
 from .initial import ANGLE_MAX_RAD, POSITION_MAX_M, Initial
-from .overrides import SECTIONS, apply_overrides, parse_assignment, parse_value
+from .overrides import (
+    SECTIONS,
+    apply_overrides,
+    parse_assignment,
+    parse_assignments,
+    parse_value,
+)
 from .run import MAX_PERIODS, RunParams
 from .solver import DYNAMICS, MAX_OUTPUT_ROWS, MAX_STEPS_LIMIT, METHODS, Solver
 
@@ -33,5 +39,6 @@ __all__ = [
     "MAX_STEPS_LIMIT", "METHODS", "N_MAX", "POSITION_MAX_M", "SECTIONS", "SHAPES",
     "TORQUE_DRIVES", "TWO_PI", "Drive", "Fluid", "FourierGait", "Geometry", "Initial",
     "ParameterError", "PolygonGait", "PrescribedDrive", "RunParams", "SmoothTorqueDrive",
-    "Solver", "TorqueDrive", "apply_overrides", "parse_assignment", "parse_value",
+    "Solver", "TorqueDrive", "apply_overrides", "parse_assignment", "parse_assignments",
+    "parse_value",
 ]

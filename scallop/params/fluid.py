@@ -11,7 +11,21 @@ from ..core.section import Section
 #: viscosity then grows like (lambda g)^(n - 1), at most linearly in the shear rate).
 N_MAX = 2.0
 
+#: The default Carreau-Yasuda transition parameter a: 2 is the Carreau law.
+YASUDA_A = 2.0
+
 LAWS = ("newtonian", "carreau", "carreau_yasuda", "cross", "power_law")
+
+#: Gauss-Legendre nodes per link by law, what ``solver.quadrature_nodes: null`` takes: the
+#: fewest that keep the displacement of the paper's asymmetric run and of the default sweeps'
+#: extremes within 1e-7 (relative) of 128 nodes (benchmarks/bench_quadrature.py,
+#: docs/decisions.md). Smooth laws converge fast: R is a smooth function of u^2 along a link.
+#: The Cross law's R has a kink |lambda gdot|^(1 - n) where the shear rate vanishes, on or
+#: near a link when it turns: 16 nodes leave 6e-5 there.
+QUADRATURE_NODES = {"newtonian": 16, "carreau": 16, "power_law": 16, "carreau_yasuda": 16,
+                    "cross": 48}
+#: Carreau-Yasuda with a < 2 has the kink |lambda gdot|^a (a = 0.8: 2e-7 at 16 nodes).
+YASUDA_KINK_NODES = 32
 
 
 @dataclass(frozen=True)
@@ -30,7 +44,7 @@ class Fluid(Section):
     lambda_s: float = 0.512  #: time constant [s]; 0 gives the Newtonian fluid
     mu_inf_Pa_s: float = 0.0  #: infinite-shear viscosity [Pa s], in [0, mu0)
     law: str = "carreau"  #: one of LAWS
-    yasuda_a: float = 2.0  #: Carreau-Yasuda transition parameter a [dimensionless], > 0
+    yasuda_a: float = YASUDA_A  #: Carreau-Yasuda transition parameter a [dimensionless], > 0
     b_par_Pa_s: float | None = None  #: given RFT drag coefficient along a link [Pa s]
     b_perp_Pa_s: float | None = None  #: given RFT drag coefficient across a link [Pa s]
 
@@ -46,6 +60,9 @@ class Fluid(Section):
             f"must lie in [0, mu0_Pa_s) = [0, {self.mu0_Pa_s})",
         )
         self._require("yasuda_a", self.yasuda_a > 0, "must be > 0")
+        self._require("yasuda_a", self.law == "carreau_yasuda" or self.yasuda_a == YASUDA_A,
+                      f"is not read: only the Carreau-Yasuda law reads it, and fluid.law = "
+                      f"{self.law!r}; set fluid.law = carreau_yasuda, or remove fluid.yasuda_a")
         if self.law == "cross":
             self._require("n", self.n < 1, "must be < 1 for the Cross law (exponent 1 - n > 0)")
         if self.law == "power_law":
@@ -68,6 +85,14 @@ class Fluid(Section):
     def effective_law(self) -> str:
         """The law the model evaluates: 'newtonian' whenever R = 1 identically."""
         return "newtonian" if self.is_newtonian else self.law
+
+    @property
+    def quadrature_nodes(self) -> int:
+        """Gauss-Legendre nodes per link this law needs (QUADRATURE_NODES)."""
+        law = self.effective_law
+        if law == "carreau_yasuda" and self.yasuda_a < 2:
+            return max(QUADRATURE_NODES[law], YASUDA_KINK_NODES)
+        return QUADRATURE_NODES[law]
 
     @property
     def given_drag(self) -> tuple[float, float] | None:

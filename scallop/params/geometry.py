@@ -57,6 +57,7 @@ class Geometry(Section):
                 self._require(name, getattr(self, name) is not None,
                               f"is needed for a chain of {self.links} links (a number for "
                               "all links, or a list of one per link)")
+        self._check_unread()
         lengths, thicknesses = self.per_link("length"), self.per_link("thickness")
         for i, (length, thick) in enumerate(zip(lengths, thicknesses), start=1):
             if thick >= length:
@@ -65,6 +66,24 @@ class Geometry(Section):
                     f"geometry.{key}", getattr(self, key),
                     f"link {i}: must be smaller than its length {length} m (slender-body drag "
                     "needs L > h)")
+
+    def _check_unread(self) -> None:
+        """A key set away from its default that this chain would not read: a numbered
+        two-link key beside its per-link list (which a chain of more links needs), a width or
+        a sheet wave number on filaments (they carry the force per length)."""
+        for quantity, unit in (("length", "m"), ("thickness", "m"), ("mass", "kg")):
+            if getattr(self, f"{quantity}_{unit}") is None:
+                continue
+            for i in (1, 2):
+                key = f"{quantity}_{i}_{unit}"
+                self._require(key, getattr(self, key) == getattr(Geometry, key),
+                              f"is not read: geometry.{quantity}_{unit} gives every link's "
+                              f"{quantity}; remove geometry.{key}")
+        if self.shape == "filament":
+            for key in ("width_m", "wave_number_per_m"):
+                self._require(key, getattr(self, key) == getattr(Geometry, key),
+                              "is not read: filaments carry the force per unit length "
+                              f"(geometry.shape = 'plate' reads it); remove geometry.{key}")
 
     def per_link(self, quantity: str) -> tuple[float, ...]:
         """One value per link of 'length', 'width', 'thickness' or 'mass' (SI)."""

@@ -37,7 +37,15 @@ class RunParams:
 
     def __post_init__(self) -> None:
         """Checks across sections: the drive, the field and the initial state against the
-        chain, and the run's period."""
+        chain, and the run's period; the keys one section takes from another resolved."""
+        open_keys = ()
+        if self.solver.quadrature_nodes is None:  # the one place the law's count is chosen
+            nodes = self.fluid.quadrature_nodes
+            object.__setattr__(self, "solver", dataclasses.replace(self.solver,
+                                                                   quadrature_nodes=nodes))
+            open_keys = ("solver.quadrature_nodes",)
+        # Not a field: equal runs stay equal (and hash alike) however their counts were set.
+        object.__setattr__(self, "_open_keys", open_keys)
         self.field.check_chain(self.geometry)
         if self.period_s is None:
             raise ParameterError("drive.kind", self.drive.kind, "has no period of its own, and "
@@ -55,6 +63,24 @@ class RunParams:
                 "t_end_s)")
         self.initial.joint_angles(self.geometry.joints)
         self.drive.check_chain(self.geometry.links)
+        self._check_initial()
+
+    def _check_initial(self) -> None:
+        """An initial angle set (away from its default) that the run would not read: an
+        imposed gait sets the joint angles at t = 0 itself, and ``joint_angles_rad`` replaces
+        ``alpha_rad``."""
+        set_keys = [name for name in ("alpha_rad", "joint_angles_rad")
+                    if getattr(self.initial, name) != getattr(Initial, name)]
+        if self.drive.start_angles(self.geometry.joints) is not None and set_keys:
+            name = set_keys[0]
+            raise ParameterError(
+                f"initial.{name}", getattr(self.initial, name), f"is not read: the imposed "
+                f"gait (drive.kind = {self.drive.kind!r}) sets the joint angles at t = 0 "
+                f"itself; remove initial.{name}")
+        if self.initial.joint_angles_rad is not None and "alpha_rad" in set_keys:
+            raise ParameterError("initial.alpha_rad", self.initial.alpha_rad,
+                                 "is not read: initial.joint_angles_rad gives every joint's "
+                                 "angle; remove one of the two")
 
     @property
     def period_s(self) -> float | None:
@@ -97,7 +123,19 @@ class RunParams:
         )
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Every key with the value the run uses (the record of a run: its files' parameters,
+        its point's hash)."""
         return {name: getattr(self, name).to_dict() for name in self.SECTIONS}
+
+    def given_dict(self) -> dict[str, dict[str, Any]]:
+        """``to_dict`` with the keys resolved from other sections left null (``solver.
+        quadrature_nodes`` when it was the fluid law's count): what overrides start from, so
+        that such a key follows its source (a new ``fluid.law``, its own count)."""
+        tree = self.to_dict()
+        for key in self._open_keys:
+            section, _, name = key.partition(".")
+            tree[section][name] = None
+        return tree
 
     @classmethod
     def from_yaml(cls, text: str) -> RunParams:
@@ -110,9 +148,16 @@ class RunParams:
 
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
 
+    def with_section(self, section: str, values: Mapping[str, Any]) -> RunParams:
+        """A copy with ``section`` given afresh by ``values`` (its kind's defaults for the rest):
+        nothing of the old section carried over."""
+        tree = self.given_dict()
+        tree[section] = dict(values)
+        return RunParams.from_dict(tree)
+
     def with_overrides(self, overrides: Mapping[str, Any]) -> RunParams:
         """A copy with dotted keys replaced, e.g. ``{"fluid.n": 0.2, "drive.period_s": 6}``.
 
-        Changing ``drive.kind`` starts that drive from its own defaults, keeping only the keys
-        set in the same call."""
-        return RunParams.from_dict(apply_overrides(self.to_dict(), overrides))
+        None removes a key (its default applies); changing ``drive.kind`` keeps the keys the
+        old drive set that the new kind also has (``overrides``' docstring)."""
+        return RunParams.from_dict(apply_overrides(self.given_dict(), overrides))

@@ -22,7 +22,7 @@ class Solver(Section):
 
     SECTION: ClassVar[str] = "solver"
     _NON_FLOAT: ClassVar[dict[str, str]] = {
-        "quadrature_nodes": "int",
+        "quadrature_nodes": "optional_int",
         "max_steps": "int",
         "settle_cycles": "int",
         "method": "str",
@@ -32,7 +32,9 @@ class Solver(Section):
     output_rate_Hz: float = 20.0  #: rows per second of simulated time in the output [Hz]
     rtol: float = 1e-8  #: relative tolerance of the step-size controller
     atol: float = 1e-10  #: absolute tolerance on the state scaled by L, 1 rad and the drag energy
-    quadrature_nodes: int = 16  #: Gauss-Legendre nodes along each link
+    #: Gauss-Legendre nodes along each link; None: the fluid law's count
+    #: (``Fluid.quadrature_nodes``), which ``RunParams`` puts here: a run holds the number used
+    quadrature_nodes: int | None = None
     method: str = "dopri8"  #: 'dopri8' or 'tsit5' (explicit), 'kvaerno5' (implicit: tiny masses)
     max_steps: int = 1_000_000  #: step budget; exceeding it is an error, not a silent stop
     #: periods discarded as transient before per-cycle metrics; none if the run has no more
@@ -46,7 +48,9 @@ class Solver(Section):
         self._require("output_rate_Hz", self.output_rate_Hz > 0, "must be > 0")
         self._require("rtol", 0 < self.rtol < 1, "must lie in (0, 1)")
         self._require("atol", self.atol > 0, "must be > 0")
-        self._require("quadrature_nodes", 2 <= self.quadrature_nodes <= 256, "must lie in [2, 256]")
+        if self.quadrature_nodes is not None:
+            self._require("quadrature_nodes", 2 <= self.quadrature_nodes <= 256,
+                          "must lie in [2, 256] (or null: the fluid law's count)")
         self._require("method", self.method in METHODS, f"must be one of {METHODS}")
         self._require("max_steps", 0 < self.max_steps <= MAX_STEPS_LIMIT,
                       f"must lie in [1, {MAX_STEPS_LIMIT:.0e}]")
