@@ -38,7 +38,7 @@ base:
     output_rate_Hz: 20.0      # rows per second in each trajectory file
     rtol: 1.0e-8
     atol: 1.0e-10             # on the state scaled by L, 1 rad and the drag energy
-    quadrature_nodes: 16      # Gauss-Legendre nodes along each link
+    quadrature_nodes: null    # Gauss-Legendre nodes per link; null: the fluid law's count (16)
     method: dopri8
 
 # Named scenarios: changes to the base, as dotted keys. These five are the paper's section

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from ..params import ANGLE_MAX_RAD, POSITION_MAX_M, ParameterError, RunParams, parse_assignment
+from ..params import ANGLE_MAX_RAD, POSITION_MAX_M, ParameterError, RunParams, parse_assignments
 from .common import progress_bar
 
 #: Bounds on an accessibility --state, in SI (x, y, theta, alpha, then their rates): far
@@ -90,7 +90,7 @@ def _parse_state(text: str, links: int = 2) -> tuple[float, ...]:
 
 def _accessibility_overrides(args) -> dict:
     """The --set overrides, each checked to be one the brackets depend on."""
-    overrides = dict(parse_assignment(a) for a in args.assignments)
+    overrides = parse_assignments(args.assignments)
     allowed = ACCESSIBILITY_KEYS + (() if args.state is not None else DEFAULT_CASE_KEYS)
     for key, value in overrides.items():
         if not any(key == k or (k.endswith(".") and key.startswith(k)) for k in allowed):

@@ -4,12 +4,13 @@ parameters (scenario, --config, --set), checking an output path before any work.
 from __future__ import annotations
 
 import dataclasses
+import os
 import sys
 import tempfile
 import textwrap
 from pathlib import Path
 
-from ..params import ParameterError, RunParams, apply_overrides, parse_assignment
+from ..params import ParameterError, RunParams, apply_overrides, parse_assignments
 
 EXIT_BAD_INPUT, EXIT_FAILED = 2, 1
 
@@ -36,7 +37,7 @@ def parameter_keys() -> str:
 def load_params(args) -> RunParams:
     from ..scenarios import scenario_params
 
-    overrides = dict(parse_assignment(a) for a in args.assignments)
+    overrides = parse_assignments(args.assignments)
     params = scenario_params(args.scenario)
     if args.config is not None:
         from ..core.yamlio import load_yaml
@@ -44,7 +45,7 @@ def load_params(args) -> RunParams:
         data = load_yaml(args.config, "--config") or {}
         if not isinstance(data, dict):
             raise ParameterError("--config", str(args.config), "must hold a mapping of sections")
-        merged = params.to_dict()
+        merged = params.given_dict()
         for section, values in data.items():
             if isinstance(values, dict):
                 merged = apply_overrides(merged, {f"{section}.{k}": v for k, v in values.items()})
@@ -56,17 +57,64 @@ def load_params(args) -> RunParams:
 
 def check_output_path(option: str, path: Path, suffix: str) -> None:
     """Reject, before any work, an output path that could not be written: wrong suffix, an
-    existing directory, a folder that is missing, is a file or is not writable."""
+    existing directory, a name longer than the file system takes, a folder that is missing,
+    is a file or is not writable. What the system still refuses later (a full disk) is the
+    atomic writer's one line (``core.atomic``)."""
     if path.suffix != suffix:
         raise ParameterError(option, str(path), f"must end in {suffix}")
-    if path.is_dir():
-        raise ParameterError(option, str(path), "is a directory; name a file in it")
-    folder = path.absolute().parent
-    if not folder.is_dir():
-        above = next((p for p in (folder, *folder.parents) if p.exists()), None)
-        if above is not None and not above.is_dir():
+    try:
+        _check_names(option, path)
+        if path.is_dir():
+            raise ParameterError(option, str(path), "is a directory; name a file in it")
+        folder = path.absolute().parent
+        if not folder.is_dir():
+            above = next((p for p in (folder, *folder.parents) if p.exists()), None)
+            if above is not None and not above.is_dir():
+                raise ParameterError(option, str(path), f"lies under {above}, which is a file")
+            raise ParameterError(option, str(path), f"folder {folder} does not exist")
+        _check_writable(option, path, folder)
+    except OSError as err:
+        raise ParameterError(option, str(path), f"cannot be used ({err.strerror})") from None
+
+
+def check_output_dir(option: str, path: Path) -> None:
+    """Reject, before any work, an output folder that could not be made or written: an
+    existing file, a name too long, under a file, or in a folder that is not writable."""
+    try:
+        _check_names(option, path)
+        if path.exists() and not path.is_dir():
+            raise ParameterError(option, str(path), "is a file; name a folder (made if missing)")
+        above = _existing(path)
+        if not above.is_dir():
             raise ParameterError(option, str(path), f"lies under {above}, which is a file")
-        raise ParameterError(option, str(path), f"folder {folder} does not exist")
+        _check_writable(option, path, above)
+    except OSError as err:
+        raise ParameterError(option, str(path), f"cannot be used ({err.strerror})") from None
+
+
+def _check_names(option: str, path: Path) -> None:
+    """Every part of ``path`` within the longest name the file system takes (255 bytes on
+    ext4, tmpfs, APFS), the whole within the longest path."""
+    existing = _existing(path)
+    while not existing.is_dir():  # pathconf asks a folder
+        existing = existing.parent
+    name_max = os.pathconf(existing, "PC_NAME_MAX")
+    path_max = os.pathconf(existing, "PC_PATH_MAX")
+    for part in path.absolute().parts:
+        if len(os.fsencode(part)) > name_max:
+            raise ParameterError(option, str(path), f"has a name of {len(os.fsencode(part))} "
+                                 f"bytes; the file system takes at most {name_max}")
+    if len(os.fsencode(str(path.absolute()))) >= path_max:
+        raise ParameterError(option, str(path), f"is longer than the {path_max - 1} bytes a "
+                             "path may have")
+
+
+def _existing(path: Path) -> Path:
+    """The nearest part of ``path`` (itself included) that exists."""
+    return next(p for p in (path.absolute(), *path.absolute().parents) if os.path.exists(p))
+
+
+def _check_writable(option: str, path: Path, folder: Path) -> None:
     try:  # the one reliable test (os.access says yes to root even on read-only mounts)
         with tempfile.TemporaryFile(dir=folder):
             pass

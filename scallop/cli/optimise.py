@@ -7,7 +7,8 @@ import math
 import sys
 from pathlib import Path
 
-from ..params import ParameterError, RunParams, parse_assignment
+from ..params import ParameterError, RunParams, parse_assignment, parse_assignments
+from .common import check_output_dir
 
 STROKE_OBJECTIVES = ("speed", "efficiency")
 GAIT_OBJECTIVES = ("displacement", "gsp_efficiency")  # and "efficiency"
@@ -25,6 +26,17 @@ GAIT_PROBLEM_HELP = (
     "optimum.parquet (the optimum, the best start and, for three links, "
     "GeometricSystemPlotter's stored optimal gaits in the same model), history.parquet, "
     "starts.parquet, loop.png, loops.png and optimum.rrd.")
+
+
+#: The options of one problem, with their defaults: given a value with the other problem, an
+#: error (they would be ignored).
+STROKE_OPTIONS = {"direction": "forward", "fluid": "both", "peak_torque_N_m": 6e-14,
+                  "waveform": "square"}
+GAIT_OPTIONS = {"scenario": "purcell_circle", "links": None, "harmonics": 3, "family": "odd",
+                "angle_bound_rad": 2.0, "min_displacement_body_lengths": None}
+#: The drive keys ``--set`` may give: the period (every other drive key is a variable of the
+#: optimisation or fixed by it).
+SET_DRIVE_KEYS = ("drive.period_s",)
 
 
 def add_parser(sub) -> None:
@@ -56,13 +68,16 @@ def add_parser(sub) -> None:
                      "gait: the displacement per cycle (default), the efficiency per "
                      "dissipated energy or the GeometricSystemPlotter efficiency (per metric "
                      "length)")
-    opt.add_argument("--direction", default="forward", choices=("forward", "backward"),
+    opt.add_argument("--direction", default=STROKE_OPTIONS["direction"],
+                     choices=("forward", "backward"),
                      help="swim forward along the initial body axis (the paper's asymmetric "
                      "stroke in the Carreau fluid) or backward (every stroke, in the Newtonian "
                      "fluid, where inertia alone breaks the symmetry); default: forward")
-    opt.add_argument("--fluid", default="both", choices=("carreau", "newtonian", "both"),
+    opt.add_argument("--fluid", default=STROKE_OPTIONS["fluid"],
+                     choices=("carreau", "newtonian", "both"),
                      help="default: both")
-    opt.add_argument("--peak-torque-N-m", type=float, default=6e-14, metavar="TAU",
+    opt.add_argument("--peak-torque-N-m", type=float, metavar="TAU",
+                     default=STROKE_OPTIONS["peak_torque_N_m"],
                      help="bound on both torque amplitudes [N m]; default 6e-14, just above "
                      "the paper's asymmetric stroke (balanced tau_close 5.85e-14 N m)")
     opt.add_argument("--set", dest="assignments", action="append", default=[],
@@ -72,7 +87,7 @@ def add_parser(sub) -> None:
                      help="directory for the results")
     opt.add_argument("--no-recording", action="store_true", help="skip the Rerun recordings")
     _gait_options(opt)
-    opt.add_argument("--waveform", default="square", choices=("square", "smooth"),
+    opt.add_argument("--waveform", default=STROKE_OPTIONS["waveform"], choices=("square", "smooth"),
                      help="the torque waveform optimised: the paper's square wave (2 "
                      "variables) or the smooth wave (7 variables); default: square")
 
@@ -83,18 +98,19 @@ def _gait_options(opt) -> None:
                      help="stroke: the torque-driven scallop's square wave (default); gait: "
                      "an imposed Fourier gait of an overdamped chain (below)")
     gait = opt.add_argument_group("imposed gait (--problem gait)")
-    gait.add_argument("--scenario", default="purcell_circle",
+    gait.add_argument("--scenario", default=GAIT_OPTIONS["scenario"],
                       help="chain scenario giving the chain, fluid and period; default: "
                       "purcell_circle (Purcell's swimmer, drag ratio 2, T = 1 s)")
     gait.add_argument("--links", type=int, default=None, metavar="N",
                       help="number of links (>= 3); default: the scenario's")
-    gait.add_argument("--harmonics", type=int, default=3, metavar="K",
+    gait.add_argument("--harmonics", type=int, default=GAIT_OPTIONS["harmonics"], metavar="K",
                       help="harmonics per joint: 1, 3, ..., 2K-1 (odd family) or 1..K (full); "
                       "default 3, which holds GeometricSystemPlotter's stored gaits")
-    gait.add_argument("--family", default="odd", choices=("odd", "full"),
+    gait.add_argument("--family", default=GAIT_OPTIONS["family"], choices=("odd", "full"),
                       help="odd: about the straight shape, no net rotation (default); full: "
                       "the means and every harmonic")
-    gait.add_argument("--angle-bound-rad", type=float, default=2.0, metavar="B",
+    gait.add_argument("--angle-bound-rad", type=float, metavar="B",
+                      default=GAIT_OPTIONS["angle_bound_rad"],
                       help="|pi - alpha_j(t)| <= B [rad]; default 2.0 (a three-link 'C' "
                       "closes at 2 pi / 3 = 2.094)")
     gait.add_argument("--min-displacement-body-lengths", type=float, default=None,
@@ -102,7 +118,27 @@ def _gait_options(opt) -> None:
                       "needed by --objective efficiency")
 
 
+def check_options(args) -> None:
+    """Before any work: no option of the other problem, no drive key --set would not change
+    (the others are the optimiser's variables, or set by --waveform), an --out-dir that can
+    be made and written."""
+    other, problem = ((GAIT_OPTIONS, "gait") if args.problem == "stroke"
+                      else (STROKE_OPTIONS, "stroke"))
+    for name, default in other.items():
+        if getattr(args, name) != default:
+            raise ParameterError(f"--{name.replace('_', '-')}", getattr(args, name),
+                                 f"is an option of --problem {problem}, not of --problem "
+                                 f"{args.problem}")
+    for key, value in parse_assignments(args.assignments).items():
+        if key.startswith("drive.") and key not in SET_DRIVE_KEYS:
+            raise ParameterError(key, value, f"is not read by --problem {args.problem}: the "
+                                 "drive is what it optimises; --set takes drive.period_s and "
+                                 "the geometry, fluid, initial and solver keys")
+    check_output_dir("--out-dir", args.out_dir)
+
+
 def run(args) -> int:
+    check_options(args)
     if args.problem == "gait":
         return _optimise_gait(args)
     args.objective = args.objective or "speed"
@@ -153,7 +189,10 @@ def _optimise_gait(args) -> int:
         if args.links < 3:
             raise ParameterError("--links", args.links, "a loop in shape space needs N >= 3")
         overrides["geometry.links"] = args.links
-    base = scenario_params(args.scenario, overrides)
+    # The problem reads the scenario's chain, fluid and period; its drive is the optimised
+    # Fourier gait, whatever the scenario's kind (a polygon's timing, a wave's phase lag).
+    start = scenario_params(args.scenario, overrides)
+    base = start.with_section("drive", {"kind": "fourier", "period_s": start.drive.period_s})
     try:
         problem = GaitProblem(base, objective, args.harmonics, args.family,
                               args.angle_bound_rad,

@@ -5,7 +5,10 @@ Snakemake reads ``config/config.yaml`` with YAML 1.1 (``1e-3`` is a string there
 ``accessibility={depth: 5}``). ``check_config`` reads every string again as YAML 1.2 where
 the schema expects another type, then validates against the schema and reports the first
 problem in one line that names the key. ``check_config_file`` reads a config file strictly
-first, so that a syntax error gives its line and column and a repeated key is an error.
+first, so that a syntax error gives its line and column, a repeated key is an error, and so is
+a scalar YAML 1.1 (Snakemake's reader) types otherwise than YAML 1.2 (``4_0``: 40 to one, text
+to the other; ``core.yamlio``). ``check_config_args`` reads the ``--config`` entries as typed:
+Snakemake turns each value with Python's ``int()`` or ``float()``, which read ``4_0`` as 40.
 """
 
 from __future__ import annotations
@@ -15,12 +18,31 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..core.errors import ParameterError
-from ..core.yamlio import load_yaml
+from ..core.errors import ParameterError, shown
+from ..core.yamlio import MAX_DEPTH, MAX_NODES, load_yaml
+from ..params.overrides import NUMBER_TEXT
 
 #: Python types of the JSON-schema types.
 _TYPES = {"number": (int, float), "integer": (int,), "string": (str,), "boolean": (bool,),
           "object": (dict,), "array": (list,), "null": (type(None),)}
+
+
+def check_config_args(entries: list[str] | None) -> None:
+    """Refuse a ``--config`` value that Snakemake reads as a number but is not one as written
+    (``chunk_size=4_0``, 40 to Python's int()): a ParameterError naming the key."""
+    for entry in entries or ():
+        key, sep, value = str(entry).partition("=")
+        value = value.strip("'\"")  # as Snakemake strips them
+        if not sep or NUMBER_TEXT.match(value):
+            continue
+        for convert in (int, float):
+            try:
+                read = convert(value)
+            except (ValueError, OverflowError):
+                continue
+            raise ParameterError(key, value, f"is read by Snakemake as the number {read!r}, "
+                                 "but is not a number as written (digits grouped with '_', "
+                                 "spaces or digits other than 0-9); write it plainly, e.g. 40")
 
 
 def check_config_file(path: str | os.PathLike) -> dict:
@@ -62,6 +84,26 @@ def _is(value: Any, kinds: set[str]) -> bool:
     return any(isinstance(value, _TYPES[k]) for k in kinds if k in _TYPES)
 
 
+def count_values(value: Any, limit: int = MAX_NODES) -> int:
+    """The values of a config (mappings, lists and scalars) counted as walked, shared ones
+    (YAML aliases) each time: a ParameterError beyond ``limit`` values or MAX_DEPTH levels,
+    in at most ``limit`` steps. Snakemake's reading of a ``--config`` value expands no alias,
+    but every walk of it (the coercion, the schema's validation) does."""
+    count, stack = 0, [(value, 0)]
+    while stack:
+        item, depth = stack.pop()
+        count += 1
+        if count > limit or depth > MAX_DEPTH:
+            what = (f"holds more than {limit} values once aliases are expanded (an alias "
+                    "bomb?)" if count > limit else f"is nested deeper than {MAX_DEPTH} levels")
+            raise ParameterError("config", _Short(value), what)
+        if isinstance(item, Mapping):
+            stack.extend((v, depth + 1) for v in item.values())
+        elif isinstance(item, (list, tuple)):
+            stack.extend((v, depth + 1) for v in item)
+    return count
+
+
 def coerce(value: Any, node: Mapping, root: Mapping) -> Any:
     """``value`` with every string read again as YAML 1.2 where the schema ``node`` expects
     another type and the string reads as one (``'1e-3'`` -> 0.001, ``'false'`` -> False,
@@ -89,7 +131,7 @@ def coerce(value: Any, node: Mapping, root: Mapping) -> Any:
 
 
 def _short(value: Any, limit: int = 60) -> str:
-    text = repr(value)
+    text = shown(value)  # bounded work whatever the value holds (an alias bomb: 9^10 lists)
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
@@ -130,6 +172,7 @@ def check_config(config: Mapping[str, Any], schema: Mapping[str, Any]) -> dict:
     from jsonschema import Draft202012Validator
     from jsonschema.exceptions import best_match
 
+    count_values(dict(config))
     config = coerce(dict(config), schema, schema)
     error = best_match(Draft202012Validator(schema).iter_errors(config))
     if error is not None:

@@ -5,7 +5,12 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 
 from scallop.params import ParameterError
-from scallop.pipeline.config import check_config, check_config_file, load_schema
+from scallop.pipeline.config import (
+    check_config,
+    check_config_args,
+    check_config_file,
+    load_schema,
+)
 from scallop.pipeline.integrity import prune, set_aside_damaged
 from scallop.core.provenance import code_digest
 from scallop.scenarios import SCENARIOS as PAPER_SCENARIOS
@@ -23,6 +28,8 @@ from scallop.pipeline.sweeps import (
 # its --config parsing leave where the schema wants a number, a bool or a mapping are read
 # again as YAML 1.2 (1e-3, false, {depth: 5}); any problem is one line naming the key.
 try:
+    # --config values as typed: Snakemake has already read chunk_size=4_0 as 40.
+    check_config_args(workflow.config_settings.config_args)
     for extra_file in workflow.overwrite_configfiles:  # --configfile: repeated keys
         check_config_file(extra_file)
     config_schema = load_schema(Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")

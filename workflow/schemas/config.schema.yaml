@@ -76,7 +76,7 @@ properties:
           lambda_s: {type: number, minimum: 0, default: 0.512, description: "Relaxation time [s]; 0 is Newtonian.", examples: [1.0]}
           mu_inf_Pa_s: {type: number, minimum: 0, default: 0.0, description: "Infinite-shear viscosity [Pa s], below mu0_Pa_s.", examples: [0.001]}
           law: {type: string, enum: [newtonian, carreau, carreau_yasuda, cross, power_law], default: carreau, description: "Fluid law (docs/chain.md); carreau is the paper's.", examples: [carreau_yasuda]}
-          yasuda_a: {$ref: "#/$defs/positive", default: 2.0, description: "Carreau-Yasuda transition parameter a [dimensionless]; 2 is Carreau.", examples: [1.5]}
+          yasuda_a: {$ref: "#/$defs/positive", default: 2.0, description: "Carreau-Yasuda transition parameter a [dimensionless]; 2 is Carreau; read by law carreau_yasuda only.", examples: [1.5]}
           b_par_Pa_s: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}], default: null, description: "Given RFT drag coefficient along a link [Pa s]; null: from the slenderness.", examples: [0.2]}
           b_perp_Pa_s: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}], default: null, description: "Given RFT drag coefficient across a link [Pa s]; null: from the slenderness.", examples: [0.4]}
       drive:
@@ -107,7 +107,7 @@ properties:
           amplitude_rad: {type: number, minimum: 0, default: 0.7853981633974483, description: "Half-side of the default square (polygon) or radius of the default circle (fourier) [rad].", examples: [0.5]}
           centre_rad: {type: number, default: 3.141592653589793, description: "Centre of the default square or circle in joint angles [rad]; pi is straight.", examples: [3.0]}
           vertices_rad: {$ref: "#/$defs/matrix", default: null, description: "Polygon vertices, one list of joint angles each [rad]; null: the default square.", examples: [[[2.6, 2.6], [3.7, 2.6], [3.7, 3.7], [2.6, 3.7]]]}
-          side_fractions: {$ref: "#/$defs/per_link", default: null, description: "Share of the period per polygon side; null: equal.", examples: [[0.4, 0.1, 0.4, 0.1]]}
+          side_fractions: {$ref: "#/$defs/per_link", default: null, description: "Fraction of the period per polygon side, one per side, summing to 1; null: equal.", examples: [[0.4, 0.1, 0.4, 0.1]]}
           timing: {type: string, enum: [smoothstep, linear], default: smoothstep, description: "Polygon sides with a quintic smoothstep in time (C2) or at constant rate.", examples: [linear]}
           mean_rad: {$ref: "#/$defs/per_link", default: null, description: "Fourier gait: mean joint angles [rad]; null: centre_rad.", examples: [[3.0, 3.3]]}
           cos_rad: {$ref: "#/$defs/matrix", default: null, description: "Fourier gait: cosine coefficients, joints x harmonics [rad].", examples: [[[0.5], [0.0]]]}
@@ -141,7 +141,7 @@ properties:
           output_rate_Hz: {$ref: "#/$defs/positive", default: 20.0, description: "Rows per simulated second in trajectory files [Hz].", examples: [50.0]}
           rtol: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 1.0e-8, description: "Relative tolerance of the step-size controller.", examples: [1.0e-10]}
           atol: {$ref: "#/$defs/positive", default: 1.0e-10, description: "Absolute tolerance on the scaled state (L, 1 rad, drag energy).", examples: [1.0e-12]}
-          quadrature_nodes: {type: integer, minimum: 2, maximum: 256, default: 16, description: "Gauss-Legendre nodes along each link.", examples: [32]}
+          quadrature_nodes: {oneOf: [{type: integer, minimum: 2, maximum: 256}, {type: "null"}], default: null, description: "Gauss-Legendre nodes along each link; null: the fluid law's count (16; 48 for the Cross law, 32 for Carreau-Yasuda with a < 2), written into each run's parameters as the number used.", examples: [32]}
           method: {type: string, enum: [dopri8, tsit5, kvaerno5], default: dopri8, description: "Integrator; kvaerno5 (implicit) for very light links.", examples: [kvaerno5]}
           max_steps: {type: integer, minimum: 1, maximum: 1000000000, default: 1000000, description: "Step budget, at most 1e9; exceeding it fails the run.", examples: [100000]}
           settle_cycles: {type: integer, minimum: 0, default: 2, description: "Cycles discarded as transient before per-cycle metrics.", examples: [4]}
