@@ -118,6 +118,8 @@ TINY_TEXT = config_file().read_bytes()
     (TINY_TEXT.replace(b"t_end_s: 8.0", b"t_end_s: [8.0"), "invalid YAML at line 5, column"),
     (TINY_TEXT + b"# caf\xe9\n", "is not UTF-8 text"),
     (TINY_TEXT + b"sweps: {}\n", "sweps = {}: unknown key; known keys here"),
+    (TINY_TEXT.replace(b"t_end_s: 8.0", b"t_end_s: 8_0"),
+     "base.solver.t_end_s = '8_0': is 80 to YAML 1.1 (Snakemake)"),
 ])
 def test_workflow_bad_config_file_names_line_or_key(tmp_path, text, needle):
     proc = _dry_run(tmp_path, text)
@@ -135,6 +137,24 @@ def test_workflow_documented_overrides_work(tmp_path, override):
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     if override == "recordings=false":
         assert ".rrd" not in proc.stdout
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--config", "chunk_size=4_0"], "chunk_size = '4_0': is read by Snakemake as the number 40"),
+    (["--config", "accessibility={depth: 4_0}"], "accessibility.depth = '4_0'"),
+    (["--configfile", "{bomb}"], "more than 100000 values once aliases are expanded"),
+])
+def test_workflow_numbers_as_written_and_alias_bombs_are_refused(tmp_path, args, needle):
+    """Snakemake reads --config values with Python's int() (4_0 is 40 to it) and --configfile
+    with YAML 1.1, sharing aliases; the workflow refuses both before any job."""
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text("a0: &a0 [x, x, x, x, x, x, x, x, x]\n" + "".join(
+        f"a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * 9)}]\n" for k in range(1, 9)))
+    proc = _dry_run(tmp_path, TINY_TEXT, *[a.replace("{bomb}", str(bomb)) for a in args])
+    assert proc.returncode != 0
+    message = proc.stdout + proc.stderr
+    assert needle in message, message[-2000:]
+    assert len(message.splitlines()) < 10, message
 
 
 def test_workflow_repeated_key_in_a_configfile_is_an_error(tmp_path):

@@ -70,3 +70,51 @@ def test_loads_converge_with_quadrature_nodes():
               for k in (2, 4, 8, 16)]
     assert errors[0] > errors[1] > errors[2] > errors[3]
     assert errors[3] < 1e-8
+
+
+# --- each law's default node count: converged in a whole run --------------------------------
+
+#: Each law at its defaults (Carreau-Yasuda also at a = 0.8, where its kink |lambda gdot|^a
+#: makes it need more nodes) with about its balanced closing torque [N m] (so that the gait
+#: repeats without collision), and a count too few for it, which the same check must catch.
+LAW_RUNS = {"newtonian": ({}, 5.85e-14, None), "carreau": ({}, 5.85e-14, 4),
+            "power_law": ({}, 5.85e-14, 4),
+            "carreau_yasuda": ({"fluid.yasuda_a": 0.8}, 4.96e-14, 12),
+            "cross": ({}, 4.71e-14, 16)}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("law", list(LAW_RUNS))
+def test_each_law_default_quadrature_is_converged_in_a_run(law):
+    """The displacement of three periods of the paper's asymmetric stroke at the law's default
+    count (solver.quadrature_nodes null) within 1e-7 of 128 nodes; a count too few is not.
+
+    Three periods stand for the 100 s run of benchmarks/bench_quadrature.py: the quadrature
+    error is in the drag at every instant, so once the gait repeats each period adds the same
+    relative error to its displacement, and the relative error of the whole displacement is
+    that of one period (the benchmark's 100 s errors match this test's within a factor 2).
+    rtol 1e-10 keeps the solver's error (2e-10) below the quadrature's; one given closing
+    torque serves every count, so that only the quadrature differs."""
+    from scallop.model.simulation import simulate
+
+    changes, tau_close_N_m, too_few = LAW_RUNS[law]
+    base = RunParams().with_overrides({
+        "drive.opening_fraction": 0.75, "drive.tau_close_N_m": tau_close_N_m, "fluid.law": law,
+        **changes, "solver.t_end_s": 12.0, "solver.rtol": 1e-10})
+
+    def displacement(nodes=None):
+        traj = simulate(base.with_overrides({"solver.quadrature_nodes": nodes}))
+        assert traj.status == "ok"
+        return np.array([traj.columns["x_m"][-1], traj.columns["y_m"][-1]])
+
+    reference = displacement(128)
+    moved = np.linalg.norm(reference - [base.initial.x_m, base.initial.y_m])
+    assert moved > 1e-6  # it swims: the error is relative to microns
+
+    def error(nodes=None):
+        return np.linalg.norm(displacement(nodes) - reference) / moved
+
+    assert base.solver.quadrature_nodes == base.fluid.quadrature_nodes  # the law's count
+    assert error() < 1e-7
+    if too_few is not None:
+        assert error(too_few) > 1e-7

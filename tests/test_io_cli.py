@@ -281,6 +281,12 @@ CONFIGS = {
     "not a mapping": (b"- 1\n- 2\n", "must hold a mapping"),
     "unknown section": (b"fluids: {n: 0.2}\n", "fluids"),
     "n out of range": (b"fluid: {n: 5}\n", "fluid.n"),
+    "digits with '_'": (b"solver: {t_end_s: 1_00}\n", "solver.t_end_s = '1_00': is 100 to YAML"),
+    "alias bomb": (b"a: &a [x, x, x, x, x, x, x, x, x]\n" + b"".join(
+        b"%c: &%c [%s]\n" % (n, n, b", ".join([b"*" + bytes([p])] * 9))
+        for p, n in zip(b"abcdefgh", b"bcdefghi")), "more than 100000 values"),
+    "nested too deep": (b"fluid: " + b"[" * 40 + b"]" * 40 + b"\n", "nested deeper than 32"),
+    "a huge value": (b"fluid: {n: " + b"x" * 400_000 + b"}\n", "fluid.n = 'xxx"),
 }
 
 
@@ -293,6 +299,77 @@ def test_cli_bad_config_file(tmp_path, capsys, kind):
     assert main(["simulate", "--config", str(config), "--out", str(out)]) == 2
     assert_one_line(capsys, needle)
     assert not out.exists()
+
+
+LONG_NAME = "a" * 300 + ".parquet"
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--set", "solver.t_end_s=4_0"], "solver.t_end_s = '4_0': must be a number (digits"),
+    (["--set", "solver.t_end_s=\u0664\u0660"], "only the ASCII digits"),
+    (["--scenario", "purcell_square", "--set", "geometry.length_1_m=1e-3"],
+     "geometry.length_1_m = 0.001: is not read"),
+    (["--set", "fluid.yasuda_a=0.8"], "fluid.yasuda_a = 0.8: is not read"),
+    (["--set", "drive.kind=polygon"], "drive.kind = 'polygon': a 'polygon' drive has no "
+     "drive.opening_fraction = 0.75"),
+    (["--scenario", "purcell_square", "--set", "drive.side_fractions=[1, 1, 1, 1]"],
+     "drive.side_fractions = (1.0, 1.0, 1.0, 1.0): must sum to 1"),
+    (["--scenario", "purcell_circle", "--set", "drive.centre_rad=5.5"],
+     "folds joint 1 through its neighbour"),
+    (["--out", LONG_NAME], "has a name of 308 bytes; the file system takes at most 255"),
+    (["--rrd", "a" * 300 + ".rrd"], "--rrd"),
+])
+def test_cli_input_classes_are_one_line_before_any_work(tmp_path, capsys, args, needle):
+    out = tmp_path / "run.parquet"
+    argv = ["simulate", "--out", str(out), *args]
+    if "--out" in args:
+        argv = ["simulate", *[str(tmp_path / a) if a == LONG_NAME else a for a in args]]
+    assert main(argv) == 2
+    assert_one_line(capsys, needle)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_a_full_disk_is_one_line_and_the_earlier_file_stays(tmp_path, capsys, monkeypatch):
+    """The system refuses the file after the run (ENOSPC): exit 2, one line naming the path."""
+    from scallop.core import atomic
+
+    out = tmp_path / "run.parquet"
+    out.write_bytes(b"earlier result")
+
+    replace = atomic.os.replace
+
+    def full(src, dst):  # this file only: the compiled-program cache may be written too
+        if Path(dst) == out:
+            raise OSError(28, os.strerror(28))
+        return replace(src, dst)
+
+    monkeypatch.setattr(atomic.os, "replace", full)
+    assert main(["simulate", "--set", "solver.t_end_s=4", "--set", "drive.tau_close_N_m=6e-14",
+                 "--out", str(out)]) == 2
+    assert_one_line(capsys, f"{out}: cannot be written (No space left on device); any earlier")
+    assert out.read_bytes() == b"earlier result" and list(tmp_path.iterdir()) == [out]
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--out-dir", "{file}"], "is a file; name a folder"),
+    (["--out-dir", "{file}/sub"], "which is a file"),
+    (["--out-dir", "{dir}/" + "d" * 300], "has a name of 300 bytes"),
+    (["--out-dir", "{dir}", "--links", "4"], "--links = 4: is an option of --problem gait"),
+    (["--out-dir", "{dir}", "--harmonics", "2"], "--harmonics = 2: is an option of --problem"),
+    (["--out-dir", "{dir}", "--problem", "gait", "--waveform", "smooth"],
+     "--waveform = 'smooth': is an option of --problem stroke"),
+    (["--out-dir", "{dir}", "--set", "drive.opening_fraction=0.3"],
+     "drive.opening_fraction = 0.3: is not read by --problem stroke"),
+    (["--out-dir", "{dir}", "--problem", "gait", "--set", "drive.amplitude_rad=0.3"],
+     "is not read by --problem gait"),
+])
+def test_cli_optimise_bad_options_are_one_line_before_any_work(tmp_path, capsys, args, needle):
+    a_file = tmp_path / "a_file"
+    a_file.write_bytes(b"earlier")
+    argv = [a.format(file=a_file, dir=tmp_path / "out") for a in args]
+    assert main(["optimise", *argv]) == 2
+    assert_one_line(capsys, needle)
+    assert list(tmp_path.iterdir()) == [a_file] and a_file.read_bytes() == b"earlier"
 
 
 def test_cli_missing_config_file(tmp_path, capsys):

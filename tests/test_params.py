@@ -23,7 +23,7 @@ INVALID = [
     ("solver.t_end_s", 0.0), ("solver.t_end_s", -1.0),
     ("solver.output_rate_Hz", 0.0), ("solver.quadrature_nodes", 1), ("solver.method", "euler"),
     ("initial.alpha_rad", 0.0), ("initial.alpha_rad", 7.0),
-    ("fluid.n", "thin"), ("fluid.mu0_Pa_s", True), ("fluid.mu0_Pa_s", None),
+    ("fluid.n", "thin"), ("fluid.mu0_Pa_s", True), ("solver.t_end_s", "4_0"),
     ("fluid.n", math.nan), ("solver.t_end_s", math.inf), ("geometry.length_1_m", [1.0]),
     # Beyond the fluid law's range, and runs that could not be carried out: an integer too
     # large for the solver, 1e8 periods (2e8 stroke switches), 1e7 output rows.

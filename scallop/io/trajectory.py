@@ -60,7 +60,7 @@ def _parameter_fields() -> tuple[pa.Field, ...]:
 
     # A chain's per-link and per-joint values (one number or a list) are stored as JSON text.
     arrow = {"float": pa.float64(), "int": pa.int64(), "closing": pa.float64(),
-             "optional": pa.float64()}
+             "optional": pa.float64(), "optional_int": pa.int64()}
     fields: dict[str, pa.Field] = {}
     for section in RunParams.SECTIONS:
         for cls in RunParams.section_kinds(section):
