@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 from ..analysis.optimise import defaults as d
-from ..params import ParameterError, RunParams, parse_assignment
+from ..params import ParameterError, RunParams, parse_assignments
+from .common import check_output_dir
 
 GAIT_PROBLEM_HELP = (
     "--problem gait: the imposed Fourier gait of an overdamped N-link chain (the scenario's "
@@ -28,6 +29,17 @@ OPTIONS = {"objective": "--objective", "harmonics": "--harmonics", "family": "--
            "bound_rad": "--angle-bound-rad", "geometry.links": "--links",
            "min_body_lengths": "--min-displacement-body-lengths",
            "peak_torque_N_m": "--peak-torque-N-m", "waveform": "--waveform"}
+#: The options of one problem, with their defaults: given another value with the other
+#: problem, an error (they would be ignored).
+STROKE_OPTIONS = {"direction": "forward", "fluid": "both", "peak_torque_N_m": d.PEAK_TORQUE_N_M,
+                  "waveform": d.WAVEFORM}
+GAIT_OPTIONS = {"scenario": d.GAIT_SCENARIO, "links": d.GAIT_LINKS,
+                "harmonics": d.GAIT_HARMONICS, "family": d.GAIT_FAMILY,
+                "angle_bound_rad": d.GAIT_BOUND_RAD,
+                "min_displacement_body_lengths": d.GAIT_MIN_BODY_LENGTHS}
+#: The drive keys ``--set`` may give: the period (every other drive key is a variable of the
+#: optimisation or fixed by it).
+SET_DRIVE_KEYS = ("drive.period_s",)
 
 
 def add_parser(sub) -> None:
@@ -128,7 +140,7 @@ def _stroke_problem(args):
     if objective not in d.STROKE_OBJECTIVES:
         raise ParameterError("--objective", objective, "the stroke problem has the "
                              f"objectives {list(d.STROKE_OBJECTIVES)}")
-    base = RunParams().with_overrides(dict(parse_assignment(a) for a in args.assignments))
+    base = RunParams().with_overrides(parse_assignments(args.assignments))
     return _problem(lambda: StrokeProblem(
         waveform_base(base, args.waveform), objective, args.peak_torque_N_m,
         direction=1 if args.direction == "forward" else -1))
@@ -143,7 +155,7 @@ def _gait_problem(args):
                              f"must be a chain scenario: {sorted(CHAIN_SCENARIOS)}")
     if args.links < 3:
         raise ParameterError("--links", args.links, "a loop in shape space needs N >= 3")
-    overrides = {**dict(parse_assignment(a) for a in args.assignments),
+    overrides = {**parse_assignments(args.assignments),
                  "geometry.links": args.links}
     base = scenario_params(args.scenario, overrides)
     return _problem(lambda: gait_problem(
@@ -151,7 +163,27 @@ def _gait_problem(args):
         harmonics=args.harmonics, family=args.family, bound_rad=args.angle_bound_rad))
 
 
+def check_options(args) -> None:
+    """Before any work: no option of the other problem, no drive key --set would not change
+    (the others are the optimiser's variables, or set by --waveform), an --out-dir that can
+    be made and written."""
+    other, problem = ((GAIT_OPTIONS, "gait") if args.problem == "stroke"
+                      else (STROKE_OPTIONS, "stroke"))
+    for name, default in other.items():
+        if getattr(args, name) != default:
+            raise ParameterError(f"--{name.replace('_', '-')}", getattr(args, name),
+                                 f"is an option of --problem {problem}, not of --problem "
+                                 f"{args.problem}")
+    for key, value in parse_assignments(args.assignments).items():
+        if key.startswith("drive.") and key not in SET_DRIVE_KEYS:
+            raise ParameterError(key, value, f"is not read by --problem {args.problem}: the "
+                                 "drive is what it optimises; --set takes drive.period_s and "
+                                 "the geometry, fluid, initial and solver keys")
+    check_output_dir("--out-dir", args.out_dir)
+
+
 def run(args) -> int:
+    check_options(args)
     gait = args.problem == "gait"
     problem = _gait_problem(args) if gait else _stroke_problem(args)
     fluids = (None if gait else d.STROKE_FLUIDS if args.fluid == "both" else (args.fluid,))

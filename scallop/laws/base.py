@@ -23,6 +23,17 @@ class Law:
     PARAMETERS: ClassVar[tuple[str, ...]] = ()
     #: R = 1 identically: the model skips the shear-rate estimate
     NEWTONIAN: ClassVar[bool] = False
+    #: Gauss-Legendre nodes per link, what ``solver.quadrature_nodes: null`` takes: the fewest
+    #: that keep the displacement of the paper's asymmetric run and of the default sweeps'
+    #: extremes within 1e-7 (relative) of 128 nodes (benchmarks/bench_quadrature.py,
+    #: docs/decisions.md). A law smooth in u^2 along a link converges fast (16); one with a
+    #: kink where the shear rate vanishes needs more.
+    QUADRATURE_NODES: ClassVar[int] = 16
+
+    @classmethod
+    def quadrature_nodes(cls, fluid) -> int:
+        """The nodes per link this law needs at ``fluid``'s parameters."""
+        return cls.QUADRATURE_NODES
 
     @staticmethod
     def check(fluid) -> None:

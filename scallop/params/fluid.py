@@ -14,6 +14,8 @@ N_MAX = 2.0
 
 #: The fluid laws' names (``scallop.laws``, the registry).
 LAWS = tuple(LAW_KINDS)
+#: The default Carreau-Yasuda transition parameter a: 2 is the Carreau law.
+YASUDA_A = 2.0
 
 
 @dataclass(frozen=True)
@@ -32,7 +34,7 @@ class Fluid(Section):
     lambda_s: float = 0.512  #: time constant [s]; 0 gives the Newtonian fluid
     mu_inf_Pa_s: float = 0.0  #: infinite-shear viscosity [Pa s], in [0, mu0)
     law: str = "carreau"  #: one of LAWS
-    yasuda_a: float = 2.0  #: Carreau-Yasuda transition parameter a [dimensionless], > 0
+    yasuda_a: float = YASUDA_A  #: Carreau-Yasuda transition parameter a [dimensionless], > 0
     b_par_Pa_s: float | None = None  #: given RFT drag coefficient along a link [Pa s]
     b_perp_Pa_s: float | None = None  #: given RFT drag coefficient across a link [Pa s]
 
@@ -48,6 +50,10 @@ class Fluid(Section):
             f"must lie in [0, mu0_Pa_s) = [0, {self.mu0_Pa_s})",
         )
         self._require("yasuda_a", self.yasuda_a > 0, "must be > 0")
+        self._require("yasuda_a", "yasuda_a" in LAW_KINDS[self.law].PARAMETERS
+                      or self.yasuda_a == YASUDA_A,
+                      f"is not read: only the Carreau-Yasuda law reads it, and fluid.law = "
+                      f"{self.law!r}; set fluid.law = carreau_yasuda, or remove fluid.yasuda_a")
         LAW_KINDS[self.law].check(self)
         given = (self.b_par_Pa_s is not None, self.b_perp_Pa_s is not None)
         if any(given):
@@ -64,6 +70,12 @@ class Fluid(Section):
     def effective_law(self) -> str:
         """The law the model evaluates: 'newtonian' whenever R = 1 identically."""
         return "newtonian" if self.is_newtonian else self.law
+
+    @property
+    def quadrature_nodes(self) -> int:
+        """Gauss-Legendre nodes per link the law this fluid evaluates needs
+        (``Law.quadrature_nodes``)."""
+        return LAW_KINDS[self.effective_law].quadrature_nodes(self)
 
     @property
     def given_drag(self) -> tuple[float, float] | None:
