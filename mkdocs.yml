@@ -26,6 +26,7 @@ nav:
   - Home: index.md
   - The model: physics.md
   - Chains of N links: chain.md
+  - Actuation and walls (draft): actuation.md
   - Decisions: decisions.md
   - Validation: validation.md
   - Gradients and optimisation: gradients.md

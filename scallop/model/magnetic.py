@@ -58,7 +58,6 @@ def link_loads(field: Field, moment_A_m2, moment_angle_rad, t, centres_m, link_a
     """The torque m x B and the force grad(m . B) on each link, from B and its gradient at
     the centres (forward-mode Jacobian of the field in position)."""
     import jax
-    import jax.numpy as jnp
 
     moments = moment_vectors(moment_A_m2, moment_angle_rad, link_angle_rad)
     b = field(t, centres_m)
@@ -67,8 +66,7 @@ def link_loads(field: Field, moment_A_m2, moment_angle_rad, t, centres_m, link_a
     def one(m, c):  # grad_r (m . B(r)) at r = c
         return jax.jacfwd(lambda r: field(t, r[None])[0])(c).T @ m
 
-    force = jnp.stack([one(moments[i], centres_m[i]) for i in range(moments.shape[0])])
-    return LinkMagneticLoads(torque, force)
+    return LinkMagneticLoads(torque, jax.vmap(one)(moments, centres_m))
 
 
 def generalized_force(energy: Callable, q):
