@@ -3,7 +3,10 @@
 The control-affine form ``zdot = f0(z) + sum_i u_i f_i(z)`` on the state z = (q, qdot) of
 dimension 2 (N + 2). The inputs u_i are torques [N m]: on each link alone ('links', the paper's
 choice for the microscallop, section V.B: N inputs) or at each joint ('joints': N - 1 inputs,
-equal and opposite on the two links of a joint, all a swimmer can exert). The fields are the
+equal and opposite on the two links of a joint, all a swimmer can exert); or the components
+(B_x, B_y) [T] of a uniform field acting on the links' permanent moments ('field': 2 inputs,
+the field alone, the joints free), whose generalised force B . dM/dq (M(q) the chain's total
+moment, ``loads.magnet``) depends on the state. The fields are the
 simulator's own equations: ``f0 = [qdot; accelerations(..., link_loads(...).generalized_N)]``
 and ``f_i = [0; M(q)^-1 B_i]`` with B_i the input's generalised force.
 
@@ -25,11 +28,13 @@ from dataclasses import dataclass
 from functools import cache, partial
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
-from ..model.chain import joint_torque_forces, link_torque_forces, mass_matrix
+from ..loads.magnet import moment_vectors
+from ..model.chain import joint_torque_forces, link_poses, link_torque_forces, mass_matrix
 from ..model.dynamics import accelerations, solve_spd
 from ..model.fluid import link_loads
 from ..model.motion import STATE_NAMES, state_names
@@ -53,7 +58,7 @@ __all__ = [
 ]
 
 DIMENSION = 8  #: of the microscallop's state; 2 (N + 2) for N links
-INPUTS = ("links", "joints")
+INPUTS = ("links", "joints", "field")
 #: Deepest Hall basis offered: depth k differentiates f0 k - 1 times (8^k numbers per field).
 MAX_DEPTH = 6
 
@@ -109,14 +114,44 @@ def control(model: System, z: Array, force: Array) -> Array:
     return jnp.concatenate([jnp.zeros(n), qddot])
 
 
-def input_forces(params: RunParams, inputs: str | None = None) -> np.ndarray:
-    """(m, n) generalised forces of the unit inputs: 'links' (default for two links) or
-    'joints' (default for more)."""
+def field_force(chain, moment_A_m2, direction_rad, q: Array, component: int) -> Array:
+    """(n,) the generalised force of a uniform field of 1 T along x (``component`` 0) or y
+    (1) on the links' moments: -dU/dq with U = -M(q) . B, i.e. dM_component/dq [N, N m per
+    T]."""
+    def total(q):
+        angles = link_poses(chain, q).angle_rad
+        return jnp.sum(moment_vectors(moment_A_m2, direction_rad, angles)[:, component])
+
+    return jax.grad(total)(q)
+
+
+def default_inputs(params: RunParams, inputs: str | None = None) -> str:
+    """'links' for two links, 'joints' for more, unless ``inputs`` says which."""
     inputs = inputs or ("links" if params.geometry.links == 2 else "joints")
     if inputs not in INPUTS:
         raise ParameterError("inputs", inputs, f"must be one of {INPUTS}")
+    if inputs == "field" and not params.geometry.magnetised:
+        raise ParameterError("geometry.magnetic_moment_A_m2",
+                             params.geometry.magnetic_moment_A_m2,
+                             "is 0 on every link: the field inputs act on the links' moments")
+    return inputs
+
+
+def input_forces(params: RunParams, inputs: str | None = None) -> np.ndarray:
+    """(m, n) generalised forces of the unit inputs: 'links' (default for two links) or
+    'joints' (default for more); for 'field' (B_x, B_y) those at the initial state (they
+    depend on the state)."""
+    inputs = default_inputs(params, inputs)
     if inputs == "joints":
         return np.asarray(joint_torque_forces(params.geometry.links))
+    if inputs == "field":
+        from ..model.calls import initial_state
+
+        geometry, q = params.geometry, jnp.asarray(initial_state(params)[:params.geometry.links
+                                                                          + 2])
+        moment, direction = (jnp.asarray(geometry.magnetic(k)) for k in ("moment", "direction"))
+        return np.stack([np.asarray(field_force(build(params).chain, moment, direction, q, k))
+                         for k in (0, 1)])
     return np.asarray(link_torque_forces(build(params).chain))
 
 
@@ -128,6 +163,8 @@ class Scales:
     time_s: float  #: t_v = m / (w b_perp L), link 1 with mu0 [s] (w = k L for a plate)
     torque_N_m: float  #: m L^2 / t_v^2 [N m]
     links: int = 2  #: N
+    #: the field's unit, the torque unit over the largest moment [T] (nan: no moment)
+    field_T: float = math.nan
 
     @property
     def state(self) -> np.ndarray:
@@ -146,47 +183,58 @@ def scales(params: RunParams) -> Scales:
     # Per unit length the link drags w b_perp: w = k L for the paper's square plate, so that
     # t_v = m / (k b_perp L^2) there.
     time = mass / (float(model.chain.drag_width[0]) * b_perp * length)
-    return Scales(length, time, mass * length**2 / time**2, params.geometry.links)
+    torque = mass * length**2 / time**2
+    moment = max(params.geometry.magnetic("moment"))
+    return Scales(length, time, torque, params.geometry.links,
+                  torque / moment if moment > 0 else math.nan)
 
 
 class _System(NamedTuple):
     """The arrays the stacked fields read: the model, the inputs and the change of units."""
 
     model: System
-    forces: Array  #: (m, n) generalised forces of the unit inputs
+    forces: Array  #: (m, n) generalised forces of the unit inputs (field: at the start)
     state_scale: Array  #: (2n,) S
     time_scale: Array  #: t_v, or 1
-    input_scale: Array  #: torque unit, or 1
+    input_scale: Array  #: torque unit (field: its unit), or 1
+    moments: Array  #: (2, N) the links' moments [A m^2] and directions [rad] (field inputs)
 
 
 def _system(params: RunParams, dimensionless: bool, inputs: str | None = None) -> _System:
     n_state = 2 * (params.geometry.links + 2)
+    inputs = default_inputs(params, inputs)
     if dimensionless:
         s = scales(params)
-        units = (s.state, s.time_s, s.torque_N_m)
+        units = (s.state, s.time_s, s.field_T if inputs == "field" else s.torque_N_m)
     else:
         units = (np.ones(n_state), 1.0, 1.0)
+    g = params.geometry
     return _System(build(params), jnp.asarray(input_forces(params, inputs)),
-                   *(jnp.asarray(u) for u in units))
+                   *(jnp.asarray(u) for u in units),
+                   jnp.asarray([g.magnetic("moment"), g.magnetic("direction")]))
 
 
-def _scaled_field(law: str, index: int, z: Array, system: _System) -> Array:
-    """(2n,) F_index at z in the system's units: t S f0(S^-1 z), or t u S f_i(S^-1 z)."""
-    model, forces, s, t, u = system
+def _scaled_field(law: str, index: int, z: Array, system: _System, field: bool = False
+                  ) -> Array:
+    """(2n,) F_index at z in the system's units: t S f0(S^-1 z), or t u S f_i(S^-1 z);
+    ``field``: the inputs are the field's components, their forces read at z."""
+    model, forces, s, t, u, moments = system
     z_si = z / s
     if index == 0:
         return t * s * drift(law, model, z_si)
-    return t * u * s * control(model, z_si, forces[index - 1])
+    force = (field_force(model.chain, moments[0], moments[1], z_si[:z.size // 2], index - 1)
+             if field else forces[index - 1])
+    return t * u * s * control(model, z_si, force)
 
 
 @cache
-def _stacked_fields(law: str):
-    """z, system -> (m + 1, 2n) F0, F1, ... at z; one function per law, so that its
-    derivatives compile once per law and shape."""
+def _stacked_fields(law: str, field: bool = False):
+    """z, system -> (m + 1, 2n) F0, F1, ... at z; one function per law and input kind, so
+    that its derivatives compile once per law and shape."""
 
     def fields(z: Array, system: _System) -> Array:
         count = system.forces.shape[0] + 1
-        return jnp.stack([_scaled_field(law, i, z, system) for i in range(count)])
+        return jnp.stack([_scaled_field(law, i, z, system, field) for i in range(count)])
 
     return fields
 
@@ -195,7 +243,8 @@ def _fields(params: RunParams, dimensionless: bool,
             inputs: str | None = None) -> tuple[VectorField, ...]:
     system = _system(params, dimensionless, inputs)
     law = params.fluid.effective_law
-    return tuple(partial(_scaled_field, law, i, system=system)
+    field = default_inputs(params, inputs) == "field"
+    return tuple(partial(_scaled_field, law, i, system=system, field=field)
                  for i in range(system.forces.shape[0] + 1))
 
 
@@ -219,7 +268,8 @@ def bracket_vectors(params: RunParams, words: Sequence[Word], state: Sequence[fl
     system = _system(params, dimensionless, inputs)
     z = jnp.asarray(np.asarray(state, dtype=float) * np.asarray(system.state_scale))
     order = max(word_length(w) for w in words) - 1
-    fields = _stacked_fields(params.fluid.effective_law)
+    fields = _stacked_fields(params.fluid.effective_law,
+                             default_inputs(params, inputs) == "field")
     return bracket_values(taylor_coefficients(fields, z, order, system), words)
 
 
@@ -410,7 +460,8 @@ def bracket_sets(depth: int, n_fields: int = 3) -> dict[str, tuple[Word, ...]]:
 
 def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
                         rtol: float = RTOL, dimensionless: bool = True,
-                        progress: Callable[[Sequence[Case]], Iterable[Case]] = iter):
+                        progress: Callable[[Sequence[Case]], Iterable[Case]] = iter,
+                        inputs: str | None = None):
     """pandas.DataFrame, one row per case x bracket set ('paper', 'hall-<depth>').
 
     Columns: case, fluid, bracket_set, the state (x_m ... alphadot_rad_per_s; a chain's
@@ -418,8 +469,9 @@ def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
     length <= 1, 2, ..., each with its own tolerance), singular_values, tolerance, rtol, gap,
     margin (smallest kept singular value / tolerance), spanning, n_brackets, brackets, missing
     (unit covectors annihilating the span, in the coordinates of the matrix: Z, or z in SI),
-    dimensionless, links (N). A chain of N > 2 links gets the Hall basis only: the paper's
-    set is the two-link analysis.
+    dimensionless, links (N), inputs ('links', 'joints' or 'field': ``inputs``, by default
+    'links' for two links and 'joints' for more). A chain of N > 2 links gets the Hall basis
+    only: the paper's set is the two-link analysis.
 
     ``progress`` wraps the list of cases (the command line passes a progress bar): each case
     differentiates the fields to the depth's order, seconds each at depth 5 or 6."""
@@ -428,12 +480,14 @@ def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
     cases = default_cases() if cases is None else list(cases)
     rows = []
     for case in progress(cases):
-        sets = bracket_sets(depth, input_forces(case.params).shape[0] + 1)
+        kind = default_inputs(case.params, inputs)
+        sets = bracket_sets(depth, input_forces(case.params, kind).shape[0] + 1)
         links = case.params.geometry.links
         if links > 2:  # the paper's words are the two-link analysis (a torque on each link)
             del sets["paper"]
         words = list(dict.fromkeys(w for ws in sets.values() for w in ws))
-        matrix = bracket_vectors(case.params, words, case.state, dimensionless=dimensionless)
+        matrix = bracket_vectors(case.params, words, case.state, dimensionless=dimensionless,
+                                 inputs=kind)
         column = {w: j for j, w in enumerate(words)}
         for set_name, set_words in sets.items():
             names = [word_name(w) for w in set_words]
@@ -452,7 +506,7 @@ def accessibility_table(cases: Sequence[Case] | None = None, depth: int = 4,
                 "margin": report.margin,
                 "spanning": list(report.spanning), "n_brackets": len(set_words),
                 "brackets": names, "missing": [list(m) for m in report.missing],
-                "dimensionless": dimensionless, "links": links,
+                "dimensionless": dimensionless, "links": links, "inputs": kind,
             })
     return pd.DataFrame(rows)
 
@@ -467,6 +521,8 @@ def _rank(vectors: np.ndarray, rtol: float) -> int:
 
 # --- text ----------------------------------------------------------------------------------
 
+_INPUT_NAMES = {"links": "a torque on each link", "joints": "a torque at each joint",
+                "field": "the field's B_x, B_y"}
 _COMPONENTS = ("X", "Y", "theta", "alpha", "Xdot", "Ydot", "thetadot", "alphadot")
 
 
@@ -497,7 +553,8 @@ def format_table(table) -> str:
         gap = "none dropped" if math.isinf(row.gap) else f"{row.gap:.3g}"
         margin = f"smallest kept = {row.margin:.3g} x tolerance"
         lines += [
-            f"{row.case} | {row.fluid} | {row.bracket_set} ({row.n_brackets} brackets, {units})",
+            f"{row.case} | {row.fluid} | {row.bracket_set} ({row.n_brackets} brackets, {units}; "
+            f"inputs: {_INPUT_NAMES[row.inputs]})",
             f"  state z = ({state})",
             f"  rank {row.rank} of {row.dimension}: {verdict} T_zM; "
             "by bracket length <= 1, 2, ...: " + " ".join(str(r) for r in row.rank_by_depth),

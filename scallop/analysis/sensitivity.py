@@ -58,9 +58,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from .. import loads
 from ..core.errors import SimulationError
 from ..drives import ClosingTorque, Drive
 from ..drives.base import SAME_BREAK, Break, closing_direction, pad_times
+from ..loads import Load
 from ..model.calls import initial_state
 from ..model.chain import Chain
 from ..model.closing import resolve_tau_close
@@ -106,12 +108,11 @@ def parameter_values(params: RunParams, tau_close_N_m: float | None) -> dict[str
     return {key: found.values[names[0]] for key, names in found.keys.items()}
 
 
-def _merge_breaks(drive: Drive, joints: int, keys: Mapping[str, tuple[str, ...]]
+def _merge_breaks(own: list[Break], keys: Mapping[str, tuple[str, ...]]
                   ) -> tuple[list[Break], list[int]]:
     """The distinct breakpoints of a period, sorted, the cycle start first, and the index of
-    each of the drive's breakpoints among them. Breakpoints that coincide must move alike along
-    every key, or the metrics have a kink there."""
-    own = drive.breakpoints(joints)
+    each of ``own`` (the drive's, then the load's) among them. Breakpoints that coincide must
+    move alike along every key, or the metrics have a kink there."""
     flat = [Break((), 0.0, 0.0)] + own
     merged: list[Break] = []
     where = []
@@ -119,13 +120,27 @@ def _merge_breaks(drive: Drive, joints: int, keys: Mapping[str, tuple[str, ...]]
         if merged and b.value - merged[-1].value <= SAME_BREAK:
             if any(len(set(names) & set(b.names)) != len(set(names) & set(merged[-1].names))
                    for names in keys.values()):
-                raise SimulationError("two joints switch at the same instant and move apart "
+                raise SimulationError("two switches fall on the same instant and move apart "
                                       "with a parameter: the metrics have a kink there")
         else:
             merged.append(b)
         where.append((b, len(merged) - 1))
     index = {id(b): i for b, i in where}
     return merged, [index[id(b)] for b in own]
+
+
+def _load_breaks(params: RunParams) -> list[Break]:
+    """The field's breakpoints, when the run's period is the field's (free joints); a field
+    beside a drive with a period of its own is read at physical time, so it must not switch
+    (its switches would move in s, unseen by the controller and the derivatives)."""
+    field = params.field
+    if params.drive.period_s is None:
+        return field.breakpoints()
+    if not loads.traced(field.traced_name).READS_TIME:
+        raise SimulationError(f"the field ({field.traced_name}) switches, and drive.kind = "
+                              f"{params.drive.kind!r} has a period of its own: no rescaled "
+                              "form (use field.timing smooth or linear, or free joints)")
+    return []
 
 
 # --- the solve with its sensitivities ------------------------------------------------------
@@ -148,6 +163,10 @@ class Program(NamedTuple):
 
         return DRIVES[self.structure.drive]
 
+    @property
+    def load(self) -> type[Load]:
+        return loads.traced(self.structure.field)
+
 
 #: The chain's arrays that depend on its parameters (the others are the topology's).
 _CHAIN_VARYING = ("length_m", "thickness_m", "mass_kg", "drag_width", "first_moment_kg_m",
@@ -165,6 +184,7 @@ class FieldArgs(NamedTuple):
     drive: object  #: the drive's arrays, as the rescaled solve reads them
     period_s: jax.Array
     breaks: jax.Array  #: (m + 1,) breakpoints as fractions of the period, 0 first, 1 last
+    load: object = ()  #: the external load's arrays, as the rescaled solve reads them
 
 
 def _arguments(st: Program, vec, fixed) -> FieldArgs:
@@ -174,18 +194,22 @@ def _arguments(st: Program, vec, fixed) -> FieldArgs:
     def get(name):
         return vec[index[name]]
 
-    system = assemble(st.structure, get, fixed, rescaled=True)
+    drive_fixed, load_fixed = fixed
+    system = assemble(st.structure, get, drive_fixed, rescaled=True, load_fixed=load_fixed)
     breaks = jnp.stack([sum((get(n) for n in names), jnp.zeros(())) - wrap
                         for names, wrap in st.breaks] + [jnp.ones(())])
+    # The run's period: the drive's, or (free joints) the field's, a function of its entries
+    # (a rotating field's is 1 / |f|).
+    period = get("period") if "period" in index else st.load.period(get)
     return FieldArgs(tuple(getattr(system.chain, f) for f in _CHAIN_VARYING), system.medium,
-                     system.resistance, system.drive, get("period"), breaks)
+                     system.resistance, system.drive, period, breaks, system.load)
 
 
 def _system(st: Program, a: FieldArgs) -> System:
     constants = Chain.build(*(np.ones(st.structure.links),) * 4)  # the chain's shape only
     chain = constants._replace(**dict(zip(_CHAIN_VARYING, a.chain)))
     return System(chain, a.medium, a.resistance, Quadrature.gauss_legendre(st.structure.nodes),
-                  a.drive)
+                  a.drive, a.load)
 
 
 def _rescaled_field(st: Program):
@@ -194,6 +218,8 @@ def _rescaled_field(st: Program):
     field = vector_field(st.spec)
     m = len(st.breaks)
     reads_time = st.drive.READS_TIME
+    # The load at physical time t(s), unless it switches: then at s, its switches' place.
+    load_at_s = bool(st.spec.load) and not st.load.READS_TIME
 
     def rescaled(s, z, a: FieldArgs, scale, jump_s):
         # Segment i of cycle k: breakpoints passed, counted exactly as the torque counts its
@@ -203,9 +229,10 @@ def _rescaled_field(st: Program):
         lo, hi = a.breaks[i], a.breaks[i + 1]
         rate = a.period_s * m * (hi - lo)
         t = a.period_s * (k + lo + (hi - lo) * (m * (s - k) - i))
+        t_load = s if load_at_s else t
         if reads_time:
-            return rate * field(t, z, (_system(st, a), scale))
-        return rate * field(s, z, (_system(st, a), scale, t))  # the load at physical time
+            return rate * field(t, z, (_system(st, a), scale, t_load))
+        return rate * field(s, z, (_system(st, a), scale, t_load))
 
     return rescaled
 
@@ -389,7 +416,8 @@ def _closing(params: RunParams, tau_close_N_m, closing_rule):
     """(closing torque used, how it was chosen, how it depends on the others)."""
     drive = params.drive
     if not isinstance(drive, ClosingTorque):
-        return None, "prescribed gait", "given"
+        rule = "prescribed gait" if drive.ACTUATES == "shape" else "no joint torque"
+        return None, rule, "given"
     if tau_close_N_m is None:
         tau_close_N_m, closing_rule = resolve_tau_close(params)
     closing_rule = closing_rule or "given"
@@ -411,9 +439,11 @@ def _setup(params: RunParams, keys: Sequence[str], tau_close_N_m, closing: str):
                               "(two for a balanced closing torque)")
     skip = solver.settle_cycles if n_cycles > solver.settle_cycles else 0
     found = entries(params, 0.0 if tau_close_N_m is None else tau_close_N_m)
-    breaks, where = _merge_breaks(drive, joints, found.keys)
+    drive_breaks, load_breaks = drive.breakpoints(joints), _load_breaks(params)
+    breaks, where = _merge_breaks(drive_breaks + load_breaks, found.keys)
+    where, where_load = where[:len(drive_breaks)], where[len(drive_breaks):]
     m = len(breaks)
-    jump = (np.zeros(0) if drive.SMOOTH
+    jump = (np.zeros(0) if drive.SMOOTH and not load_breaks
             else (np.arange(n_cycles)[:, None] + np.arange(m)[None, :] / m).ravel()[1:])
     n_jump = max(8, 1 << max(0, jump.size - 1).bit_length())
     names = tuple(found.values)
@@ -425,7 +455,8 @@ def _setup(params: RunParams, keys: Sequence[str], tau_close_N_m, closing: str):
     spec = spec_of(params)._replace(law=params.fluid.law)
     st = Program(spec, structure_of(params, closing), solver.method, solver.max_steps, names,
                  tuple((b.names, b.wrap) for b in breaks), n_jump)
-    fixed = drive.rescaled_fixed(joints, where, m, n_cycles, n_jump)
+    fixed = (drive.rescaled_fixed(joints, where, m, n_cycles, n_jump),
+             params.field.rescaled_fixed(where_load, m, n_cycles, n_jump))
     save = _save_points(drive, where, m, skip, n_cycles)
     order = np.argsort(save, kind="stable")
     return st, (jnp.asarray([found.values[n] for n in names]), jnp.asarray(dirs),

@@ -49,6 +49,12 @@ def add_parser(sub) -> None:
                      "dropped); default: 1e-10")
     acc.add_argument("--dimensional", action="store_true",
                      help="rank the SI fields instead, without rescaling (for comparison)")
+    acc.add_argument("--inputs", choices=("links", "joints", "field"), default=None,
+                     help="the control inputs: links (a torque on each link), joints (a torque "
+                     "at each joint) or field (the components B_x, B_y of a uniform field on "
+                     "the links' moments, geometry.magnetic_moment_A_m2: is the swimmer "
+                     "controllable by the field alone?); default: links for two links, joints "
+                     "for more")
 
 
 def state_fields(links: int) -> tuple[tuple[str, str, float | None], ...]:
@@ -109,6 +115,9 @@ def run(args) -> int:
         # ('balanced') is defined for two links only, so a longer chain takes 'zero_mean'.
         overrides = {"drive.tau_close_N_m": "zero_mean", **overrides}
     base = RunParams().with_overrides(overrides)
+    if args.inputs == "field" and not base.geometry.magnetised:
+        raise ParameterError("--inputs", "field", "needs a magnetised link: --set "
+                             "geometry.magnetic_moment_A_m2=... (and its direction)")
     if not 1 <= args.depth <= MAX_DEPTH:
         raise ParameterError("--depth", args.depth, f"must lie in [1, {MAX_DEPTH}]")
     rtol = RTOL if args.rtol is None else args.rtol
@@ -127,6 +136,6 @@ def run(args) -> int:
     if cases is None:
         cases = default_cases(base, fluids)
     table = accessibility_table(cases, args.depth, rtol, dimensionless=not args.dimensional,
-                                progress=progress_bar("brackets", "case"))
+                                progress=progress_bar("brackets", "case"), inputs=args.inputs)
     print(format_table(table), end="")
     return 0

@@ -1,6 +1,9 @@
 """Rerun recordings (``.rrd``) of a run: the two links moving in the lab plane with the
 hinge's trail, and time series of position, velocity, angles, torque and the Carreau factor
-on a timeline in seconds.
+on a timeline in seconds. A run with an external field also shows the field's direction (an
+arrow at the links' mean centre, its length in proportion to |B|) and its components in mT;
+one near a wall shows the wall, a rectangle under the trajectory at z = -h, labelled with its
+distance.
 
 The lab frame is drawn as the paper draws it, x to the right and y up: the scene is logged in
 3-D in the plane z = 0 with view coordinates ``RIGHT_HAND_Y_UP`` (x right, y up, z towards
@@ -37,6 +40,10 @@ UM_PER_M = 1e6
 NN_UM_PER_N_M = 1e15  #: torque unit of the plots: 1 nN um = 1e-15 N m
 SCENE = "lab_um"  #: the lab plane (z = 0), in micrometres
 LINKS, HINGE, TRAIL = f"{SCENE}/links", f"{SCENE}/hinge", f"{SCENE}/trail"
+FIELD, WALL = f"{SCENE}/field", f"{SCENE}/wall"
+MT_PER_T = 1e3  #: the field's plotted unit
+#: the wall's rectangle reaches this fraction of the scene's extent beyond the trajectory
+WALL_MARGIN = 0.25
 #: The scene's axes: x right, y up, z towards the viewer (the paper's figures).
 SCENE_AXES = rr.ViewCoordinates.RIGHT_HAND_Y_UP
 
@@ -71,6 +78,12 @@ PLOTS = (
     ("Carreau factor [1]", "plots/carreau_factor"),
 )
 ENTITIES = (LINKS, HINGE, TRAIL, *SERIES)
+#: with an external field: its components, plotted
+FIELD_SERIES = {
+    "plots/field_mT/x": Series("B_x_T", MT_PER_T, "B_x [mT]"),
+    "plots/field_mT/y": Series("B_y_T", MT_PER_T, "B_y [mT]"),
+}
+FIELD_PLOT = ("Field [mT]", "plots/field_mT")
 #: The eye's height above the scene, in units of the scene's larger side: at Rerun's
 #: default vertical field of view (about 45 degrees) the whole trajectory stays in view.
 EYE_HEIGHT_PER_EXTENT = 1.6
@@ -95,8 +108,9 @@ def top_view(strips_um: np.ndarray) -> Eye:
                (0.0, 1.0, 0.0))
 
 
-def blueprint(eye: Eye) -> rrb.Blueprint:
-    """The lab plane seen from above (x right, y up) on the left; the plots on the right."""
+def blueprint(eye: Eye, field: bool = False) -> rrb.Blueprint:
+    """The lab plane seen from above (x right, y up) on the left; the plots on the right
+    (``field``: the field's too)."""
     trail_so_far = rrb.VisibleTimeRanges(
         timeline=TIMELINE,
         start=rrb.TimeRangeBoundary.infinite(),
@@ -113,7 +127,8 @@ def blueprint(eye: Eye) -> rrb.Blueprint:
     return rrb.Blueprint(
         rrb.Horizontal(
             scene,
-            rrb.Grid(*(rrb.TimeSeriesView(name=title, origin=origin) for title, origin in PLOTS),
+            rrb.Grid(*(rrb.TimeSeriesView(name=title, origin=origin)
+                       for title, origin in PLOTS + ((FIELD_PLOT,) if field else ())),
                      grid_columns=2),
             column_shares=[1, 1],
         ),
@@ -140,9 +155,11 @@ def _link_strips_um(traj: Trajectory) -> np.ndarray:
 
 def _series(columns: dict) -> dict[str, Series]:
     """Time-series entity -> what it plots: SERIES for two links; for longer chains every
-    joint's angle and torque instead of alpha and the one torque."""
+    joint's angle and torque instead of alpha and the one torque; the field's components if
+    there is one."""
+    field = FIELD_SERIES if "B_x_T" in columns else {}
     if "alpha_rad" in columns:
-        return SERIES
+        return {**SERIES, **field}
     out = {k: v for k, v in SERIES.items() if v.column in columns}
     joints = sorted((name for name in columns if name.startswith("alpha_")
                      and name.endswith("_rad") and "dot" not in name),
@@ -152,7 +169,28 @@ def _series(columns: dict) -> dict[str, Series]:
         out[f"plots/angle_rad/alpha_{j}"] = Series(name, 1.0, f"alpha_{j} [rad]")
         out[f"plots/torque_nN_um/joint_{j}"] = Series(f"torque_{j}_N_m", NN_UM_PER_N_M,
                                                       f"joint {j} torque [nN um]")
-    return out
+    return {**out, **field}
+
+
+def field_arrows_um(strips_um: np.ndarray, field_T: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(origins, vectors) (rows, 2) [um] of the field's arrow: at the links' mean centre,
+    along B, as long as the longest link at the largest |B| of the run."""
+    centres = strips_um.mean(axis=2).mean(axis=1)  # (rows, 2)
+    longest = float(np.max(np.linalg.norm(strips_um[:, :, 1] - strips_um[:, :, 0], axis=-1)))
+    largest = float(np.max(np.linalg.norm(field_T, axis=1), initial=0.0))
+    scale = longest / largest if largest > 0 else 0.0
+    return centres, field_T * scale
+
+
+def wall_outline_um(strips_um: np.ndarray, wall_distance_m: float) -> np.ndarray:
+    """(5, 3) a closed rectangle [um] in the wall's plane z = -h under everything drawn,
+    WALL_MARGIN of the scene's extent beyond it on every side."""
+    points = strips_um.reshape(-1, 2)
+    low, high = points.min(axis=0), points.max(axis=0)
+    pad = WALL_MARGIN * max(float(np.max(high - low)), 1.0)
+    (x0, y0), (x1, y1) = low - pad, high + pad
+    z = -wall_distance_m * UM_PER_M
+    return np.array([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z], [x0, y0, z]])
 
 
 def _colours(count: int) -> list[list[int]]:
@@ -207,6 +245,18 @@ def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None
     style(TRAIL, rr.LineStrips3D.from_fields(colors=[120, 120, 120],
                                              radii=rr.Radius.ui_points(1.0)))
     send(TRAIL, rr.LineStrips3D.columns(strips=_strips(np.stack([previous, hinge], axis=1))))
+    if "B_x_T" in c:  # the field's direction and strength, at the links' mean centre
+        origins, vectors = field_arrows_um(strips, np.column_stack([c["B_x_T"],
+                                                                   c["B_y_T"]]))
+        style(FIELD, rr.Arrows3D.from_fields(colors=[40, 160, 60],
+                                             radii=rr.Radius.ui_points(1.5)))
+        send(FIELD, rr.Arrows3D.columns(origins=_in_plane(origins),
+                                        vectors=_in_plane(vectors)))
+    wall = traj.params.fluid.wall_distance_m
+    if wall is not None:
+        style(WALL, rr.LineStrips3D([wall_outline_um(strips, wall)], colors=[150, 110, 60],
+                                    radii=rr.Radius.ui_points(1.0),
+                                    labels=[f"wall, {wall * UM_PER_M:.4g} um below"]))
     for entity, series in _series(c).items():
         style(entity, rr.SeriesLines(names=series.name))
         send(entity, rr.Scalars.columns(scalars=c[series.column] * series.factor))
@@ -222,7 +272,8 @@ def write_recording(path: str | os.PathLike, traj: Trajectory, *, application_id
         raise RuntimeError("Rerun logging is disabled (RERUN=off); no recording written")
     strips = _link_strips_um(traj)
     with atomic_path(path) as tmp:
-        rec.save(tmp, default_blueprint=blueprint(top_view(strips)))
+        rec.save(tmp, default_blueprint=blueprint(top_view(strips),
+                                                  field="B_x_T" in traj.columns))
         _send(rec, traj, strips)
         rec.flush()
         rec.disconnect()  # closes the file sink and writes the footer

@@ -13,7 +13,7 @@ from typing import NamedTuple
 SUFFIXES = (
     ("_rad_per_s", "rad/s"), ("_m_per_s", "m/s"), ("_per_m", "1/m"), ("_Pa_s", "Pa s"),
     ("_N_m", "N m"), ("_kg", "kg"), ("_Hz", "Hz"), ("_J", "J"), ("_W", "W"), ("_rad", "rad"),
-    ("_m", "m"), ("_s", "s"),
+    ("_A_m2", "A m^2"), ("_T", "T"), ("_m", "m"), ("_s", "s"),
 )
 
 

@@ -13,7 +13,15 @@ arrays are made of (``entries``, which may read the geometry: a link's magnetic 
 its arrays from a getter of them (``arrays``: floats for a run, traced values for the
 sensitivities) and says which instants the step-size controller must step onto
 (``jump_times``). A load that is periodic gives ``period_s``, which sets the run's cycles when
-the drive has none. The traced functions import JAX when called, as the drives' do.
+the drive has none; its rescaled form (``period``, ``breakpoints``, ``rescaled_fixed``,
+``READS_TIME``) lets the sensitivities differentiate by its period and its switching instants
+as by a drive's (``analysis.sensitivity``). ``field_at`` is the field itself at some points,
+for the records (Rerun draws its direction). The traced functions import JAX when called, as
+the drives' do.
+
+What fixes a kind's traced functions statically is its ``traced_name``: ``TRACED``, or
+``TRACED:detail`` when a parameter selects among forms (a square or smooth oscillation, the
+kernels of the sources in the lab); ``loads.traced(name)`` returns the class specialised to it.
 """
 
 from __future__ import annotations
@@ -23,7 +31,7 @@ from typing import ClassVar
 import numpy as np
 
 from ..core.section import Section
-from ..drives.base import Entries
+from ..drives.base import Break, Entries
 
 
 class Load(Section):
@@ -32,6 +40,21 @@ class Load(Section):
     SECTION: ClassVar[str] = "field"
     #: the traced form's name (part of a compiled program's key); '' for no load at all
     TRACED: ClassVar[str] = ""
+    #: the key that sets the period (named when a run has too many periods)
+    PERIOD_KEY: ClassVar[str] = "period_s"
+    #: the rescaled solve reads the load at physical time t(s), not at s (a load that
+    #: switches reads its switches, which sit at fixed s, at s)
+    READS_TIME: ClassVar[bool] = True
+
+    @property
+    def traced_name(self) -> str:
+        """The static name of the traced form: ``TRACED``, or ``TRACED:detail``."""
+        return self.TRACED
+
+    @classmethod
+    def specialised(cls, detail: str) -> type[Load]:
+        """The class whose traced functions are ``TRACED:detail`` (this one: no detail)."""
+        return cls
 
     @property
     def period_s(self) -> float | None:
@@ -55,16 +78,19 @@ class Load(Section):
     def entries(self, geometry) -> Entries:
         return Entries({}, {})
 
-    def fixed(self, geometry) -> tuple:
+    def fixed(self, geometry, t_end_s: float, n_jump: int) -> tuple:
+        """The arrays that are not differentiable, for a run to ``t_end_s`` with ``n_jump``
+        padded switches (NumPy)."""
         return ()
 
     @staticmethod
-    def arrays(get, fixed: tuple, links: int):
-        """The pytree ``energy`` reads, from the entries (floats or traced) and ``fixed``."""
+    def arrays(get, fixed: tuple, links: int, rescaled: bool = False):
+        """The pytree ``energy`` reads, from the entries (floats or traced) and ``fixed``;
+        ``rescaled``: as the rescaled solve reads it."""
         return ()
 
     @staticmethod
-    def example(links: int, size: int):
+    def example(links: int, size: int, n_jump: int):
         """Arrays of the right shapes and dtypes (values irrelevant), as NumPy."""
         return ()
 
@@ -74,3 +100,27 @@ class Load(Section):
         import jax.numpy as jnp
 
         return jnp.zeros(())
+
+    @staticmethod
+    def field_at(arrays, t, points_m):
+        """(P, 2) the field at points (P, 2) [m] of the plane of motion, for the records
+        (traced); zero without a field."""
+        import jax.numpy as jnp
+
+        return jnp.zeros_like(points_m)
+
+    # --- the rescaled form (analysis.sensitivity), when the run's period is the load's ----
+
+    @staticmethod
+    def period(get):
+        """The period [s] from the entries (traced); None: not periodic."""
+        return None
+
+    def breakpoints(self) -> list[Break]:
+        """Where in its period the load switches or turns, besides the cycle start."""
+        return []
+
+    def rescaled_fixed(self, where: list[int], m: int, n_cycles: int, n_jump: int) -> tuple:
+        """``fixed`` for the rescaled solve (segment i of cycle k is s in [k + i/m,
+        k + (i + 1)/m]; ``where[b]`` the segment ``breakpoints()[b]`` starts)."""
+        return ()

@@ -79,7 +79,8 @@ def prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layo
                      save_ts.size, layout.n_jump, links=params.geometry.links, law=spec.law,
                      dynamics=spec.dynamics, gait_size=drive.size(joints), n_out=layout.n_out,
                      load=spec.load, load_size=params.field.size())
-    system = build(params, tau_close_N_m, drive.fixed(joints, t_end_s, layout.n_jump))
+    system = build(params, tau_close_N_m, drive.fixed(joints, t_end_s, layout.n_jump),
+                   params.field.fixed(params.geometry, t_end_s, layout.n_jump))
     args = (
         system, jnp.asarray(initial_state(params)), jnp.asarray(float(t_end_s)),
         jnp.asarray(save_ts), jnp.asarray(jump_ts),

@@ -9,9 +9,11 @@ import jax.numpy as jnp
 import numpy as np
 
 from ..core.errors import SimulationError
+from ..core.section import TWO_PI
 from ..drives import ClosingTorque
 from ..params import RunParams
 from .calls import prepare
+from .dynamics import BODY
 from .layout import BALANCE_LAYOUT
 
 #: Where the root solve starts, as a fraction of the zero-mean closing torque: the balanced
@@ -96,11 +98,12 @@ def balanced_tau_close(runs: list[RunParams], batch: int = 0,
 
 
 def resolve_tau_close(params: RunParams) -> tuple[float | None, str]:
-    """The numeric closing torque the run uses [N m] (None for a prescribed gait), and how it
-    was chosen: 'balanced', 'zero_mean', 'given', or why it could not be balanced."""
+    """The numeric closing torque the run uses [N m] (None for a prescribed gait or free
+    joints), and how it was chosen: 'balanced', 'zero_mean', 'given', or why it could not be
+    balanced."""
     drive = params.drive
     if not isinstance(drive, ClosingTorque):
-        return None, "prescribed gait"
+        return None, "prescribed gait" if drive.ACTUATES == "shape" else "no joint torque"
     if drive.tau_close_N_m == "balanced":
         return balanced_tau_close([params])[0]
     if drive.tau_close_N_m == "zero_mean":
@@ -117,3 +120,29 @@ def balance_each(runs: list[RunParams], batch: int) -> list[tuple[float, str] | 
         if len(runs) == 1:
             return [err]
         return [balance_each([p], 0)[0] for p in runs]
+
+
+def balanced_close_magnitude(params: RunParams, low_T: float, high_T: float,
+                             xtol_T: float = 1e-9) -> float:
+    """The closing magnitude of an oscillating field (``field.close_magnitude_T``) that makes
+    the gait periodic, alpha(2 T) = alpha(T), as the balanced closing torque does for a
+    torque drive [T]: Brent's method between ``low_T`` and ``high_T``, each residual a
+    two-period run (a run that collides counts as closing too far). The magnetic scenarios'
+    closing fields were found with it (``scenarios.MAGNETIC_SCENARIOS``)."""
+    from scipy.optimize import brentq
+
+    from .simulation import simulate
+
+    period = params.period_s
+
+    def residual(magnitude: float) -> float:
+        run = params.with_overrides({"field.close_magnitude_T": magnitude,
+                                     "solver.t_end_s": 2 * period,
+                                     "solver.output_rate_Hz": 1.0 / period})
+        traj = simulate(run)
+        if traj.status != "ok":
+            return -TWO_PI
+        alpha = traj.cycle_states[:, BODY]
+        return float(alpha[2] - alpha[1])
+
+    return float(brentq(residual, low_T, high_T, xtol=xtol_T))

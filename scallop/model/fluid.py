@@ -1,12 +1,14 @@
 """Fluid loads: resistive force theory with a generalised Newtonian correction, point by point.
 
 The Newtonian drag coefficients come either from the slenderness formula of a filament of
-length 2l = L and radius a = h/2 (paper eqs. 6-7) or are given directly; the viscosity ratio R
-of the fluid law (``fluid_laws``) is evaluated at each quadrature node from the shear-rate
-estimate there (eqs. 9-12), so it varies along a link; the force per unit length is
--w R b u (w = width x k for a plate, as eq. 13 per unit area times the width; w = 1 for a
-filament), integrated over each link with Gauss-Legendre quadrature (eqs. 14-16, 19) and mapped
-to generalised forces by virtual work.
+length 2l = L and radius a = h/2 (paper eqs. 6-7; near a plane wall, ``wall``) or are given
+directly; the viscosity ratio R of the fluid law (``fluid_laws``) is evaluated at each
+quadrature node from the shear-rate estimate there (eqs. 9-12), so it varies along a link. The
+estimate is always the slenderness one, whether or not the drag is given: it is a property of
+the link's shape and the fluid, and given coefficients only set the forces. The force per
+unit length is -w R b u (w = width x k for a plate, as eq. 13 per unit area times the width;
+w = 1 for a filament), integrated over each link with Gauss-Legendre quadrature (eqs. 14-16,
+19) and mapped to generalised forces by virtual work.
 """
 
 from __future__ import annotations
@@ -14,12 +16,14 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
 from .chain import Chain, base_velocities, contract, link_angles, link_frames, link_rates
 from .fluid_laws import viscosity_ratio
+from .wall import shear_rate_per_speed, wall_coefficients
 
 
 class Medium(NamedTuple):
@@ -37,7 +41,11 @@ class Resistance(NamedTuple):
 
     b_par_Pa_s: Array  #: (N,) along the link [Pa s]
     b_perp_Pa_s: Array  #: (N,) across the link [Pa s]
-    rate_per_speed_per_m: Array  #: (N,) gdot / u_gamma = b_perp / (2 sqrt(2) pi a mu0) [1/m]
+    #: (N,) gdot / u_gamma = b_perp / (2 sqrt(2) pi a mu0) [1/m], b_perp from the slenderness
+    #: (with the wall's gap in quadrature near a wall: ``wall.shear_rate_per_speed``)
+    rate_per_speed_per_m: Array
+    #: (N,) b_par / b_perp from the slenderness, which weighs the sliding in u_gamma
+    shear_par_ratio: Array
 
 
 def slender_coefficients(mu0_Pa_s, length_m, thickness_m) -> tuple[Array, Array]:
@@ -48,17 +56,26 @@ def slender_coefficients(mu0_Pa_s, length_m, thickness_m) -> tuple[Array, Array]
     return b_par, b_perp
 
 
-def resistance(medium: Medium, chain: Chain, given: tuple[float, float] | None = None
-               ) -> Resistance:
-    """The coefficients from the slenderness formula, or ``given`` (b_par, b_perp) [Pa s] for
-    every link; the shear-rate scale from b_perp either way."""
-    if given is None:
+def resistance(medium: Medium, chain: Chain, given: tuple[float, float] | None = None,
+               wall_m=None, reach_m=None) -> Resistance:
+    """The coefficients from the slenderness formula (near a wall at ``wall_m`` [m] from the
+    links' axes: ``wall.wall_coefficients``), or ``given`` (b_par, b_perp) [Pa s] for every
+    link. The shear-rate estimate comes from the slenderness coefficients either way, so that
+    giving the drag does not change the fluid law's shear rates (it did through b_perp / mu0
+    until issue 19); near the wall the gap under each link, ``wall_m - reach_m`` (``reach_m``
+    its radius, or a plate's half-width), adds its rate in quadrature."""
+    a = chain.thickness_m / 2
+    if wall_m is None:
         b_par, b_perp = slender_coefficients(medium.mu0_Pa_s, chain.length_m, chain.thickness_m)
+        rate = b_perp / (2.0 * jnp.sqrt(2.0) * a * jnp.pi * medium.mu0_Pa_s)
     else:
+        b_par, b_perp = wall_coefficients(medium.mu0_Pa_s, chain.length_m, a, wall_m)
+        rate = shear_rate_per_speed(medium.mu0_Pa_s, a, b_perp, wall_m - reach_m)
+    ratio = b_par / b_perp
+    if given is not None:
         ones = jnp.ones_like(chain.length_m)
         b_par, b_perp = given[0] * ones, given[1] * ones
-    a = chain.thickness_m / 2
-    return Resistance(b_par, b_perp, b_perp / (2.0 * jnp.sqrt(2.0) * a * jnp.pi * medium.mu0_Pa_s))
+    return Resistance(b_par, b_perp, rate, ratio)
 
 
 class Quadrature(NamedTuple):
@@ -71,7 +88,10 @@ class Quadrature(NamedTuple):
     @lru_cache(maxsize=8)  # NumPy's solve for the nodes: about 0.4 ms, twice a sweep point
     def gauss_legendre(cls, k: int) -> Quadrature:
         x, w = np.polynomial.legendre.leggauss(k)
-        return cls(jnp.asarray((x + 1) / 2), jnp.asarray(w / 2))
+        # Concrete arrays even when first asked for inside a trace (a sensitivity solve as a
+        # process's first computation): a cached tracer would leak into every later call.
+        with jax.ensure_compile_time_eval():
+            return cls(jnp.asarray((x + 1) / 2), jnp.asarray(w / 2))
 
 
 class LinkLoads(NamedTuple):
@@ -91,7 +111,7 @@ def shear_ratio(law: str, medium: Medium, res: Resistance, u_par: Array, u_perp:
     is infinite at zero velocity, which would poison the Lie brackets with NaNs."""
     if law == "newtonian":
         return jnp.ones(jnp.broadcast_shapes(u_par.shape, u_perp.shape))
-    u_gamma_sq = u_perp**2 + 2.0 * (res.b_par_Pa_s / res.b_perp_Pa_s)[:, None] ** 2 * u_par**2
+    u_gamma_sq = u_perp**2 + 2.0 * res.shear_par_ratio[:, None] ** 2 * u_par**2
     x = (medium.lambda_s * res.rate_per_speed_per_m[:, None]) ** 2 * u_gamma_sq
     return viscosity_ratio(law, medium, x)
 

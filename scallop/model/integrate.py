@@ -31,7 +31,7 @@ from .system import Spec, example_system, state_scale
 #: every diagnostic; the metric grid (grid_*), with only what the metrics read there; how the
 #: solve ended.
 OUTPUTS = ("ts", "ys", "torque_N_m", "input_power_W", "dissipation_W", "kinetic_energy_J",
-           "carreau_factor_min", "carreau_factor_max",
+           "carreau_factor_min", "carreau_factor_max", "field_T",
            "grid_ts", "grid_ys", "grid_kinetic_energy_J",
            "collided", "max_steps_reached", "failed", "steps")
 

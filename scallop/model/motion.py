@@ -189,11 +189,12 @@ def collision_margin(t, y, args, **kwargs):
 
 class Diagnostics(NamedTuple):
     torque_N_m: Array  #: (J,)
-    input_power_W: Array
+    input_power_W: Array  #: the drive's and the external load's [W]
     dissipation_W: Array
     kinetic_energy_J: Array
     carreau_factor_min: Array
     carreau_factor_max: Array
+    field_T: Array  #: (2,) the external field at the links' mean centre [T] (0: none)
 
 
 def diagnose(spec: Spec, system: System, t: Array, y: Array) -> tuple[Array, Diagnostics]:
@@ -204,6 +205,10 @@ def diagnose(spec: Spec, system: System, t: Array, y: Array) -> tuple[Array, Dia
     y = jnp.concatenate([r.q, r.qdot, y[2 * n:]])
     kinetic = (kinetic_energy(system.chain, r.q, r.qdot) if spec.dynamics == "inertial"
                else jnp.zeros(()))
+    poses = link_poses(system.chain, r.q)
+    centre = jnp.mean(0.5 * (poses.base_m + poses.tip_m), axis=0)
+    field = (loads.traced(spec.load).field_at(system.load, t, centre[None])[0] if spec.load
+             else jnp.zeros(2))
     return y, Diagnostics(
         r.torque_N_m,
         input_power(r),
@@ -211,4 +216,5 @@ def diagnose(spec: Spec, system: System, t: Array, y: Array) -> tuple[Array, Dia
         kinetic,
         jnp.min(r.loads.viscosity_ratio),
         jnp.max(r.loads.viscosity_ratio),
+        field,
     )

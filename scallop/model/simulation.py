@@ -121,7 +121,9 @@ def _not_started(params: RunParams, failure: str) -> Trajectory:
     y0 = initial_state(params)
     columns = {"time_s": np.zeros(1)}
     columns.update({name: y0[i: i + 1] for i, name in enumerate(STATE_NAMES)})
-    columns.update({name: np.full(1, np.nan) for name in DIAGNOSTICS})
+    columns.update({name: np.full(1, np.nan) for name in DIAGNOSTICS if name != "field_T"})
+    if params.field.TRACED:
+        columns.update(B_x_T=np.full(1, np.nan), B_y_T=np.full(1, np.nan))
     columns["kinetic_energy_J"] = np.zeros(1)  # it starts at rest
     columns["work_in_J"] = y0[WORK: WORK + 1]
     columns["dissipated_J"] = y0[DISSIPATED: DISSIPATED + 1]
@@ -149,6 +151,9 @@ def _up_to_final(params: RunParams, saved: dict[str, np.ndarray], final: dict,
         columns["torque_N_m"] = torques[:, 0]
     elif torques is not None:
         columns.update({f"torque_{j}_N_m": torques[:, j - 1] for j in range(1, n_links)})
+    field = rows.pop("field_T", None)
+    if field is not None and params.field.TRACED:  # the field's direction, for the records
+        columns.update(B_x_T=field[:, 0], B_y_T=field[:, 1])
     columns.update(rows)
     work, dissipated = work_index(n_links)
     columns["work_in_J"] = states[:, work]

@@ -15,10 +15,12 @@ from functools import lru_cache
 from typing import Any, NamedTuple
 
 import jax.numpy as jnp
+import numpy as np
 from jax import Array
 
+from .. import loads
 from ..drives import DRIVES, Drive, Entries
-from ..loads import LOADS, Load
+from ..loads import Load
 from ..params import RunParams
 from .chain import Chain
 from .fluid import Medium, Quadrature, Resistance, resistance
@@ -65,12 +67,13 @@ class Structure(NamedTuple):
     given_drag: bool  #: drag coefficients given (else from the slenderness)
     drive: str  #: drive.kind
     closing: str  #: how a closing torque depends on the others: 'given', 'balanced', 'zero_mean'
-    field: str = "none"  #: field.kind
+    field: str = ""  #: the field's traced form (``Load.traced_name``; '': none)
+    wall: bool = False  #: a plane wall (``fluid.wall_distance_m``)
 
 
 def spec_of(params: RunParams) -> Spec:
     return Spec(params.drive.TRACED, params.fluid.effective_law, params.solver.dynamics,
-                params.field.TRACED)
+                params.field.traced_name)
 
 
 def structure_of(params: RunParams, closing: str = "given") -> Structure:
@@ -78,7 +81,7 @@ def structure_of(params: RunParams, closing: str = "given") -> Structure:
     return Structure(g.links, params.solver.quadrature_nodes, g.shape == "plate",
                      g.shape == "plate" and g.width_m is not None,
                      params.fluid.given_drag is not None, params.drive.kind, closing,
-                     params.field.kind)
+                     params.field.traced_name, params.fluid.has_wall)
 
 
 def _merge(*parts: Entries) -> Entries:
@@ -109,13 +112,17 @@ def geometry_entries(params: RunParams) -> Entries:
 
 
 def fluid_entries(params: RunParams) -> Entries:
-    """The law's parameters (keys for those the law depends on) and given drag coefficients."""
+    """The law's parameters (keys for those the law depends on), given drag coefficients and
+    the wall's distance."""
     f = params.fluid
     values = {name: getattr(f, name) for name in FLUID_ENTRIES}
     keys = {f"fluid.{name}": (name,) for name in FLUID_KEYS[f.law]}
     if f.given_drag is not None:
         values.update(b_par=f.b_par_Pa_s, b_perp=f.b_perp_Pa_s)
         keys.update({"fluid.b_par_Pa_s": ("b_par",), "fluid.b_perp_Pa_s": ("b_perp",)})
+    if f.has_wall:
+        values["wall_distance"] = f.wall_distance_m
+        keys["fluid.wall_distance_m"] = ("wall_distance",)
     return Entries(values, keys)
 
 
@@ -132,20 +139,36 @@ def drive_kind(structure: Structure) -> type[Drive]:
 
 
 def load_kind(structure: Structure) -> type[Load]:
-    return LOADS[structure.field]
+    return loads.traced(structure.field)
+
+
+def _per_link(structure: Structure, get, quantity: str) -> Array:
+    return jnp.stack([jnp.asarray(get(f"{quantity}[{i}]"), float)
+                      for i in range(structure.links)])
+
+
+def _widths(structure: Structure, get) -> Array:
+    """A plate's width along the hinge axis (square plates: its length) [m]."""
+    return _per_link(structure, get, "width" if structure.widths else "length")
 
 
 def chain_of(structure: Structure, get) -> Chain:
     """The chain from the entries: plates carry the force per area times their width (times
     the sheet's wave number), filaments the force per length."""
-    def per_link(quantity):
-        return jnp.stack([jnp.asarray(get(f"{quantity}[{i}]"), float)
-                          for i in range(structure.links)])
+    length = _per_link(structure, get, "length")
+    drag_width = (_widths(structure, get) * get("wave_number") if structure.plate
+                  else jnp.ones(structure.links))
+    return Chain.build(length, _per_link(structure, get, "thickness"),
+                       _per_link(structure, get, "mass"), drag_width)
 
-    length = per_link("length")
-    width = per_link("width") if structure.widths else length
-    drag_width = width * get("wave_number") if structure.plate else jnp.ones(structure.links)
-    return Chain.build(length, per_link("thickness"), per_link("mass"), drag_width)
+
+def wall_reach(structure: Structure, get) -> Array:
+    """(N,) how far each link reaches towards the wall from its axis [m]: a filament its
+    radius, a plate (standing across the gap, its width along the hinge axis) half its
+    width."""
+    if structure.plate:
+        return _widths(structure, get) / 2
+    return _per_link(structure, get, "thickness") / 2
 
 
 def assemble(structure: Structure, get, drive_fixed: tuple, rescaled: bool = False,
@@ -156,27 +179,37 @@ def assemble(structure: Structure, get, drive_fixed: tuple, rescaled: bool = Fal
     chain = chain_of(structure, get) if chain is None else chain
     medium = Medium(*(jnp.asarray(get(name), float) for name in FLUID_ENTRIES))
     given = (get("b_par"), get("b_perp")) if structure.given_drag else None
+    wall = (jnp.asarray(get("wall_distance"), float), wall_reach(structure, get)
+            ) if structure.wall else (None, None)
     drive = drive_kind(structure).arrays(get, drive_fixed, structure.links - 1,
                                          structure.closing, rescaled)
-    load = load_kind(structure).arrays(get, load_fixed, structure.links)
-    return System(chain, medium, resistance(medium, chain, given),
+    load = load_kind(structure).arrays(get, load_fixed, structure.links, rescaled)
+    return System(chain, medium, resistance(medium, chain, given, *wall),
                   Quadrature.gauss_legendre(structure.nodes), drive, load)
 
 
-def build(params: RunParams, tau_close_N_m=None, drive_fixed: tuple | None = None) -> System:
+def build(params: RunParams, tau_close_N_m=None, drive_fixed: tuple | None = None,
+          load_fixed: tuple | None = None) -> System:
     """The System of a run (floats): its closing torque as resolved (a number; None: 0, for
-    the consumers that read no drive), ``drive_fixed`` from ``params.drive.fixed`` (default:
-    for the whole run, padded to its switches)."""
+    the consumers that read no drive), ``drive_fixed`` and ``load_fixed`` from
+    ``params.drive.fixed`` and ``params.field.fixed`` (default: for the whole run, padded to
+    its switches)."""
     structure = structure_of(params)
+    t_end = params.solver.t_end_s
     if drive_fixed is None:
-        drive, joints, t_end = params.drive, params.geometry.joints, params.solver.t_end_s
+        drive, joints = params.drive, params.geometry.joints
         count = drive.jump_times(joints, t_end).size
         drive_fixed = drive.fixed(joints, t_end, max(8, 1 << max(0, count - 1).bit_length()))
+    if load_fixed is None:
+        count = params.field.jump_times(t_end).size
+        load_fixed = params.field.fixed(params.geometry, t_end,
+                                        max(8, 1 << max(0, count - 1).bit_length()))
     values = entries(params, tau_close_N_m).values
     geometry = tuple(sorted(geometry_entries(params).values.items()))
-    chain = _chain(structure._replace(drive="", closing="", nodes=0), geometry)
+    chain = _chain(structure._replace(drive="", closing="", nodes=0, field="", wall=False),
+                   geometry)
     return assemble(structure, values.__getitem__, drive_fixed, chain=chain,
-                    load_fixed=params.field.fixed(params.geometry))
+                    load_fixed=load_fixed)
 
 
 # The points of a sweep share their geometry, and each point builds its system twice (root
@@ -192,7 +225,8 @@ def example_system(spec: Spec, links: int, nodes: int, size: int, n_jump: int,
                    lead: tuple = (), load_size: int = 0) -> System:
     """A System of the right shapes and dtypes (values irrelevant), for compiling; ``lead``
     prepends a batch axis to every array."""
-    from .. import loads
+    import jax
+
     from ..drives import traced
 
     def f64(*shape):
@@ -202,11 +236,11 @@ def example_system(spec: Spec, links: int, nodes: int, size: int, n_jump: int,
     chain = Chain(*(f64(n),) * 4, f64(n, n), f64(n), f64(n, n), f64(n), f64(n, n), f64(n))
     drive = traced(spec.drive).example(links - 1, size, n_jump)
     drive = type(drive)(*(jnp.zeros(lead + leaf.shape, leaf.dtype) for leaf in drive))
-    load = loads.traced(spec.load).example(links, load_size)
-    load = type(load)(*(jnp.zeros(lead + leaf.shape, leaf.dtype) for leaf in load))
+    load = jax.tree.map(lambda leaf: jnp.zeros(lead + np.shape(leaf), np.asarray(leaf).dtype),
+                        loads.traced(spec.load).example(links, load_size, n_jump))
     return System(chain, Medium(*(f64(),) * len(FLUID_ENTRIES)),
-                  Resistance(f64(n), f64(n), f64(n)), Quadrature(f64(nodes), f64(nodes)),
-                  drive, load)
+                  Resistance(f64(n), f64(n), f64(n), f64(n)),
+                  Quadrature(f64(nodes), f64(nodes)), drive, load)
 
 
 def state_scale(system: System) -> Array:

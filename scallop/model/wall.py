@@ -4,7 +4,8 @@
 A link is a slender filament of length L = 2l and radius a whose axis lies parallel to a
 no-slip plane wall at distance h. Every coefficient has the form b = c pi mu0 / Lambda, with
 c = 2 along the link and c = 4 across it, and Lambda a logarithm of the ratio of the
-hydrodynamic screening length to the radius:
+hydrodynamic screening length to the radius (``params.wall``, written once for the parameter
+checks and the model):
 
 * unbounded fluid (the paper's eqs. 6-7, ``fluid.slender_coefficients``):
   Lambda_par = ln(L/a) - 1/2, Lambda_perp = ln(L/a) + 1/2;
@@ -17,7 +18,7 @@ hydrodynamic screening length to the radius:
   far-wall result of Katz et al. and De Mestre & Russel 1975, J. Eng. Math. 9:81, written
   with this model's unbounded logarithms).
 
-No closed form is published between the two; ``wall_logs`` joins them by
+No closed form is published between the two; the model joins them by
 
     Lambda_k(h) = Lambda_k(inf) - 1/2 ln(1 + 2 kappa_k x + exp(2 C_k) x^2),   x = l / h,
 
@@ -34,10 +35,12 @@ from typing import NamedTuple
 import jax.numpy as jnp
 from jax import Array
 
-#: C_k: Lambda_k(inf) = ln(L / a) + C_k, the paper's unbounded logarithms (eqs. 6-7).
-FREE_OFFSET = (-0.5, 0.5)
-#: kappa_k: the first wall reflection Lambda_k(inf) - kappa_k l / h, = 3 c_k / 16.
-FAR_REFLECTION = (3.0 / 8.0, 3.0 / 4.0)
+from ..params import wall as logs
+from ..params.wall import FAR_REFLECTION, FREE_OFFSET
+
+__all__ = ["FAR_REFLECTION", "FREE_OFFSET", "WallDrag", "close_wall_coefficients",
+           "far_wall_coefficients", "free_logs", "shear_rate_per_speed", "wall_coefficients",
+           "wall_logs"]
 
 
 class WallDrag(NamedTuple):
@@ -54,21 +57,13 @@ def _coefficients(mu0_Pa_s, log_par, log_perp) -> WallDrag:
 
 def free_logs(length_m, radius_m) -> tuple[Array, Array]:
     """(Lambda_par, Lambda_perp) of the unbounded fluid: ln(L/a) -+ 1/2 [dimensionless]."""
-    log_aspect = jnp.log(length_m / radius_m)
-    return log_aspect + FREE_OFFSET[0], log_aspect + FREE_OFFSET[1]
+    return logs.free_logs(length_m, radius_m, jnp)
 
 
 def wall_logs(length_m, radius_m, wall_distance_m) -> tuple[Array, Array]:
-    """(Lambda_par, Lambda_perp) at distance h [m] of the filament's axis from the wall.
-
-    The blend of the module docstring; h = inf gives ``free_logs``. Meaningful for a << h
-    (the close-wall form needs the radius small against the gap) and a << L; it reaches zero,
-    an infinite drag, only where the filament is not slender (a comparable with L)."""
-    x = (length_m / 2.0) / wall_distance_m
-    free = free_logs(length_m, radius_m)
-    return tuple(
-        log - 0.5 * jnp.log1p(2.0 * kappa * x + jnp.exp(2.0 * offset) * x**2)
-        for log, kappa, offset in zip(free, FAR_REFLECTION, FREE_OFFSET))
+    """(Lambda_par, Lambda_perp) at distance h [m] of the filament's axis from the wall: the
+    blend of the module docstring (``params.wall.wall_logs``); h = inf gives ``free_logs``."""
+    return logs.wall_logs(length_m, radius_m, wall_distance_m, jnp)
 
 
 def wall_coefficients(mu0_Pa_s, length_m, radius_m, wall_distance_m) -> WallDrag:

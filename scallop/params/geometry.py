@@ -20,12 +20,18 @@ class Geometry(Section):
     lists ``length_m``, ``thickness_m``, ``mass_kg`` (and ``width_m``): one number for every
     link, or a list of ``links`` numbers; a list given replaces the numbered keys. Plates carry
     the RFT force per unit area times their width (square plates: width = length); filaments
-    carry the force per unit length."""
+    carry the force per unit length.
+
+    A link may carry a permanent magnetic moment (``magnetic_moment_A_m2``, at its centre, at
+    ``magnetic_direction_rad`` from the link's own direction, counter-clockwise), on which an
+    external field (the ``field`` section, ``scallop.loads``) acts; one number for every link
+    or a list of one per link."""
 
     SECTION: ClassVar[str] = "geometry"
     _NON_FLOAT: ClassVar[dict[str, str]] = {
         "links": "int", "shape": "str", "length_m": "numbers", "width_m": "numbers",
-        "thickness_m": "numbers", "mass_kg": "numbers",
+        "thickness_m": "numbers", "mass_kg": "numbers", "magnetic_moment_A_m2": "numbers",
+        "magnetic_direction_rad": "numbers",
     }
     length_1_m: float = 0.8e-3  #: side of square link 1 (length = width) [m]
     length_2_m: float = 0.8e-3  #: side of square link 2 [m]
@@ -40,6 +46,11 @@ class Geometry(Section):
     width_m: float | tuple[float, ...] | None = None  #: per-link plate widths [m]; None: square
     thickness_m: float | tuple[float, ...] | None = None  #: per-link thicknesses [m]
     mass_kg: float | tuple[float, ...] | None = None  #: per-link masses [kg]
+    #: per-link magnitude of a permanent magnetic moment at the link's centre [A m^2], >= 0
+    magnetic_moment_A_m2: float | tuple[float, ...] = 0.0
+    #: per-link direction of the moment from the link's direction (away from the base
+    #: joint), counter-clockwise [rad]
+    magnetic_direction_rad: float | tuple[float, ...] = 0.0
 
     def _check(self) -> None:
         self._require("links", 2 <= self.links <= 64, "must lie in [2, 64]")
@@ -52,6 +63,10 @@ class Geometry(Section):
             if value is not None:
                 values = per_link(value, self.links, f"geometry.{name}")
                 self._require(name, min(values) > 0, "must be > 0")
+        for name in ("magnetic_moment_A_m2", "magnetic_direction_rad"):
+            per_link(getattr(self, name), self.links, f"geometry.{name}")
+        self._require("magnetic_moment_A_m2", min(self.magnetic("moment")) >= 0,
+                      "must be >= 0 (its direction is magnetic_direction_rad)")
         if self.links > 2:
             for name in ("length_m", "thickness_m", "mass_kg"):
                 self._require(name, getattr(self, name) is not None,
@@ -75,6 +90,16 @@ class Geometry(Section):
         if quantity == "width":
             return self.per_link("length")  # square plates
         return tuple(getattr(self, f"{quantity}_{i}_{unit}") for i in (1, 2))
+
+    def magnetic(self, quantity: str) -> tuple[float, ...]:
+        """One value per link of the magnetic 'moment' [A m^2] or 'direction' [rad]."""
+        name = "magnetic_moment_A_m2" if quantity == "moment" else "magnetic_direction_rad"
+        return per_link(getattr(self, name), self.links, f"geometry.{name}")
+
+    @property
+    def magnetised(self) -> bool:
+        """Whether any link carries a moment."""
+        return max(self.magnetic("moment")) > 0
 
     @property
     def joints(self) -> int:

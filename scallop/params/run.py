@@ -36,8 +36,9 @@ class RunParams:
     SECTIONS: ClassVar[tuple[str, ...]] = SECTIONS
 
     def __post_init__(self) -> None:
-        """Checks across sections: the drive, the field and the initial state against the
-        chain, and the run's period."""
+        """Checks across sections: the drive, the field, the wall and the initial state
+        against the chain, and the run's period."""
+        self.fluid.check_chain(self.geometry)
         self.field.check_chain(self.geometry)
         if self.period_s is None:
             raise ParameterError("drive.kind", self.drive.kind, "has no period of its own, and "
@@ -47,9 +48,12 @@ class RunParams:
         # the samples of the metrics: bound their count before any array is sized by it.
         periods = self.solver.t_end_s / self.period_s
         if periods > MAX_PERIODS:
-            key = "drive.period_s" if self.drive.period_s is not None else "field.period_s"
+            key, value = (("drive.period_s", self.drive.period_s)
+                          if self.drive.period_s is not None else
+                          (f"field.{self.field.PERIOD_KEY}",
+                           getattr(self.field, self.field.PERIOD_KEY)))
             raise ParameterError(
-                key, self.period_s,
+                key, value,
                 f"gives {periods:.3g} periods (2 stroke switches each) in solver.t_end_s = "
                 f"{self.solver.t_end_s} s; at most {MAX_PERIODS} (raise the period or shorten "
                 "t_end_s)")

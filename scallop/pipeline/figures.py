@@ -34,6 +34,9 @@ from .status import status_counts
 NAMES = {
     "time_s": "time", "torque_N_m": "torque", "x_m": "hinge x", "y_m": "hinge y",
     "alpha_rad": "angle alpha", "theta_rad": "angle theta",
+    "B_x_T": "field B_x", "B_y_T": "field B_y", "fluid_wall_distance_m": "wall distance",
+    "field_magnitude_T": "field magnitude", "field_frequency_Hz": "field frequency",
+    "field_period_s": "field period T",
     "alpha_1_rad": "joint angle alpha_1", "alpha_2_rad": "joint angle alpha_2",
     "fluid_n": "power index n", "fluid_mu0_Pa_s": "zero-shear viscosity mu0",
     "fluid_lambda_s": "relaxation time lambda", "fluid_mu_inf_Pa_s": "viscosity mu_inf",
@@ -47,7 +50,8 @@ NAMES = {
 }
 #: The unit a figure shows for an SI unit, and the factor from SI: micrometres, and torques
 #: in nN um = 1e-15 N m (the paper's 2.5e-14 N m reads 25), as in the Rerun recordings.
-SHOWN_UNITS = {"m": ("um", 1e6), "m/s": ("um/s", 1e6), "N m": ("nN um", 1e15)}
+SHOWN_UNITS = {"m": ("um", 1e6), "m/s": ("um/s", 1e6), "N m": ("nN um", 1e15),
+               "T": ("mT", 1e3)}
 
 
 class Axis(NamedTuple):
@@ -126,7 +130,8 @@ def _no_data_figure(title: str, note: str, figsize=(7, 4)) -> Figure:
 def scenario_figure(trajectory: pd.DataFrame, title: str,
                     path: str | os.PathLike | None = None, status: str = "ok",
                     failure: str | None = None) -> Figure:
-    """The paper's panels (its figs. 4-22): torque, x, y, alpha and theta against time. A
+    """The paper's panels (its figs. 4-22): torque, x, y, alpha and theta against time, and
+    an external field's components if the run has one (below the torque). A
     run that did not end ok says so under the title, with why, and its end is marked on
     every panel; one with fewer than two saved instants (a failure before the main
     integration) is a figure saying so instead of empty panels. Saved as PNG when ``path``
@@ -140,10 +145,19 @@ def scenario_figure(trajectory: pd.DataFrame, title: str,
                               f"{note or 'the run'}. It saved {saved}: there is no time "
                               "series to draw.")
         return _saved(fig, path)
-    fig = Figure(figsize=(7, 9))
-    axes = fig.subplots(len(PANELS), 1, sharex=True)
-    for ax, (column, label, factor) in zip(axes, PANELS):
-        ax.plot(t, trajectory[column] * factor, lw=0.8)
+    panels = [(column,) for column, _, _ in PANELS]
+    if "B_x_T" in trajectory:
+        panels.insert(1, ("B_x_T", "B_y_T"))
+    fig = Figure(figsize=(7, 9 + 1.8 * (len(panels) - len(PANELS))))
+    axes = fig.subplots(len(panels), 1, sharex=True)
+    for ax, columns in zip(axes, panels):
+        for column in columns:
+            shown = axis(column)
+            ax.plot(t, trajectory[column] * shown.factor, lw=0.8,
+                    label=shown.name if len(columns) > 1 else None)
+        label = axis(columns[0]).label if len(columns) == 1 else f"field [{shown.unit}]"
+        if len(columns) > 1:
+            ax.legend(loc="upper right", fontsize=8)
         if note:
             ax.axvline(t_final, color="tab:red", ls="--", lw=1.0, label=f"run ends: {status}")
         ax.set_ylabel(label)

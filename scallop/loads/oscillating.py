@@ -1,0 +1,194 @@
+"""A uniform field swinging between two directions: the micro-scallop's opening and closing
+(Qiu et al., Nat. Commun. 5:5119, 2014; docs/actuation.md, "The field").
+
+B(t) = |B|(s) (cos psi(s), sin psi(s)), psi = psi_close + (psi_open - psi_close) s, |B|(s) =
+B_close + (B_open - B_close) s, with the stroke s(t) in [0, 1] of period T and opening
+fraction d, p = (t mod T) / T:
+
+* ``square``: s = 1 for p < d (the field along the opening direction), 0 after: the paper's
+  square wave carried over to the field. Its switches are discontinuities the step-size
+  controller steps onto (``jump_times``), and the stroke is read off the count of switches
+  passed, the very values stepped onto (as the square-wave torque is).
+* ``linear``: s = p / d, then 1 - (p - d) / (1 - d): the field turned at two constant rates
+  (slow opening, fast closing for d > 1/2). Its turning points are stepped onto too.
+* ``smooth``: the linear ramps through the quintic smoothstep 6u^5 - 15u^4 + 10u^3, C2 in t:
+  for inertial runs, gradients and optimisers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cache
+from typing import ClassVar, NamedTuple
+
+import numpy as np
+
+from ..drives.base import Break, Entries, pad_times
+from ..drives.square_wave import count_passed, joint_switch_times
+from .magnet import MagneticLoad
+
+TIMINGS = ("square", "linear", "smooth")
+
+
+class Oscillation(NamedTuple):
+    """The field's arrays."""
+
+    b_open_T: object  #: () |B| along the opening direction [T]
+    b_close_T: object  #: () |B| along the closing direction [T]
+    psi_open_rad: object  #: () the opening direction in the lab [rad]
+    psi_close_rad: object  #: () the closing direction [rad]
+    period_s: object  #: () T (1 in the rescaled solve, read at s)
+    opening_fraction: object  #: () d
+    switch_times_s: object  #: (n_jump,) a square stroke's switches, +inf padded [s]
+
+
+def swing(t, period_s, opening_fraction, timing: str):
+    """The stroke s(t) in [0, 1] of a linear or smooth swing (module docstring)."""
+    import jax.numpy as jnp
+
+    p = jnp.mod(t, period_s) / period_s
+    u = jnp.where(p < opening_fraction, p / opening_fraction,
+                  1.0 - (p - opening_fraction) / (1.0 - opening_fraction))
+    if timing == "linear":
+        return u
+    if timing == "smooth":
+        return u**3 * (10.0 + u * (-15.0 + 6.0 * u))
+    raise ValueError(f"timing must be linear or smooth here, got {timing!r}")
+
+
+def square_stroke(switch_times_s, t):
+    """1 while the square field opens, 0 while it closes: from the count of switches passed
+    (it opens at t = 0)."""
+    import jax.numpy as jnp
+
+    return jnp.where(count_passed(switch_times_s[None], t)[0] % 2 == 0, 1.0, 0.0)
+
+
+def oscillating_field(arrays: Oscillation, t, timing: str):
+    """B(t) (2,) [T] (module docstring)."""
+    import jax.numpy as jnp
+
+    s = (square_stroke(arrays.switch_times_s, t) if timing == "square"
+         else swing(t, arrays.period_s, arrays.opening_fraction, timing))
+    psi = arrays.psi_close_rad + (arrays.psi_open_rad - arrays.psi_close_rad) * s
+    magnitude = arrays.b_close_T + (arrays.b_open_T - arrays.b_close_T) * s
+    return magnitude * jnp.stack([jnp.cos(psi), jnp.sin(psi)])
+
+
+@dataclass(frozen=True)
+class OscillatingField(MagneticLoad):
+    """A uniform field of magnitude ``magnitude_T`` (``close_magnitude_T`` while closing, if
+    given) swinging between ``open_angle_rad`` and ``close_angle_rad`` (lab directions) with
+    period ``period_s``: ``square`` (along the opening direction for the first fraction
+    ``opening_fraction`` of each period, then along the closing one), ``linear`` or ``smooth``
+    (turned from the closing to the opening direction over that fraction, and back)."""
+
+    TRACED: ClassVar[str] = "oscillating"
+    TIMING: ClassVar[str] = ""  #: the specialised class's timing
+    _NON_FLOAT: ClassVar[dict[str, str]] = {"close_magnitude_T": "optional", "timing": "str"}
+    kind: str = "oscillating"
+    magnitude_T: float = 0.01  #: |B| [T], > 0
+    close_magnitude_T: float | None = None  #: |B| while closing [T]; None: magnitude_T
+    open_angle_rad: float = 0.0  #: the field's direction while opening [rad]
+    close_angle_rad: float = math.pi  #: its direction while closing [rad]
+    period_s: float = 4.0  #: T [s]
+    opening_fraction: float = 0.5  #: d, in (0, 1)
+    timing: str = "square"  #: one of TIMINGS
+
+    def _check(self) -> None:
+        self._require("magnitude_T", self.magnitude_T > 0, "must be > 0")
+        if self.close_magnitude_T is not None:
+            self._require("close_magnitude_T", self.close_magnitude_T > 0, "must be > 0")
+        self._require("period_s", self.period_s > 0, "must be > 0")
+        self._require("opening_fraction", 0 < self.opening_fraction < 1, "must lie in (0, 1)")
+        self._require("timing", self.timing in TIMINGS, f"must be one of {TIMINGS}")
+
+    @property
+    def traced_name(self) -> str:
+        return f"{self.TRACED}:{self.timing}"
+
+    @classmethod
+    def specialised(cls, detail: str):
+        return _specialised(cls, detail)
+
+    # --- before any array -----------------------------------------------------------------
+
+    def jump_times(self, t_end_s: float) -> np.ndarray:
+        """The square field's switches, the linear one's turning points: d T, T, ..."""
+        if self.timing == "smooth":
+            return np.zeros(0)
+        return joint_switch_times(self.period_s, self.opening_fraction, 0.0, t_end_s)[0]
+
+    def switches_per_cycle(self) -> int:
+        return 0 if self.timing == "smooth" else 2
+
+    # --- the arrays ---------------------------------------------------------------------
+
+    def field_entries(self) -> Entries:
+        close = self.magnitude_T if self.close_magnitude_T is None else self.close_magnitude_T
+        values = {"B_open": self.magnitude_T, "B_close": close, "psi_open": self.open_angle_rad,
+                  "psi_close": self.close_angle_rad, "field_period": self.period_s,
+                  "field_d": self.opening_fraction}
+        keys = {"field.magnitude_T": ("B_open",) if self.close_magnitude_T is not None
+                else ("B_open", "B_close"),
+                "field.open_angle_rad": ("psi_open",), "field.close_angle_rad": ("psi_close",),
+                "field.period_s": ("field_period",),
+                "field.opening_fraction": ("field_d",)}
+        if self.close_magnitude_T is not None:
+            keys["field.close_magnitude_T"] = ("B_close",)
+        return Entries(values, keys)
+
+    def fixed(self, geometry, t_end_s: float, n_jump: int) -> tuple:
+        """The square field's switching instants, +inf padded to ``n_jump`` (unused by the
+        other timings)."""
+        times = self.jump_times(t_end_s) if self.timing == "square" else np.zeros(0)
+        return (pad_times(times, n_jump),)
+
+    @staticmethod
+    def field_arrays(get, fixed, rescaled) -> Oscillation:
+        import jax.numpy as jnp
+
+        scalar = lambda name: jnp.asarray(get(name), float)  # noqa: E731
+        return Oscillation(scalar("B_open"), scalar("B_close"), scalar("psi_open"),
+                           scalar("psi_close"), scalar("field_period"), scalar("field_d"),
+                           jnp.asarray(fixed[0]))
+
+    @staticmethod
+    def field_example(size: int, n_jump: int) -> Oscillation:
+        return Oscillation(*(np.zeros(()),) * 6, np.zeros(n_jump))
+
+    @classmethod
+    def field(cls, arrays: Oscillation, t, points_m):
+        import jax.numpy as jnp
+
+        return jnp.broadcast_to(oscillating_field(arrays, t, cls.TIMING), jnp.shape(points_m))
+
+    # --- the rescaled form --------------------------------------------------------------
+
+    @staticmethod
+    def period(get):
+        return get("field_period")
+
+    def breakpoints(self) -> list[Break]:
+        """The switch (square) or turn (linear) at d; a smooth swing has none."""
+        if self.timing == "smooth":
+            return []
+        return [Break(("field_d",), 0.0, self.opening_fraction)]
+
+    def rescaled_fixed(self, where, m, n_cycles, n_jump) -> tuple:
+        """A square field's switches in s: k + where/m and k (it is read at s)."""
+        if self.timing != "square":
+            return (pad_times(np.zeros(0), n_jump),)
+        s = np.sort(np.concatenate([np.arange(n_cycles + 1) + i / m for i in (0, where[0])]))
+        return (pad_times(s[(s > 0) & (s < n_cycles)], n_jump),)
+
+
+@cache
+def _specialised(cls, timing: str):
+    """The class of one timing: its traced field, and whether the rescaled solve reads it at
+    physical time (a square field's switches sit at fixed s: read at s)."""
+    if timing not in TIMINGS:
+        raise ValueError(f"no oscillating field timing {timing!r}")
+    return type(f"{cls.__name__}_{timing}", (cls,),
+                {"TIMING": timing, "READS_TIME": timing != "square", "__module__": __name__})
