@@ -58,6 +58,22 @@ scenarios:
   purcell_square: {from: purcell_square}      # square stroke of half-side pi/3
   purcell_circle: {from: purcell_circle}      # circle of radius 1 rad
   travelling_wave: {from: travelling_wave}    # each joint a quarter period behind; any N
+  # ... and 10 um from a wall (thin filaments: the drag from the slenderness, ratio 1.99)
+  purcell_square_wall: {from: purcell_square_wall}
+  # The paper's scallop moved by a magnetic field instead of a joint torque (free hinge,
+  # docs/actuation.md): moments of 2.5e-12 A m^2 across the plates in 10 mT (m B = the
+  # paper's torque), the field along the body axis while opening, reversed while closing,
+  # slow opening and fast closing (d = 0.75; the closing field close_ratio times stronger,
+  # the ratio that makes the gait periodic). Both plates or plate 1 magnetised, Carreau or
+  # Newtonian (n = 1), unbounded or 0.8 mm from a wall.
+  magnetic_both: {from: magnetic_both}
+  magnetic_both_newtonian: {from: magnetic_both_newtonian}
+  magnetic_both_wall: {from: magnetic_both_wall}
+  magnetic_both_newtonian_wall: {from: magnetic_both_newtonian_wall}
+  magnetic_one: {from: magnetic_one}
+  magnetic_one_newtonian: {from: magnetic_one_newtonian}
+  magnetic_one_wall: {from: magnetic_one_wall}
+  magnetic_one_newtonian_wall: {from: magnetic_one_newtonian_wall}
 
 # Sweeps: a scenario plus grids over dotted parameters. mode one_at_a_time varies each grid
 # alone around the scenario; mode product runs every combination. Each sweep gets a table
@@ -95,6 +111,22 @@ sweeps:
     grid:
       drive.amplitude_rad: [0.2617993877991494, 0.5235987755982988, 0.7853981633974483,
                             1.0471975511965976]
+  purcell_wall:               # Purcell's square 2a, 10a, 100a and 1000a from a wall (a = 1 um)
+    scenario: purcell_square_wall
+    grid:
+      fluid.wall_distance_m: [2.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
+  field_magnitude:            # the magnetic scallop versus the field's magnitude (ratio kept)
+    scenario: magnetic_both
+    grid:
+      field.magnitude_T: [0.005, 0.0075, 0.01, 0.0125, 0.015]
+  field_period:               # ... versus the field's period (the run's: the hinge is free)
+    scenario: magnetic_both
+    grid:
+      field.period_s: [2.0, 3.0, 4.0, 6.0, 8.0]
+  wall_distance:              # ... versus the plates' mid-height above a wall
+    scenario: magnetic_both
+    grid:
+      fluid.wall_distance_m: [0.45e-3, 0.6e-3, 0.8e-3, 1.6e-3, 4.0e-3]
   arm_ratio:                  # outer links 0.5, 1 and 1.5 times the middle one
     scenario: purcell_square
     grid:

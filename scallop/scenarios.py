@@ -40,9 +40,9 @@ SCENARIOS: dict[str, tuple[dict[str, Any], str]] = {
 #: would be far stronger: a 0.1 mm NdFeB cube (J = 1.2 T) has 9.5e-7 A m^2, and would turn
 #: these plates 4e5 times faster; the paper's drag is that small (its wave number k = 1 1/m).
 #: The field's slow opening and fast closing is the asymmetric scenario's, d = 0.75, the
-#: closing field stronger: close_magnitude_T makes the gait periodic, alpha(2 T) = alpha(T),
-#: as the balanced closing torque does for the torque drive (found by
-#: ``model.closing.balanced_close_magnitude``; it depends on the fluid and the wall, so each
+#: closing field stronger: close_ratio makes the gait periodic, alpha(2 T) = alpha(T), as
+#: the balanced closing torque does for the torque drive (found by
+#: ``model.closing.balanced_close_ratio``; it depends on the fluid and the wall, so each
 #: scenario carries its own). Near a wall: the plates' mid-height 0.8 mm above it, their
 #: lower edges 0.4 mm (a half-width), where the filament model is a fair estimate of the
 #: plates' drag (docs/actuation.md).
@@ -63,29 +63,29 @@ NEAR_WALL = {"fluid.wall_distance_m": SCALLOP_WALL_M}
 #: name -> (dotted overrides of the paper's base case, what it shows)
 MAGNETIC_SCENARIOS: dict[str, tuple[dict[str, Any], str]] = {
     "magnetic_both": (
-        {**MAGNETIC_BASE, "field.close_magnitude_T": 0.025176},
+        {**MAGNETIC_BASE, "field.close_ratio": 2.5176},
         "both plates magnetised, Carreau: the field's asymmetric stroke swims"),
     "magnetic_both_newtonian": (
-        {**MAGNETIC_BASE, **NEWTONIAN, "field.close_magnitude_T": 0.030203},
+        {**MAGNETIC_BASE, **NEWTONIAN, "field.close_ratio": 3.0203},
         "both plates magnetised, Newtonian (inertia only)"),
     "magnetic_both_wall": (
-        {**MAGNETIC_BASE, **NEAR_WALL, "field.close_magnitude_T": 0.024799},
+        {**MAGNETIC_BASE, **NEAR_WALL, "field.close_ratio": 2.4799},
         "both plates magnetised, Carreau, 0.8 mm from a wall"),
     "magnetic_both_newtonian_wall": (
-        {**MAGNETIC_BASE, **NEWTONIAN, **NEAR_WALL, "field.close_magnitude_T": 0.030146},
+        {**MAGNETIC_BASE, **NEWTONIAN, **NEAR_WALL, "field.close_ratio": 3.0146},
         "both plates magnetised, Newtonian, 0.8 mm from a wall"),
     "magnetic_one": (
-        {**MAGNETIC_BASE, **ONE_PLATE, "field.close_magnitude_T": 0.026849},
+        {**MAGNETIC_BASE, **ONE_PLATE, "field.close_ratio": 2.6849},
         "plate 1 magnetised, Carreau: the field turns the body too"),
     "magnetic_one_newtonian": (
-        {**MAGNETIC_BASE, **ONE_PLATE, **NEWTONIAN, "field.close_magnitude_T": 0.031963},
+        {**MAGNETIC_BASE, **ONE_PLATE, **NEWTONIAN, "field.close_ratio": 3.1963},
         "plate 1 magnetised, Newtonian"),
     "magnetic_one_wall": (
-        {**MAGNETIC_BASE, **ONE_PLATE, **NEAR_WALL, "field.close_magnitude_T": 0.025914},
+        {**MAGNETIC_BASE, **ONE_PLATE, **NEAR_WALL, "field.close_ratio": 2.5914},
         "plate 1 magnetised, Carreau, 0.8 mm from a wall"),
     "magnetic_one_newtonian_wall": (
         {**MAGNETIC_BASE, **ONE_PLATE, **NEWTONIAN, **NEAR_WALL,
-         "field.close_magnitude_T": 0.031490},
+         "field.close_ratio": 3.1490},
         "plate 1 magnetised, Newtonian, 0.8 mm from a wall"),
 }
 

@@ -14,6 +14,11 @@ from scallop.scenarios import SCENARIOS
 
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
 CONFIG = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+def plain(value):
+    """Tuples (a section's list defaults) as the lists YAML reads."""
+    return [plain(v) for v in value] if isinstance(value, tuple) else value
+
+
 def test_schema_documents_every_parameter_with_the_package_default():
     """Every section's keys, from the package's registries (every drive kind, every field
     kind): the schema cannot miss a kind or a key, and its kind enums are the registries."""
@@ -29,7 +34,7 @@ def test_schema_documents_every_parameter_with_the_package_default():
         for name, spec in documented.items():
             assert spec.get("description"), f"{section}.{name} has no description"
             if name != "kind":
-                assert spec["default"] == fields[name], f"{section}.{name}"
+                assert spec["default"] == plain(fields[name]), f"{section}.{name}"
     assert base["drive"]["properties"]["kind"]["enum"] == list(DRIVES)
     assert base["field"]["properties"]["kind"]["enum"] == list(LOADS)
 

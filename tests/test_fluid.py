@@ -70,3 +70,32 @@ def test_loads_converge_with_quadrature_nodes():
               for k in (2, 4, 8, 16)]
     assert errors[0] > errors[1] > errors[2] > errors[3]
     assert errors[3] < 1e-8
+
+
+def test_the_shear_rate_estimate_does_not_depend_on_how_the_drag_was_given():
+    """Issue 19: given drag coefficients set the forces only. The shear-rate scale and the
+    sliding weight of u_gamma are the slenderness ones, whatever is given; so scaling both
+    given coefficients by c, which scales every force at given velocities by c, leaves an
+    imposed gait's overdamped Carreau motion unchanged (it would change if the estimate
+    followed the given b_perp / mu0, as it did)."""
+    from scallop.model.simulation import simulate
+    from scallop.scenarios import scenario_params
+
+    base = RunParams().with_overrides({"geometry.shape": "filament"})
+    slender = build(base).resistance
+    for given in ((0.2, 0.4), (3.0, 4.0)):
+        res = build(base.with_overrides({"fluid.b_par_Pa_s": given[0],
+                                         "fluid.b_perp_Pa_s": given[1]})).resistance
+        np.testing.assert_array_equal(res.rate_per_speed_per_m, slender.rate_per_speed_per_m)
+        np.testing.assert_array_equal(res.shear_par_ratio, slender.shear_par_ratio)
+        np.testing.assert_allclose(res.b_perp_Pa_s, given[1])
+    carreau = {"fluid.law": "carreau", "fluid.n": 0.3, "fluid.lambda_s": 5.0,
+               "solver.t_end_s": 0.5, "solver.output_rate_Hz": 10.0}
+    moved = []
+    for c in (1.0, 5.0):
+        params = scenario_params("purcell_square", {
+            **carreau, "fluid.b_par_Pa_s": 1e-3 * c, "fluid.b_perp_Pa_s": 2e-3 * c})
+        columns = simulate(params).columns
+        moved.append(np.array([columns["x_m"][-1], columns["y_m"][-1]]))
+        assert np.min(columns["carreau_factor_min"]) < 0.9  # the fluid does thin
+    np.testing.assert_allclose(moved[1], moved[0], rtol=1e-7)

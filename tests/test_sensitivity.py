@@ -334,3 +334,94 @@ def test_the_program_is_exported_and_read_back_unchanged(tmp_path, monkeypatch):
     other = module._program_key(st._replace(method="dopri8"), args)
     assert len({path, _export_path(more, Path(module.__file__)),
                 _export_path(other, Path(module.__file__))}) == 3
+
+
+# --- external fields and the wall (issue 20) ---------------------------------------------
+
+#: Magnetic points, each 2.5 of its periods: the paper's scallop with a free hinge moved by a
+#: square field near a wall (the run's period the field's, its switches breakpoints of the
+#: rescaled solve, read at s), by a rotating field (its period 1 / f a function of the
+#: entries), and a torque-driven scallop in a slower rotating field beside it (the field read
+#: at physical time while the square-wave torque is read at s: ``respond(..., t_load=)``).
+MAGNETIC = {
+    "square_field_wall": ("magnetic_both_wall", {"field.opening_fraction": 0.7}, (
+        "field.period_s", "fluid.wall_distance_m", "field.magnitude_T", "field.close_ratio",
+        "field.opening_fraction", "field.open_angle_rad", "geometry.magnetic_moment_A_m2",
+        "fluid.n")),
+    "rotating_field": (None, {
+        "drive.kind": "free", "field.kind": "rotating", "field.frequency_Hz": 0.25,
+        "field.phase_rad": 0.3,
+        "field.magnitude_T": 0.01, "geometry.magnetic_moment_A_m2": [2.5e-12, 0.0],
+        "geometry.magnetic_direction_rad": [-1.5707963267948966, 0.0],
+        "fluid.wall_distance_m": 1.6e-3}, (
+        "field.frequency_Hz", "field.magnitude_T", "field.phase_rad", "fluid.wall_distance_m",
+        "fluid.mu0_Pa_s")),
+    "torque_beside_field": ("asymmetric", {
+        "field.kind": "rotating", "field.frequency_Hz": 0.07, "field.magnitude_T": 0.004,
+        "geometry.magnetic_moment_A_m2": [2.5e-12, 0.0], "drive.tau_close_N_m": 7e-14}, (
+        "field.frequency_Hz", "field.magnitude_T", "drive.period_s", "fluid.mu0_Pa_s")),
+}
+
+
+def _magnetic_point(name: str, solver: dict) -> RunParams:
+    scenario, changes, _ = MAGNETIC[name]
+
+    def point(more):
+        return (scenario_params(scenario, {**changes, **more}) if scenario
+                else RunParams().with_overrides({**changes, **more}))
+
+    period = point({}).period_s
+    return point({**solver, "solver.t_end_s": 2.5 * period, "solver.settle_cycles": 1,
+                  "solver.output_rate_Hz": 2.0 / period})
+
+
+def _magnetic_differences(params: RunParams, keys) -> dict[str, np.ndarray]:
+    """Central differences; a change of the field's period (or frequency) moves t_end with it
+    (2.5 periods), so that the runs keep their two whole cycles."""
+    out = {}
+    for key in keys:
+        section, name = key.split(".")
+        value = getattr(getattr(params, section), name)
+        value = value[0] if isinstance(value, tuple) else value
+        h = STEP * abs(value)
+        metrics = []
+        for v in (value + h, value - h):
+            run = params.with_overrides({key: v})
+            if params.drive.period_s is None:
+                run = run.with_overrides({"solver.t_end_s": 2.5 * run.period_s})
+            metrics.append(_simulated_metrics(run))
+        out[key] = (metrics[0] - metrics[1]) / (2 * h)
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(MAGNETIC))
+def test_field_and_wall_derivatives_match_central_differences(name):
+    """d/d(field period or frequency), d/d(wall distance) and the field's other keys, by the
+    rescaled solve, against the simulator's central differences."""
+    keys = MAGNETIC[name][2]
+    ad_params = _magnetic_point(name, AD_SOLVER)
+    sens = sensitivities(ad_params, keys)
+    fd = _magnetic_differences(_magnetic_point(name, FD_SOLVER), keys)
+    values = np.abs([sens.values[m] for m in METRICS])
+    for key in keys:
+        ad = np.array([sens.derivatives[m][key] for m in METRICS])
+        scale = values / abs(sens.parameters[key])  # a metric's change per relative change
+        error = np.abs(ad - fd[key]) / (np.abs(fd[key]) + 1e-2 * scale)
+        assert np.all(error <= RTOL), (key, dict(zip(METRICS, error)))
+
+
+def test_field_keys_are_parameters_and_a_switching_field_beside_a_period_is_refused():
+    from scallop.core.errors import SimulationError
+
+    keys = set(parameter_keys(scenario_params("magnetic_both_wall")))
+    assert {"field.period_s", "field.magnitude_T", "field.close_ratio", "field.opening_fraction",
+            "fluid.wall_distance_m", "geometry.magnetic_moment_A_m2"} <= keys
+    assert "drive.period_s" not in keys  # free joints: the period is the field's
+    one = parameter_keys(scenario_params("magnetic_one"))
+    assert "geometry.magnetic_moment_A_m2" not in one  # a list: held fixed
+    beside = scenario_params("asymmetric", {
+        "field.kind": "oscillating", "geometry.magnetic_moment_A_m2": 1e-12,
+        "drive.tau_close_N_m": 7e-14, "solver.t_end_s": 8.0})
+    with pytest.raises(SimulationError, match="switches"):
+        sensitivities(beside, ["field.magnitude_T"])

@@ -1,6 +1,9 @@
 """The near-wall drag coefficients (scallop.model.wall): their published asymptotes, checked
-against an independent two-dimensional image-system calculation, their monotony, and the
-shear-rate scale near the wall."""
+against an independent two-dimensional image-system calculation, their monotony, the
+shear-rate scale near the wall; the wall in the run's resistance (the one place it enters)
+and the parameters' checks, written without JAX (scallop.params.wall)."""
+
+import math
 
 import jax
 import jax.numpy as jnp
@@ -9,6 +12,10 @@ import pytest
 
 from scallop.model import wall
 from scallop.model.fluid import slender_coefficients
+from scallop.model.system import build
+from scallop.params import ParameterError, RunParams
+from scallop.params import wall as plain
+from scallop.scenarios import scenario_params
 
 MU0 = 0.377
 SLENDERNESS = (4.0, 8.0, 50.0, 1e3, 1e6)  # L / a
@@ -164,3 +171,60 @@ def test_shear_rate_scale_joins_the_rod_and_the_gap():
     for gap in np.geomspace(1e-3, 1e3, 13) * radius:
         rate = float(wall.shear_rate_per_speed(MU0, radius, b_perp, gap))
         assert max(own, 1.0 / gap) <= rate <= np.sqrt(2.0) * max(own, 1.0 / gap)
+
+
+# --- the wall in a run ---------------------------------------------------------------------
+
+def test_the_parameter_checks_logs_are_the_models():
+    """The NumPy logarithms the parameters check are the model's JAX ones."""
+    for length, radius, h in ((1e-3, 1e-5, 3e-5), (8e-4, 5e-5, 4.5e-4), (1e-3, 1e-9, 2e-9)):
+        np.testing.assert_allclose(plain.wall_logs(length, radius, h),
+                                   wall.wall_logs(length, radius, h), rtol=1e-15)
+        assert all(isinstance(v, float) for v in plain.wall_logs(length, radius, h))
+
+
+@pytest.mark.parametrize("shape", ["plate", "filament"])
+def test_a_runs_resistance_is_the_wall_coefficients_and_the_gap(shape):
+    """The run's coefficients near the wall are the blend's for each link (radius half its
+    thickness), its shear-rate scale the filament's own and the gap's under the link (h - a
+    for a filament, h - w/2 for a plate standing across the gap) in quadrature."""
+    changes = {"fluid.wall_distance_m": 0.6e-3, "geometry.shape": shape,
+               "geometry.length_m": [0.8e-3, 1.1e-3], "geometry.thickness_m": [1e-4, 0.5e-4]}
+    params = RunParams().with_overrides(changes)
+    res = build(params).resistance
+    lengths, radii = np.array([0.8e-3, 1.1e-3]), np.array([0.5e-4, 0.25e-4])
+    mu0 = params.fluid.mu0_Pa_s
+    expected = wall.wall_coefficients(mu0, lengths, radii, 0.6e-3)
+    np.testing.assert_allclose(res.b_par_Pa_s, expected.b_par_Pa_s, rtol=1e-14)
+    np.testing.assert_allclose(res.b_perp_Pa_s, expected.b_perp_Pa_s, rtol=1e-14)
+    reach = lengths / 2 if shape == "plate" else radii  # square plates: width = length
+    own = expected.b_perp_Pa_s / (2 * math.sqrt(2) * math.pi * radii * mu0)
+    np.testing.assert_allclose(res.rate_per_speed_per_m,
+                               np.sqrt(own**2 + 1 / (0.6e-3 - reach) ** 2), rtol=1e-14)
+    far = build(params.with_overrides({"fluid.wall_distance_m": 1e3})).resistance
+    free = build(params.with_overrides({"fluid.wall_distance_m": None})).resistance
+    np.testing.assert_allclose(far.b_perp_Pa_s, free.b_perp_Pa_s, rtol=1e-6)
+    np.testing.assert_allclose(far.rate_per_speed_per_m, free.rate_per_speed_per_m, rtol=1e-6)
+
+
+@pytest.mark.parametrize("changes", [
+    {"fluid.wall_distance_m": 0.4e-3},  # a square plate's half-width: it would cut the wall
+    {"fluid.wall_distance_m": 0.0},
+    {"fluid.wall_distance_m": 4e-5, "geometry.shape": "filament"},  # below its radius 5e-5
+    # Not slender (L / a = 2.5): the along-wall logarithm is -0.04 at 1.01 a.
+    {"fluid.wall_distance_m": 1.01e-4, "geometry.shape": "filament",
+     "geometry.thickness_1_m": 2e-4, "geometry.length_1_m": 2.5e-4},
+    {"fluid.wall_distance_m": 1e-3, "fluid.b_par_Pa_s": 1e-3, "fluid.b_perp_Pa_s": 2e-3},
+])
+def test_a_wall_too_close_or_with_given_drag_is_refused_in_one_line(changes):
+    with pytest.raises(ParameterError) as err:
+        RunParams().with_overrides(changes)
+    assert err.value.name == "fluid.wall_distance_m"
+    assert "\n" not in str(err.value)
+
+
+def test_the_wall_distance_is_a_differentiable_key():
+    from scallop.analysis.sensitivity import parameter_keys
+
+    assert "fluid.wall_distance_m" in parameter_keys(scenario_params("magnetic_both_wall"))
+    assert "fluid.wall_distance_m" not in parameter_keys(scenario_params("magnetic_both"))

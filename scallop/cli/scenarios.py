@@ -8,11 +8,11 @@ from ..params import RunParams
 def add_parser(sub) -> None:
     sub.add_parser("scenarios", help="list the scenarios and their parameters",
                    description="List the scenarios with their parameters: the paper's five, "
-                   "then the chains'.")
+                   "the magnetic scallop's, then the chains'.")
 
 
 def run(args) -> int:
-    from ..scenarios import CHAIN_SCENARIOS, SCENARIOS, scenario_params
+    from ..scenarios import CHAIN_SCENARIOS, MAGNETIC_SCENARIOS, SCENARIOS, scenario_params
 
     base = RunParams()
     for name, (changes, claim) in SCENARIOS.items():
@@ -29,6 +29,15 @@ def run(args) -> int:
     g = base.geometry
     print(f"geometry (all): L={g.length_1_m} m, h={g.thickness_1_m} m, m={g.mass_1_kg} kg, "
           f"k={g.wave_number_per_m} 1/m")
+    print("the paper's scallop moved by a magnetic field (free hinge), on the paper's base:")
+    for name, (changes, what) in MAGNETIC_SCENARIOS.items():
+        p = scenario_params(name)
+        f = p.field
+        print(f"{name}: {what}")
+        print(f"    field: {f.kind} {f.timing} magnitude_T={f.magnitude_T} close_ratio="
+              f"{f.close_ratio} period_s={f.period_s} opening_fraction={f.opening_fraction}; "
+              f"moments_A_m2={p.geometry.magnetic('moment')}; "
+              f"fluid n={p.fluid.n} wall_distance_m={p.fluid.wall_distance_m}")
     print("chains, on the Purcell base (a workflow config takes one as {from: <name>}):")
     for name, (changes, what) in CHAIN_SCENARIOS.items():
         p = scenario_params(name)

@@ -2,8 +2,9 @@
 (Qiu et al., Nat. Commun. 5:5119, 2014; docs/actuation.md, "The field").
 
 B(t) = |B|(s) (cos psi(s), sin psi(s)), psi = psi_close + (psi_open - psi_close) s, |B|(s) =
-B_close + (B_open - B_close) s, with the stroke s(t) in [0, 1] of period T and opening
-fraction d, p = (t mod T) / T:
+B_close + (B_open - B_close) s, B_close = r B_open (``close_ratio`` r: a stronger closing
+field makes the fast closing stroke of the paper's asymmetric scenario), with the stroke s(t)
+in [0, 1] of period T and opening fraction d, p = (t mod T) / T:
 
 * ``square``: s = 1 for p < d (the field along the opening direction), 0 after: the paper's
   square wave carried over to the field. Its switches are discontinuities the step-size
@@ -78,18 +79,18 @@ def oscillating_field(arrays: Oscillation, t, timing: str):
 
 @dataclass(frozen=True)
 class OscillatingField(MagneticLoad):
-    """A uniform field of magnitude ``magnitude_T`` (``close_magnitude_T`` while closing, if
-    given) swinging between ``open_angle_rad`` and ``close_angle_rad`` (lab directions) with
+    """A uniform field of magnitude ``magnitude_T`` (``close_ratio`` times that while
+    closing) swinging between ``open_angle_rad`` and ``close_angle_rad`` (lab directions) with
     period ``period_s``: ``square`` (along the opening direction for the first fraction
     ``opening_fraction`` of each period, then along the closing one), ``linear`` or ``smooth``
     (turned from the closing to the opening direction over that fraction, and back)."""
 
     TRACED: ClassVar[str] = "oscillating"
     TIMING: ClassVar[str] = ""  #: the specialised class's timing
-    _NON_FLOAT: ClassVar[dict[str, str]] = {"close_magnitude_T": "optional", "timing": "str"}
+    _NON_FLOAT: ClassVar[dict[str, str]] = {"timing": "str"}
     kind: str = "oscillating"
-    magnitude_T: float = 0.01  #: |B| [T], > 0
-    close_magnitude_T: float | None = None  #: |B| while closing [T]; None: magnitude_T
+    magnitude_T: float = 0.01  #: |B| while opening [T], > 0
+    close_ratio: float = 1.0  #: |B| while closing over |B| while opening, > 0
     open_angle_rad: float = 0.0  #: the field's direction while opening [rad]
     close_angle_rad: float = math.pi  #: its direction while closing [rad]
     period_s: float = 4.0  #: T [s]
@@ -98,8 +99,7 @@ class OscillatingField(MagneticLoad):
 
     def _check(self) -> None:
         self._require("magnitude_T", self.magnitude_T > 0, "must be > 0")
-        if self.close_magnitude_T is not None:
-            self._require("close_magnitude_T", self.close_magnitude_T > 0, "must be > 0")
+        self._require("close_ratio", self.close_ratio > 0, "must be > 0")
         self._require("period_s", self.period_s > 0, "must be > 0")
         self._require("opening_fraction", 0 < self.opening_fraction < 1, "must lie in (0, 1)")
         self._require("timing", self.timing in TIMINGS, f"must be one of {TIMINGS}")
@@ -126,18 +126,11 @@ class OscillatingField(MagneticLoad):
     # --- the arrays ---------------------------------------------------------------------
 
     def field_entries(self) -> Entries:
-        close = self.magnitude_T if self.close_magnitude_T is None else self.close_magnitude_T
-        values = {"B_open": self.magnitude_T, "B_close": close, "psi_open": self.open_angle_rad,
-                  "psi_close": self.close_angle_rad, "field_period": self.period_s,
-                  "field_d": self.opening_fraction}
-        keys = {"field.magnitude_T": ("B_open",) if self.close_magnitude_T is not None
-                else ("B_open", "B_close"),
-                "field.open_angle_rad": ("psi_open",), "field.close_angle_rad": ("psi_close",),
-                "field.period_s": ("field_period",),
-                "field.opening_fraction": ("field_d",)}
-        if self.close_magnitude_T is not None:
-            keys["field.close_magnitude_T"] = ("B_close",)
-        return Entries(values, keys)
+        names = ("B_open", "close_ratio", "psi_open", "psi_close", "field_period", "field_d")
+        keys = ("magnitude_T", "close_ratio", "open_angle_rad", "close_angle_rad", "period_s",
+                "opening_fraction")
+        return Entries({n: getattr(self, k) for n, k in zip(names, keys)},
+                       {f"field.{k}": (n,) for n, k in zip(names, keys)})
 
     def fixed(self, geometry, t_end_s: float, n_jump: int) -> tuple:
         """The square field's switching instants, +inf padded to ``n_jump`` (unused by the
@@ -150,7 +143,8 @@ class OscillatingField(MagneticLoad):
         import jax.numpy as jnp
 
         scalar = lambda name: jnp.asarray(get(name), float)  # noqa: E731
-        return Oscillation(scalar("B_open"), scalar("B_close"), scalar("psi_open"),
+        return Oscillation(scalar("B_open"), scalar("B_open") * scalar("close_ratio"),
+                           scalar("psi_open"),
                            scalar("psi_close"), scalar("field_period"), scalar("field_d"),
                            jnp.asarray(fixed[0]))
 

@@ -122,21 +122,21 @@ def balance_each(runs: list[RunParams], batch: int) -> list[tuple[float, str] | 
         return [balance_each([p], 0)[0] for p in runs]
 
 
-def balanced_close_magnitude(params: RunParams, low_T: float, high_T: float,
-                             xtol_T: float = 1e-9) -> float:
-    """The closing magnitude of an oscillating field (``field.close_magnitude_T``) that makes
-    the gait periodic, alpha(2 T) = alpha(T), as the balanced closing torque does for a
-    torque drive [T]: Brent's method between ``low_T`` and ``high_T``, each residual a
-    two-period run (a run that collides counts as closing too far). The magnetic scenarios'
-    closing fields were found with it (``scenarios.MAGNETIC_SCENARIOS``)."""
+def balanced_close_ratio(params: RunParams, low: float, high: float,
+                         xtol: float = 1e-7) -> float:
+    """The closing field of an oscillating field (``field.close_ratio``, its magnitude over
+    the opening one) that makes the gait periodic, alpha(2 T) = alpha(T), as the balanced
+    closing torque does for a torque drive: Brent's method between ``low`` and ``high``,
+    each residual a two-period run (a run that collides counts as closing too far). The
+    magnetic scenarios' closing fields were found with it (``scenarios.MAGNETIC_SCENARIOS``)."""
     from scipy.optimize import brentq
 
     from .simulation import simulate
 
     period = params.period_s
 
-    def residual(magnitude: float) -> float:
-        run = params.with_overrides({"field.close_magnitude_T": magnitude,
+    def residual(ratio: float) -> float:
+        run = params.with_overrides({"field.close_ratio": ratio,
                                      "solver.t_end_s": 2 * period,
                                      "solver.output_rate_Hz": 1.0 / period})
         traj = simulate(run)
@@ -145,4 +145,4 @@ def balanced_close_magnitude(params: RunParams, low_T: float, high_T: float,
         alpha = traj.cycle_states[:, BODY]
         return float(alpha[2] - alpha[1])
 
-    return float(brentq(residual, low_T, high_T, xtol=xtol_T))
+    return float(brentq(residual, low, high, xtol=xtol))

@@ -18,7 +18,9 @@ def pad_size(count: int) -> int:
 def output_times(solver) -> np.ndarray:
     """Saved instants: a fixed rate from 0, plus t_end if the rate does not land on it [s]."""
     count = int(np.floor(solver.t_end_s * solver.output_rate_Hz + 1e-9)) + 1
-    ts = np.arange(count) / solver.output_rate_Hz
+    # k / rate may round an ulp past t_end (t_end = 14.338814771270393 s at 100 / t_end Hz):
+    # an instant beyond the solve's end is never reached, and diffrax then saves none.
+    ts = np.minimum(np.arange(count) / solver.output_rate_Hz, solver.t_end_s)
     if solver.t_end_s - ts[-1] > 1e-9 * solver.t_end_s:
         ts = np.append(ts, solver.t_end_s)
     return ts

@@ -31,7 +31,10 @@ def apply_overrides(tree: Mapping[str, Any], overrides: Mapping[str, Any]) -> di
 
 
 def parse_value(text: str) -> Any:
-    """A command-line value: an int, a float (``1e-14`` included), or the string itself."""
+    """A command-line value: an int, a float (``1e-14`` included), null (None: an optional
+    key unset, ``fluid.wall_distance_m=null``), or the string itself."""
+    if text == "null":
+        return None
     for convert in (int, float):
         try:
             return convert(text)

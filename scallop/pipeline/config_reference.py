@@ -23,7 +23,7 @@ BEGIN = ("<!-- The reference below is generated from workflow/schemas/config.sch
          "`python -m scallop.pipeline.config_reference config/README.md`: edit the schema. -->")
 END = "<!-- End of the generated reference. -->"
 #: Sections of the base case, whose keys scenarios and sweeps give as ``section.key``.
-BASE_SECTIONS = ("geometry", "fluid", "drive", "initial", "solver")
+BASE_SECTIONS = ("geometry", "fluid", "drive", "field", "initial", "solver")
 
 
 class Key(NamedTuple):

@@ -26,7 +26,7 @@ $defs:
     propertyNames:
       pattern: "^(geometry|fluid|drive|field|initial|solver)\\.[A-Za-z][A-Za-z0-9_]*$"
     additionalProperties:
-      type: [number, string, array]
+      type: [number, string, array, "null"]
   scenario_changes:
     description: "Changes to the base case as dotted keys; with from: <package scenario> (e.g. purcell_square, travelling_wave), changes to that scenario instead, on its own base (the config's base does not apply)."
     examples: [{fluid.mu0_Pa_s: 0.6, drive.period_s: 6.0}]
@@ -36,7 +36,7 @@ $defs:
     properties:
       from: {type: string, description: "A scenario of the scallop package to start from (scallop.scenarios).", examples: [purcell_square]}
     additionalProperties:
-      type: [number, string, array]
+      type: [number, string, array, "null"]
 
 properties:
   base:
@@ -65,6 +65,8 @@ properties:
           width_m: {$ref: "#/$defs/per_link", default: null, description: "Per-link plate widths [m]; null: square plates (width = length).", examples: [0.4e-3]}
           thickness_m: {$ref: "#/$defs/per_link", default: null, description: "Per-link thicknesses [m]; needed for N > 2.", examples: [0.1e-3]}
           mass_kg: {$ref: "#/$defs/per_link", default: null, description: "Per-link masses [kg]; needed for N > 2.", examples: [[30.0e-9, 60.0e-9, 30.0e-9]]}
+          magnetic_moment_A_m2: {$ref: "#/$defs/per_link", default: 0.0, description: "Per-link permanent magnetic moment at the link's centre [A m^2], >= 0; the field section acts on it.", examples: [[2.5e-12, 0.0]]}
+          magnetic_direction_rad: {$ref: "#/$defs/per_link", default: 0.0, description: "Per-link direction of the moment from the link's own direction (away from the base joint), counter-clockwise [rad].", examples: [[-1.5707963267948966, 1.5707963267948966]]}
       fluid:
         description: "Carreau fluid, mu = mu_inf + (mu0 - mu_inf) (1 + (lambda g)^2)^((n-1)/2)."
         type: object
@@ -79,6 +81,7 @@ properties:
           yasuda_a: {$ref: "#/$defs/positive", default: 2.0, description: "Carreau-Yasuda transition parameter a [dimensionless]; 2 is Carreau.", examples: [1.5]}
           b_par_Pa_s: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}], default: null, description: "Given RFT drag coefficient along a link [Pa s]; null: from the slenderness.", examples: [0.2]}
           b_perp_Pa_s: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}], default: null, description: "Given RFT drag coefficient across a link [Pa s]; null: from the slenderness.", examples: [0.4]}
+          wall_distance_m: {oneOf: [{type: "null"}, {$ref: "#/$defs/positive"}], default: null, description: "Distance of the links' axes (a plate's mid-height) from a plane wall parallel to the plane of motion [m]; null: unbounded fluid. Needs the drag from the slenderness (no given b_par_Pa_s, b_perp_Pa_s) and must clear the links (docs/actuation.md).", examples: [0.8e-3]}
       drive:
         description: "Actuation: a drive kind of the package (scallop.drives). torque is the paper's square wave, smooth_torque a smooth one, prescribed imposes alpha(t) on two links, polygon and fourier impose the joint angles of a chain, free leaves the joints free (moved by the field)."
         type: object
@@ -114,12 +117,29 @@ properties:
           sin_rad: {$ref: "#/$defs/matrix", default: null, description: "Fourier gait: sine coefficients, joints x harmonics [rad].", examples: [[[0.0], [0.5]]]}
           phase_lag: {oneOf: [{type: "null"}, {type: number, minimum: 0, exclusiveMaximum: 1}], default: null, description: "Fourier gait without coefficients: a travelling wave for any number of joints, each joint this fraction of a period behind the one before; null: the circle in joints 1 and 2.", examples: [0.25]}
       field:
-        description: "An external field acting on the links: a load kind of the package (scallop.loads); none by default."
+        description: "An external field acting on the links' permanent moments (geometry.magnetic_moment_A_m2): a load kind of the package (scallop.loads); none by default. Each kind reads its own keys: oscillating (magnitude_T, close_ratio, open_angle_rad, close_angle_rad, period_s, opening_fraction, timing), rotating (magnitude_T, frequency_Hz, phase_rad), fourier (period_s, mean_T, cos_T, sin_T), sources (sources, position_m, axis, size_m, strength, frequency_Hz, phase_rad)."
         type: object
         additionalProperties: false
         default: {}
         properties:
-          kind: {type: string, enum: [none], default: none, description: "none (no external field).", examples: [none]}
+          kind: {type: string, enum: [none, oscillating, rotating, fourier, sources], default: none, description: "none (no external field), oscillating (a uniform field swinging between two directions: the micro-scallop's opening and closing), rotating (a uniform field turning at a frequency), fourier (a uniform field given by Fourier coefficients of (B_x, B_y)), sources (magnets and coils placed in the lab, by magpylib-jax; their gradient pushes the moments).", examples: [oscillating]}
+          magnitude_T: {$ref: "#/$defs/positive", default: 0.01, description: "Oscillating, rotating: the field's magnitude |B| [T] (oscillating: while opening; close_ratio times that while closing).", examples: [0.005]}
+          close_ratio: {$ref: "#/$defs/positive", default: 1.0, description: "Oscillating: |B| while closing over |B| while opening [dimensionless].", examples: [2.5]}
+          open_angle_rad: {type: number, default: 0.0, description: "Oscillating: the field's direction in the lab while opening [rad].", examples: [0.523]}
+          close_angle_rad: {type: number, default: 3.141592653589793, description: "Oscillating: its direction while closing [rad].", examples: [3.665]}
+          period_s: {$ref: "#/$defs/positive", default: 4.0, description: "Oscillating, fourier: the field's period T [s]; with free joints the run's.", examples: [6.0]}
+          opening_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "Oscillating: fraction of each period spent opening, in (0, 1).", examples: [0.75]}
+          timing: {type: string, enum: [square, linear, smooth], default: square, description: "Oscillating: square (switched: the paper's square wave), linear (turned at two constant rates) or smooth (quintic smoothstep, C2).", examples: [smooth]}
+          frequency_Hz: {type: number, default: 0.25, description: "Rotating: the field's frequency [Hz], non-zero, counter-clockwise positive (its period 1 / |f|). Sources: the strengths' alternating frequency [Hz]; 0 is a static field.", examples: [0.5]}
+          phase_rad: {$ref: "#/$defs/per_link", default: 0.0, description: "Rotating: the field's direction at t = 0 [rad]. Sources: each source's phase [rad].", examples: [1.5707963267948966]}
+          mean_T: {type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [0.0, 0.0], description: "Fourier: the mean field (B_x, B_y) [T].", examples: [[0.0, 0.002]]}
+          cos_T: {$ref: "#/$defs/matrix", default: [[0.01, 0.0]], description: "Fourier: cosine coefficients, one row (B_x, B_y) per harmonic [T].", examples: [[[0.01, 0.0], [0.0, 0.002]]]}
+          sin_T: {$ref: "#/$defs/matrix", default: [[0.0, 0.01]], description: "Fourier: sine coefficients, one row (B_x, B_y) per harmonic [T].", examples: [[[0.0, 0.01], [0.0, 0.0]]]}
+          sources: {type: array, items: {type: string, enum: [dipole, sphere, cuboid, cylinder, circle]}, minItems: 1, default: [circle], description: "Sources: the kind of each source: dipole, sphere, cuboid, cylinder (magnets) or circle (a current loop).", examples: [[circle, circle]]}
+          position_m: {$ref: "#/$defs/matrix", default: [[-0.005, 0.0, 0.0]], description: "Sources: each source's centre (x, y, z) in the lab [m]; the plane of motion is z = 0.", examples: [[[-0.005, 0.0, 0.0], [0.005, 0.0, 0.0]]]}
+          axis: {$ref: "#/$defs/matrix", default: [[1.0, 0.0, 0.0]], description: "Sources: the direction of each source's axis (its moment, polarization or loop normal) in the lab.", examples: [[[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]]}
+          size_m: {$ref: "#/$defs/matrix", default: [[0.01]], description: "Sources: each source's dimensions [m], zero-padded to the longest row: sphere and circle the diameter, cylinder the diameter and height, cuboid its sides, dipole none.", examples: [[[0.01], [0.01]]]}
+          strength: {$ref: "#/$defs/per_link", default: 1.0, description: "Sources: along each axis, a dipole's moment [A m^2], a magnet's polarization [T] or a loop's current [A]; one number for all or one per source.", examples: [[1.0, 1.0]]}
       initial:
         description: "Initial configuration; the scallop starts at rest."
         type: object
