@@ -30,7 +30,7 @@ def run(args) -> int:
     print(f"geometry (all): L={g.length_1_m} m, h={g.thickness_1_m} m, m={g.mass_1_kg} kg, "
           f"k={g.wave_number_per_m} 1/m")
     print("the paper's scallop moved by a magnetic field (free hinge), on the paper's base:")
-    for name, (changes, what) in MAGNETIC_SCENARIOS.items():
+    for name, (_, what) in MAGNETIC_SCENARIOS.items():
         p = scenario_params(name)
         f = p.field
         print(f"{name}: {what}")
