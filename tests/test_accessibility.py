@@ -405,3 +405,61 @@ def test_cli_bad_input_is_one_line_naming_the_value(capsys, args, needle):
     assert main(["accessibility", *args]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and needle in err and err.startswith("scallop: error:")
+
+
+# --- the field as the inputs (issue 20) --------------------------------------------------
+
+MAGNETS = {"geometry.magnetic_moment_A_m2": [2.5e-12, 1e-12],
+           "geometry.magnetic_direction_rad": [0.0, 1.0]}
+
+
+def test_the_field_inputs_forces_are_the_models_load_of_a_unit_field():
+    """The generalised force of the input B_x (B_y) is the model's load (``load_force``) of a
+    uniform field of 1 T along x (y), at any state: the same -dU/dq."""
+    from scallop.analysis.accessibility import field_force
+    from scallop.model.motion import load_force
+    from scallop.model.system import build, spec_of
+
+    q = jnp.array([1e-4, 2e-4, 0.4, 0.9])
+    for component, angle in ((0, 0.0), (1, math.pi / 2)):
+        params = RunParams().with_overrides({
+            **MAGNETS, "field.kind": "oscillating", "field.magnitude_T": 1.0,
+            "field.open_angle_rad": angle, "field.close_angle_rad": angle})
+        system = build(params)
+        expected = jax.jit(lambda q, s=system, p=spec_of(params): load_force(p, s, 0.1, q))(q)
+        moment, direction = (jnp.asarray(params.geometry.magnetic(k))
+                             for k in ("moment", "direction"))
+        ours = jax.jit(lambda q, c=component: field_force(system.chain, moment, direction, q,
+                                                          c))(q)
+        np.testing.assert_allclose(ours, expected, rtol=1e-13,
+                                   atol=1e-13 * float(jnp.max(jnp.abs(expected))))
+
+
+@pytest.mark.parametrize("moments, rank", [
+    ({"geometry.magnetic_moment_A_m2": [2.5e-12, 0.0]}, 1),  # one magnet: one torque direction
+    (MAGNETS, 2),
+])
+def test_one_magnet_gives_the_field_one_direction_two_magnets_two(moments, rank):
+    """The inputs B_x, B_y at one state: with one magnetised link both push along the same
+    generalised direction (a torque on that link), so f1 and f2 are parallel; with two
+    magnets not parallel to each other they are independent."""
+    params = RunParams().with_overrides(moments)
+    state = (0.0, 0.0, 0.523, 0.9, 0.0, 0.0, 0.0, 0.0)
+    vectors = bracket_vectors(params, [1, 2], state, inputs="field")
+    assert rank_report(vectors, ["f1", "f2"]).rank == rank
+
+
+def test_accessibility_by_the_field_alone_is_a_table_row():
+    """The command's path: the default-shaped table with the field's components as the
+    inputs, dimensionless (the field unit the torque unit over the largest moment) or not,
+    of equal rank."""
+    base = RunParams().with_overrides(MAGNETS)
+    state = (0.0, 0.0, 0.523, 0.5618, 0.0, 0.0, 0.0, 0.0)
+    cases = [Case("rest", "newtonian", state, base.with_overrides(FLUIDS["newtonian"]))]
+    table = accessibility_table(cases, depth=3, inputs="field")
+    si = accessibility_table(cases, depth=3, inputs="field", dimensionless=False)
+    assert set(table["inputs"]) == {"field"}
+    hall = table[table["bracket_set"] == "hall-3"].iloc[0]
+    assert hall["rank_by_depth"][0] == 2 and hall["rank"] >= 4
+    assert list(si["rank"]) == list(table["rank"])
+    assert scales(base).field_T == pytest.approx(scales(base).torque_N_m / 2.5e-12)

@@ -155,3 +155,17 @@ def test_a_chain_run_shorter_than_a_cycle_gets_a_loop_figure_that_says_so():
                            failure="integration: the solver reached solver.max_steps")
     text = " ".join(t.get_text() for t in fig.axes[0].texts).replace("\n", " ")
     assert "failed: integration" in text and "No displacement per cycle" in text
+
+
+def test_a_run_with_a_field_gets_a_panel_of_its_components():
+    from scallop.pipeline.figures import scenario_figure
+
+    t = np.linspace(0.0, 4.0, 41)
+    run = pd.DataFrame({"time_s": t, **{c: np.sin(t) for c in (
+        "torque_N_m", "x_m", "y_m", "alpha_rad", "theta_rad")},
+        "B_x_T": 0.01 * np.cos(t), "B_y_T": 0.01 * np.sin(t)})
+    fig = scenario_figure(run, "scenario magnetic")
+    assert [ax.get_ylabel() for ax in fig.axes][:2] == ["torque [nN um]", "field [mT]"]
+    [bx, by] = fig.axes[1].get_lines()
+    np.testing.assert_allclose(bx.get_ydata(), 10.0 * np.cos(t))  # in mT
+    assert {line.get_label() for line in (bx, by)} == {"field B_x", "field B_y"}

@@ -428,3 +428,32 @@ def test_damaged_files_are_named_and_set_aside(tmp_path, asymmetric_run):
     assert [p.name for p in moved] == [".cut.parquet.damaged", ".cut.rrd.damaged",
                                        ".plain.parquet.damaged"]
     assert good.is_file() and not cut.exists() and not rrd.exists()
+
+
+def test_a_magnetic_run_near_a_wall_records_the_field_and_the_wall(tmp_path):
+    """The field's arrow at the links' mean centre follows B (its direction, its length in
+    proportion to |B|), its components are plotted in mT, and the wall is a rectangle
+    h below the plane, labelled with its distance."""
+    from scallop.io.recording import FIELD, WALL
+    from scallop.model.simulation import simulate
+    from scallop.scenarios import scenario_params
+
+    traj = simulate(scenario_params("magnetic_both_wall", {"solver.t_end_s": 5.0}))
+    path = write_recording(tmp_path / "m.rrd", traj, application_id="a", recording_id="b")
+    counts = sample_counts(path)
+    rows = traj.time_s.size
+    assert counts[f"/{FIELD}"] == rows
+    assert counts["/plots/field_mT/x"] == counts["/plots/field_mT/y"] == rows
+    chunks = list(rr.chunk.RrdReader(path).stream())
+    vectors = np.array([r[0] for r in _columns(chunks, f"/{FIELD}")["Arrows3D:vectors"]])
+    c = traj.columns
+    field = np.column_stack([c["B_x_T"], c["B_y_T"]])
+    angle = np.arctan2(vectors[:, 1], vectors[:, 0])
+    np.testing.assert_allclose(np.cos(angle), field[:, 0] / np.hypot(*field.T), atol=1e-6)
+    lengths = np.hypot(vectors[:, 0], vectors[:, 1])
+    np.testing.assert_allclose(lengths / lengths.max(), np.hypot(*field.T)
+                               / np.hypot(*field.T).max(), rtol=1e-6)
+    wall = _columns(chunks, f"/{WALL}")
+    [outline] = wall["LineStrips3D:strips"]
+    np.testing.assert_allclose([point[2] for point in outline[0]], -800.0)  # 0.8 mm [um]
+    assert "800 um" in wall["LineStrips3D:labels"][0][0]

@@ -305,3 +305,32 @@ def test_two_unequal_magnets_swim_in_a_newtonian_fluid_under_a_reciprocal_field(
     assert moved["half swing"] / moved["quarter swing"] == pytest.approx(4.0, rel=0.02)
     assert moved["base"] / moved["slow"] == pytest.approx(10.0, rel=0.3)
     assert moved["slow"] / moved["slower"] == pytest.approx(10.0, rel=0.03)
+
+
+# --- the magnetic scallop's design ---------------------------------------------------------
+
+@pytest.mark.parametrize("alpha", [0.5618, 1.2, 2.0])
+def test_mirrored_moments_across_the_plates_are_a_joint_torque_m_b_cos_half_alpha(alpha):
+    """The scenarios' design: moments across the plates, mirror images (-pi/2 on link 1,
+    +pi/2 on link 2); a field along the body axis exerts no torque on the body and the joint
+    torque m B cos(alpha / 2), the reversed field minus that. One plate magnetised: half
+    that on the joint and as much again turning the body."""
+    import jax
+    import jax.numpy as jnp
+
+    from scallop.model.motion import load_force
+    from scallop.model.system import spec_of
+
+    theta = 0.523
+    q = jnp.array([0.0, 0.0, theta, alpha])
+    m_b = 2.5e-12 * 0.01
+    for name, expected in (("magnetic_both", (0.0, m_b * math.cos(alpha / 2))),
+                           ("magnetic_one", (m_b * math.cos(alpha / 2),
+                                             m_b * math.cos(alpha / 2) / 2))):
+        params = scenario_params(name)
+        system = build(params)
+        opening = jax.jit(lambda q: load_force(spec_of(params), system, 0.5, q))(q)
+        closing = jax.jit(lambda q: load_force(spec_of(params), system, 3.5, q))(q)
+        np.testing.assert_allclose(opening, [0.0, 0.0, *expected], rtol=1e-12, atol=1e-28)
+        ratio = params.field.close_ratio
+        np.testing.assert_allclose(closing, -ratio * opening, rtol=1e-12, atol=1e-28)

@@ -118,3 +118,60 @@ def test_scallop_theorem_in_newtonian_and_power_law_fluids_and_its_breaking_in_c
     assert np.max(np.abs(newtonian)) < 1e-10
     assert np.max(np.abs(power)) < 1e-7
     assert np.max(np.abs(carreau)) > 1e-4
+
+
+# --- near a plane wall (issue 20) ----------------------------------------------------------
+
+def near_wall(thickness_m: float, wall_m: float | None):
+    """Purcell's square of half-side pi/3, one cycle, the drag from the slenderness of
+    filaments of ``thickness_m`` at ``wall_m`` from a wall (None: unbounded)."""
+    return scenario_params("purcell_square_wall", {
+        "geometry.thickness_m": thickness_m, "fluid.wall_distance_m": wall_m,
+        "solver.t_end_s": 1.0, **TIGHT})
+
+
+def drag_ratio(params) -> float:
+    from scallop.model.system import build
+
+    res = build(params).resistance
+    return float(res.b_perp_Pa_s[0] / res.b_par_Pa_s[0])
+
+
+@pytest.mark.parametrize("gap_ratio", [2.0, 10.0, 100.0])
+def test_square_gait_moves_its_drag_ratio_two_distance_close_to_a_wall(gap_ratio):
+    """In the close-wall limit a << h << l both coefficients share 1 / ln(2h/a) (Katz, Blake
+    & Paveri-Fontana): the ratio is 2 at every wall distance, and an overdamped Newtonian
+    swimmer, whose motion depends on the ratio alone, moves the drag-ratio-2 distance per
+    cycle (GSP's reference, 0.0637 total lengths) whatever h. Filaments of radius 1 nm: h/l
+    is 4e-6 to 2e-4; the ratio's remaining distance from 2 (the blend's O(h/l)) bounds the
+    difference."""
+    radius = 1e-9
+    params = near_wall(2 * radius, gap_ratio * radius)
+    ratio = drag_ratio(params)
+    assert abs(ratio - 2.0) < 1e-4
+    two = gsp.integrate_gait(gsp.square_gait(math.pi / 3), with_cost=False).net_pose
+    ours = net_motion(params)
+    assert ours[0] == pytest.approx(two[0], rel=2 * abs(ratio - 2.0) + 1e-7)
+    # ... and exactly the motion at the model's own ratio.
+    at_ratio = gsp.integrate_gait(gsp.square_gait(math.pi / 3),
+                                  gsp.SwimmerParams(drag_perp=ratio), with_cost=False).net_pose
+    np.testing.assert_allclose(ours, at_ratio, rtol=0, atol=1e-8 * at_ratio[0] + 1e-12)
+
+
+def test_the_wall_raises_the_drag_ratio_and_the_far_field_is_the_unbounded_swimmer():
+    """The scenario's filaments (radius 1 um): the closer the wall, the higher the drag
+    ratio and the farther the square gait goes per cycle (the reference at each ratio);
+    1 m away, the unbounded swimmer to the first reflection's order l / h."""
+    distances = (1e-5, 1e-4, 1e-3, 1.0)
+    runs = [near_wall(2e-6, h) for h in distances] + [near_wall(2e-6, None)]
+    ratios = [drag_ratio(p) for p in runs]
+    assert all(a > b for a, b in zip(ratios, ratios[1:]))
+    moved = [net_motion(p)[0] for p in runs]
+    assert all(a > b for a, b in zip(moved, moved[1:]))
+    for params, ratio, x in zip(runs, ratios, moved):
+        at_ratio = gsp.integrate_gait(gsp.square_gait(math.pi / 3),
+                                      gsp.SwimmerParams(drag_perp=ratio),
+                                      with_cost=False).net_pose
+        assert x == pytest.approx(at_ratio[0], rel=1e-7)
+    # l / h = 5e-4 at 1 m: Lambda moves by about kappa l / h, 5e-5 of itself.
+    assert moved[3] == pytest.approx(moved[4], rel=1e-3)

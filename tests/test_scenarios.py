@@ -46,3 +46,35 @@ def test_claims_table_is_the_claims(results):
 def test_balanced_gait_is_periodic(asymmetric_run):
     alpha_at_cycle_starts = asymmetric_run.cycle_states[1:, 3]
     assert np.ptp(alpha_at_cycle_starts) < 1e-6
+
+
+# --- the magnetic scallop (issue 20) ---------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def magnetic_runs():
+    from scallop.scenarios import MAGNETIC_SCENARIOS
+
+    return {name: simulate(scenario_params(name)) for name in MAGNETIC_SCENARIOS}
+
+
+def test_every_magnetic_scenario_runs_to_the_end_and_balances_its_power(magnetic_runs):
+    for name, traj in magnetic_runs.items():
+        m = run_metrics(traj)
+        assert m["status"] == "ok", name
+        assert m["t_final_s"] == 100.0
+        assert m["power_balance_residual"] < 1e-6, name
+
+
+def test_the_magnetic_scenarios_closing_fields_make_their_gaits_periodic(magnetic_runs):
+    """Each scenario's close_ratio is the root of alpha(2 T) = alpha(T) (to its five digits),
+    found again by ``balanced_close_ratio``; the gait with both plates magnetised then stays
+    periodic over the whole run (one plate: the field turns the body, which settles slowly)."""
+    from scallop.model.closing import balanced_close_ratio
+
+    for name, traj in magnetic_runs.items():
+        params = traj.params
+        root = balanced_close_ratio(params, 1.5, 4.5, xtol=1e-8)
+        assert params.field.close_ratio == pytest.approx(root, abs=6e-5), name
+        if name.startswith("magnetic_both"):
+            alpha = traj.cycle_states[2:, 3]
+            assert np.ptp(alpha) < 0.05, name
