@@ -28,17 +28,20 @@ nav:
   - Home: index.md
   - The model: physics.md
   - Chains of N links: chain.md
-  - Actuation and walls (draft): actuation.md
+  - Actuation and walls: actuation.md
   - Decisions: decisions.md
   - Validation: validation.md
   - Gradients and optimisation: gradients.md
   - Workflow: workflow.md
   - Speed: speed.md
   - Inputs and limits: inputs.md
+  - Extending scallop: extending.md
   - API reference:
       - Overview: api/index.md
       - Foundation: api/core.md
       - Drives: api/drives.md
+      - External loads: api/loads.md
+      - Fluid laws: api/laws.md
       - Parameters and scenarios: api/params.md
       - Model: api/model-layer.md
       - Analysis: api/analysis.md

@@ -28,6 +28,11 @@ SCENARIOS: dict[str, tuple[dict[str, Any], str]] = {
     ),
 }
 
+#: Fluid label -> dotted overrides of the base parameters, for the analyses that compare the
+#: paper's fluid with the Newtonian one (accessibility, optimisation): 'carreau' is the base
+#: fluid (the paper's); 'newtonian' keeps mu0 and sets n = 1, so R = 1 everywhere.
+FLUIDS: dict[str, dict[str, float]] = {"carreau": {}, "newtonian": {"fluid.n": 1.0}}
+
 
 #: The paper's scallop moved by a uniform magnetic field, its hinge free (docs/actuation.md,
 #: "The magnetic scallop"). Each magnetised plate carries a moment across the plate, the two

@@ -420,17 +420,19 @@ def test_the_field_inputs_forces_are_the_models_load_of_a_unit_field():
     from scallop.model.motion import load_force
     from scallop.model.system import build, spec_of
 
+    def forces(params, component, q):
+        system, spec = build(params), spec_of(params)
+        moment, direction = (jnp.asarray(params.geometry.magnetic(k))
+                             for k in ("moment", "direction"))
+        return jax.jit(lambda q: (load_force(spec, system, 0.1, q), field_force(
+            system.chain, moment, direction, q, component)))(q)
+
     q = jnp.array([1e-4, 2e-4, 0.4, 0.9])
     for component, angle in ((0, 0.0), (1, math.pi / 2)):
         params = RunParams().with_overrides({
             **MAGNETS, "field.kind": "oscillating", "field.magnitude_T": 1.0,
             "field.open_angle_rad": angle, "field.close_angle_rad": angle})
-        system = build(params)
-        expected = jax.jit(lambda q, s=system, p=spec_of(params): load_force(p, s, 0.1, q))(q)
-        moment, direction = (jnp.asarray(params.geometry.magnetic(k))
-                             for k in ("moment", "direction"))
-        ours = jax.jit(lambda q, c=component: field_force(system.chain, moment, direction, q,
-                                                          c))(q)
+        expected, ours = forces(params, component, q)
         np.testing.assert_allclose(ours, expected, rtol=1e-13,
                                    atol=1e-13 * float(jnp.max(jnp.abs(expected))))
 

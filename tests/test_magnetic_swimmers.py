@@ -321,6 +321,10 @@ def test_mirrored_moments_across_the_plates_are_a_joint_torque_m_b_cos_half_alph
     from scallop.model.motion import load_force
     from scallop.model.system import spec_of
 
+    def model_load(params, t, q):
+        system, spec = build(params), spec_of(params)
+        return jax.jit(lambda q: load_force(spec, system, t, q))(q)
+
     theta = 0.523
     q = jnp.array([0.0, 0.0, theta, alpha])
     m_b = 2.5e-12 * 0.01
@@ -328,9 +332,7 @@ def test_mirrored_moments_across_the_plates_are_a_joint_torque_m_b_cos_half_alph
                            ("magnetic_one", (m_b * math.cos(alpha / 2),
                                              m_b * math.cos(alpha / 2) / 2))):
         params = scenario_params(name)
-        system = build(params)
-        opening = jax.jit(lambda q: load_force(spec_of(params), system, 0.5, q))(q)
-        closing = jax.jit(lambda q: load_force(spec_of(params), system, 3.5, q))(q)
+        opening, closing = model_load(params, 0.5, q), model_load(params, 3.5, q)
         np.testing.assert_allclose(opening, [0.0, 0.0, *expected], rtol=1e-12, atol=1e-28)
         ratio = params.field.close_ratio
         np.testing.assert_allclose(closing, -ratio * opening, rtol=1e-12, atol=1e-28)

@@ -81,7 +81,7 @@ def test_each_job_depends_on_its_own_layer():
             "io/recording.py", "analysis/metrics.py"} <= simulation
     assert {"analysis/lie.py", "analysis/accessibility.py", "model/dynamics.py"} <= accessibility
     for layer in (figures, tables, simulation, accessibility):
-        assert "cli.py" not in layer
+        assert not any(p.startswith("cli/") for p in layer)
     assert "pipeline/figures.py" not in simulation | tables | accessibility
     assert "pipeline/tables.py" not in simulation | figures | accessibility
 
@@ -108,7 +108,7 @@ def test_the_sensitivity_export_is_keyed_by_its_module_and_the_model(tmp_path):
     traced = integrate.TRACED_CODE
     before = copied.code_digest(source, within=traced)
     for edited, misses in (("analysis/sensitivity.py", True), ("model/motion.py", True),
-                           ("model/fluid_laws.py", True), ("drives/square_wave.py", True),
+                           ("laws/cross.py", True), ("drives/square_wave.py", True),
                            ("analysis/metrics.py", False), ("pipeline/batch.py", False),
                            ("params/solver.py", False)):
         path = package / edited
@@ -155,7 +155,7 @@ def test_editing_one_layer_reruns_only_its_jobs(tmp_path):
 
     fluid = repo / "scallop/model/fluid.py"
     fluid.write_text(fluid.read_text().replace('"""', '"""Edited docstring. ', 1))
-    cli = repo / "scallop/cli.py"
+    cli = repo / "scallop/cli/simulate.py"
     cli.write_text(cli.read_text() + "\n\ndef _unused() -> int:\n    return 1\n")
     assert "Nothing to be done" in _snakemake(repo, workdir, "-n")
 

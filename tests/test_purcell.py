@@ -168,7 +168,7 @@ def test_the_wall_raises_the_drag_ratio_and_the_far_field_is_the_unbounded_swimm
     assert all(a > b for a, b in zip(ratios, ratios[1:]))
     moved = [net_motion(p)[0] for p in runs]
     assert all(a > b for a, b in zip(moved, moved[1:]))
-    for params, ratio, x in zip(runs, ratios, moved):
+    for ratio, x in zip(ratios, moved):
         at_ratio = gsp.integrate_gait(gsp.square_gait(math.pi / 3),
                                       gsp.SwimmerParams(drag_perp=ratio),
                                       with_cost=False).net_pose

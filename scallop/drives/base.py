@@ -30,47 +30,23 @@ help, the workflow's planning) never imports it: ``import jax.numpy`` costs 0.6 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any, ClassVar, NamedTuple
+from typing import Any, ClassVar
 
 import numpy as np
 
+from ..core.entries import Entries
 from ..core.errors import ParameterError
 from ..core.section import Section, number
+from ..core.switching import SAME_BREAK, Break, pad_times  # noqa: F401  (the drives' names)
 
 #: The closing torque's rules (``ClosingTorque.tau_close_N_m`` when it is not a number).
 CLOSING_RULES = ("balanced", "zero_mean")
-#: Breakpoints of the rescaled form closer than this (fractions of the period) are one.
-SAME_BREAK = 1e-12
 #: Instants of the last period at which a smooth drive's joint-1 extremes are read
 #: (``Drive.stroke``).
 STROKE_SAMPLES = 64
 
 
-class Entries(NamedTuple):
-    """The scalars a drive's arrays are made of, and the keys that move them."""
-
-    values: dict[str, float]  #: entry (e.g. 'period', 'd[0]') -> value
-    keys: dict[str, tuple[str, ...]]  #: differentiable dotted key -> the entries it moves
-
-
-class Break(NamedTuple):
-    """A breakpoint of the period: the sum of the named entries minus ``wrap`` (a fraction of
-    the period in [0, 1))."""
-
-    names: tuple[str, ...]
-    wrap: float
-    value: float
-
-
 Getter = Callable[[str], Any]
-
-
-def pad_times(t: np.ndarray, size: int) -> np.ndarray:
-    """``t`` padded with +inf to ``size``: a fixed size lets one compiled program serve runs
-    with different periods."""
-    if t.size > size:
-        raise ValueError(f"{t.size} switches do not fit in {size}")
-    return np.concatenate([t, np.full(size - t.size, np.inf)])
 
 
 class Drive(Section):

@@ -13,8 +13,10 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from ..core.entries import Entries
 from ..core.section import Section, as_tuple
-from .base import Break, ClosingTorque, Drive, Entries, pad_times, per_joint
+from ..core.switching import count_passed, switch_times
+from .base import Break, ClosingTorque, Drive, pad_times, per_joint
 
 
 class SquareWave(NamedTuple):
@@ -26,35 +28,8 @@ class SquareWave(NamedTuple):
     tau_close_N_m: object  #: (J,)
 
 
-def joint_switch_times(period_s: float, opening_fraction: float, phase: float,
-                       t_end_s: float) -> tuple[np.ndarray, int]:
-    """The switching instants in (0, t_end) of a wave delayed by ``phase`` of a period, and
-    its stroke at t = 0 (0 opening, 1 closing). Without delay: d T, T, T + d T, 2 T, ..."""
-    count = 2 * (int(np.floor(t_end_s / period_s)) + 2)
-    k = np.arange(count) // 2 - 1
-    t = period_s * (k + phase + np.where(np.arange(count) % 2 == 0, opening_fraction, 1.0))
-    t = t[(t > 0) & (t < t_end_s)]
-    start = (1.0 - phase) % 1.0  # phase of the wave at t = 0
-    return t, int(not start < opening_fraction)
-
-
-def count_passed(ts, t):
-    """(J,) how many of each row's sorted instants ``ts`` (J, n) are <= t, as
-    ``searchsorted(side="right")`` counts them, by the same exact comparisons: every b-th
-    instant (b about sqrt n) is compared first, which finds the block of b that holds t, then
-    that block's. At N = 5 (4 joints of 256 padded instants) 32 comparisons a joint instead of
-    256 take 90 instead of 270 ns."""
-    import jax
-    import jax.numpy as jnp
-    from jax import lax
-
-    n = ts.shape[-1]
-    b = 1 << ((n.bit_length() - 1) // 2)  # 16 for n = 256
-    ts = jnp.pad(ts, ((0, 0), (0, -n % b)), constant_values=jnp.inf)
-    blocks = jnp.sum(ts[:, ::b] <= t, axis=-1)  # blocks whose first instant is passed
-    start = jnp.maximum(blocks - 1, 0) * b
-    last = jax.vmap(lambda row, s: lax.dynamic_slice(row, (s,), (b,)))(ts, start)
-    return start + jnp.sum(last <= t, axis=-1)
+#: The square wave's instants (``core.switching``), under the drives' name.
+joint_switch_times = switch_times
 
 
 @dataclass(frozen=True)

@@ -30,8 +30,9 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..core.entries import Entries
 from ..core.section import Section
-from ..drives.base import Break, Entries
+from ..core.switching import Break
 
 
 class Load(Section):

@@ -23,8 +23,8 @@ from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from ..core.entries import Entries
 from ..core.errors import ParameterError
-from ..drives.base import Entries
 from .base import Load
 
 

@@ -25,8 +25,8 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from ..drives.base import Break, Entries, pad_times
-from ..drives.square_wave import count_passed, joint_switch_times
+from ..core.entries import Entries
+from ..core.switching import Break, count_passed, pad_times, switch_times
 from .magnet import MagneticLoad
 
 TIMINGS = ("square", "linear", "smooth")
@@ -118,7 +118,7 @@ class OscillatingField(MagneticLoad):
         """The square field's switches, the linear one's turning points: d T, T, ..."""
         if self.timing == "smooth":
             return np.zeros(0)
-        return joint_switch_times(self.period_s, self.opening_fraction, 0.0, t_end_s)[0]
+        return switch_times(self.period_s, self.opening_fraction, 0.0, t_end_s)[0]
 
     def switches_per_cycle(self) -> int:
         return 0 if self.timing == "smooth" else 2

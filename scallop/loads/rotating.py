@@ -9,7 +9,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
-from ..drives.base import Entries
+from ..core.entries import Entries
 from .magnet import MagneticLoad
 
 

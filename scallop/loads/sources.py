@@ -33,8 +33,8 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from ..core.entries import Entries
 from ..core.section import as_tuple, per_link
-from ..drives.base import Entries
 from .magnet import MagneticLoad
 
 SOURCE_KINDS = ("dipole", "sphere", "cuboid", "cylinder", "circle")

@@ -2,7 +2,7 @@
 
 The Newtonian drag coefficients come either from the slenderness formula of a filament of
 length 2l = L and radius a = h/2 (paper eqs. 6-7; near a plane wall, ``wall``) or are given
-directly; the viscosity ratio R of the fluid law (``fluid_laws``) is evaluated at each
+directly; the viscosity ratio R of the fluid law (``scallop.laws``) is evaluated at each
 quadrature node from the shear-rate estimate there (eqs. 9-12), so it varies along a link. The
 estimate is always the slenderness one, whether or not the drag is given: it is a property of
 the link's shape and the fluid, and given coefficients only set the forces. The force per
@@ -21,8 +21,8 @@ import jax.numpy as jnp
 import numpy as np
 from jax import Array
 
+from ..laws import LAWS
 from .chain import Chain, base_velocities, contract, link_angles, link_frames, link_rates
-from .fluid_laws import viscosity_ratio
 from .wall import shear_rate_per_speed, wall_coefficients
 
 
@@ -109,11 +109,11 @@ def shear_ratio(law: str, medium: Medium, res: Resistance, u_par: Array, u_perp:
 
     Written with u_gamma^2, not u_gamma, so R is smooth at rest: the square root's derivative
     is infinite at zero velocity, which would poison the Lie brackets with NaNs."""
-    if law == "newtonian":
+    if LAWS[law].NEWTONIAN:
         return jnp.ones(jnp.broadcast_shapes(u_par.shape, u_perp.shape))
     u_gamma_sq = u_perp**2 + 2.0 * res.shear_par_ratio[:, None] ** 2 * u_par**2
     x = (medium.lambda_s * res.rate_per_speed_per_m[:, None]) ** 2 * u_gamma_sq
-    return viscosity_ratio(law, medium, x)
+    return LAWS[law].ratio(x, medium)
 
 
 def link_loads(law: str, medium: Medium, res: Resistance, chain: Chain, quad: Quadrature,
