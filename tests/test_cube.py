@@ -118,3 +118,23 @@ def test_a_table_without_the_swept_column_is_refused():
     table = synthetic_table(tiny_config(n_x_mu0=PRODUCT), "n_x_mu0")
     with pytest.raises(ValueError, match="fluid_lambda_s"):
         sweep_cube(table, ["fluid.lambda_s"])
+
+
+def test_a_slope_column_is_a_variable_hdf5_can_name(tmp_path):
+    """A sweep table with its slopes (d_<metric>/d_<key>) writes: '/' is HDF5's group
+    separator, so the slope is d_<metric>_by_d_<key>, its column in its attributes."""
+    from scallop.io.trajectory import parameter_values
+    from scallop.params import RunParams
+
+    rows = [{**parameter_values(RunParams().with_overrides({"fluid.n": n}).to_dict()),
+             "sweep": "w", "scenario": "s", "varied": "fluid.n",
+             "settled_speed_m_per_s": n * 1e-6, "d_settled_speed_m_per_s/d_fluid.n": n * 1e-5}
+            for n in (0.3, 0.5)]
+    table = pd.DataFrame(rows)
+    path = tmp_path / "w.nc"
+    write_cube(sweep_cube(table, ["fluid.n"]), path)
+    cube = xr.open_dataset(path, engine="h5netcdf")
+    slope = cube["d_settled_speed_m_per_s_by_d_fluid.n"]
+    np.testing.assert_allclose(slope.values, [3e-6, 5e-6])
+    assert slope.attrs["column"] == "d_settled_speed_m_per_s/d_fluid.n"
+    assert "units" not in slope.attrs

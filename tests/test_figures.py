@@ -169,3 +169,6 @@ def test_a_run_with_a_field_gets_a_panel_of_its_components():
     [bx, by] = fig.axes[1].get_lines()
     np.testing.assert_allclose(bx.get_ydata(), 10.0 * np.cos(t))  # in mT
     assert {line.get_label() for line in (bx, by)} == {"field B_x", "field B_y"}
+    run["torque_N_m"] = 0.0  # free joints: the field instead of the torque
+    fig = scenario_figure(run, "scenario magnetic")
+    assert [ax.get_ylabel() for ax in fig.axes][:2] == ["field [mT]", "hinge x [um]"]

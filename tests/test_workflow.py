@@ -447,3 +447,32 @@ def test_chunk_size_and_recordings_off_do_not_resimulate(complete, tmp_path):
     jobs = job_counts(snakemake(workdir, "-n").stdout)
     assert sum(n for rule, n in jobs.items() if rule.startswith("simulate_")) == \
         len(build_plan(TINY).chunks)
+
+
+def test_the_magnetic_scallop_and_the_wall_run_through_the_workflow(tmp_path):
+    """``.test/config_magnetic``: two magnetic scenarios and Purcell's square near a wall get
+    their figures and recordings (the field's arrow, the wall), and the sweep over the wall's
+    distance its table, with the field's and the wall's parameter columns and the slope by
+    the wall distance (the rescaled solve of a free hinge moved by a square field), its
+    figure and its cube."""
+    import xarray as xr
+
+    from scallop.io.recording import FIELD, sample_counts
+
+    workdir = make_workdir(tmp_path, "config_magnetic")
+    snakemake(workdir)
+    results = workdir / "results"
+    for name in ("scenario_magnetic_both", "scenario_magnetic_one_wall",
+                 "gait_loop_purcell_square_wall", "sweep_wall_distance"):
+        assert (results / f"figures/{name}.png").stat().st_size > 0
+    table = pd.read_parquet(results / "tables/wall_distance.parquet")
+    slope = "d_settled_speed_m_per_s/d_fluid.wall_distance_m"
+    assert {"fluid_wall_distance_m", "field_kind", "field_close_ratio",
+            "geometry_magnetic_moment_A_m2", slope} <= set(table.columns)
+    assert list(table["status"]) == ["ok", "ok"]
+    assert table[slope].notna().all()
+    cube = xr.open_dataset(results / "tables/wall_distance.nc", engine="h5netcdf")
+    assert "d_settled_speed_m_per_s_by_d_fluid.wall_distance_m" in cube
+    [recording] = (results / "recordings").glob("sweep=scenarios/point=magnetic_one_wall-*/"
+                                                "trajectory.rrd")
+    assert sample_counts(recording)[f"/{FIELD}"] > 0

@@ -91,8 +91,10 @@ METRICS = ("settled_speed_m_per_s", "axial_displacement_per_cycle_m", "energy_pe
 #: function of the others when balanced), and joint 1's angle at the end of its last opening
 #: stroke and of its last closing stroke (where a square-wave stroke turns: its largest and
 #: smallest opening, to within the links' inertial overshoot; for the smooth wave, the largest
-#: and smallest of SMOOTH_SAMPLES instants of the last period).
-STROKE = ("tau_close_N_m", "alpha_opened_rad", "alpha_closed_rad")
+#: and smallest of SMOOTH_SAMPLES instants of the last period); and joint 1's drift over the
+#: last period, alpha(n T) - alpha((n - 1) T), zero for a periodic gait (the field problem's
+#: periodicity constraint: a free hinge has no balanced closing torque to make it so).
+STROKE = ("tau_close_N_m", "alpha_opened_rad", "alpha_closed_rad", "alpha_drift_rad")
 
 def parameter_keys(params: RunParams) -> tuple[str, ...]:
     """Every parameter the metrics of ``params`` can be differentiated by: fluid (those its
@@ -239,9 +241,9 @@ def _rescaled_field(st: Program):
 
 def _row_metrics(st: Program, rows, a: FieldArgs, skip, n_cycles, theta0):
     """METRICS then STROKE from the states (physical units) at (settle start, the drive's
-    stroke points, the end)."""
-    start, end = rows[0], rows[-1]
-    opened, closed = st.drive.stroke(rows[1:-1, BODY])
+    stroke points, the last period's start, the end)."""
+    start, previous, end = rows[0], rows[-2], rows[-1]
+    opened, closed = st.drive.stroke(rows[1:-2, BODY])
     work, dissipated_at = work_index(st.structure.links)
     along = jnp.stack([start[:2], end[:2]]) @ jnp.stack([jnp.cos(theta0), jnp.sin(theta0)])
     count = n_cycles - skip
@@ -249,7 +251,7 @@ def _row_metrics(st: Program, rows, a: FieldArgs, skip, n_cycles, theta0):
     dissipated = (end[dissipated_at] - start[dissipated_at]) / count
     return jnp.stack([per_cycle / a.period_s, per_cycle, (end[work] - start[work]) / count,
                       dissipated, per_cycle / dissipated, st.drive.closing_value(a.drive),
-                      opened, closed])
+                      opened, closed, end[BODY] - previous[BODY]])
 
 
 class SensitivityKey(NamedTuple):
@@ -353,9 +355,9 @@ def _run(st: Program) -> Callable:
 
 def _save_points(drive: Drive, where, m: int, skip: int, n_cycles: int) -> np.ndarray:
     """s of: the settle start, the drive's stroke points (joint 1's last opening and closing
-    ends), the end, then s = 1 and s = 2 (the balance residual's instants, clipped to the
-    run)."""
-    return np.array([skip, *drive.stroke_points(where, m, n_cycles), n_cycles,
+    ends), the last period's start and the end, then s = 1 and s = 2 (the balance residual's
+    instants, clipped to the run)."""
+    return np.array([skip, *drive.stroke_points(where, m, n_cycles), n_cycles - 1, n_cycles,
                      min(1, n_cycles), min(2, n_cycles)], dtype=float)
 
 

@@ -1,5 +1,6 @@
-"""``scallop optimise``: the best stroke of the torque-driven scallop, or the best imposed
-gait of an overdamped chain. The defaults are those of ``analysis.optimise.defaults``."""
+"""``scallop optimise``: the best stroke of the torque-driven scallop, the best imposed gait
+of an overdamped chain, or the best field moving the magnetic scallop. The defaults are those
+of ``analysis.optimise.defaults``."""
 
 from __future__ import annotations
 
@@ -23,11 +24,22 @@ GAIT_PROBLEM_HELP = (
     "optimum.parquet (the optimum, the best start and, for three links, "
     "GeometricSystemPlotter's stored optimal gaits in the same model), history.parquet, "
     "starts.parquet, loop.png, loops.png and optimum.rrd.")
+FIELD_PROBLEM_HELP = (
+    "--problem field: the magnetic scallop (a magnetic scenario: the paper's plates with "
+    "moments across them, a free hinge) moved by an oscillating field along one direction "
+    "while opening and the other while closing, with the largest settled speed or efficiency; "
+    "variables: the opening fraction d in [0.1, 0.9] and the opening field's magnitude in "
+    "[0.1, 1] x --peak-field-T; the closing field balanced (its ratio to the opening one the "
+    "root of the hinge's drift over the last period, so the gait is periodic); constraints: "
+    "the closing field <= --peak-field-T, no collision. "
+    "Writes optimum.parquet (the optimum beside the scenario's own field), history.parquet, "
+    "starts.parquet, field_<fluid>.png and optimum_<fluid>.rrd.")
 #: A problem's field -> the option that sets it, for its refusals
 OPTIONS = {"objective": "--objective", "harmonics": "--harmonics", "family": "--family",
            "bound_rad": "--angle-bound-rad", "geometry.links": "--links",
            "min_body_lengths": "--min-displacement-body-lengths",
-           "peak_torque_N_m": "--peak-torque-N-m", "waveform": "--waveform"}
+           "peak_torque_N_m": "--peak-torque-N-m", "waveform": "--waveform",
+           "peak_field_T": "--peak-field-T", "scenario": "--scenario"}
 
 
 def add_parser(sub) -> None:
@@ -52,7 +64,7 @@ def add_parser(sub) -> None:
         "[-0.3, 0.3] x the peak torque; the closing amplitude balanced; the peak torque "
         "bound |tau(t)| <= the peak torque at 256 instants of the period; no collision: the "
         "largest alpha of the last period <= 2 pi - margin and the smallest >= margin.",
-        epilog=GAIT_PROBLEM_HELP,
+        epilog=GAIT_PROBLEM_HELP + " " + FIELD_PROBLEM_HELP,
     )
     opt.add_argument("--objective", default=None,
                      choices=(*d.STROKE_OBJECTIVES, *(o for o in d.GAIT_OBJECTIVES
@@ -78,6 +90,9 @@ def add_parser(sub) -> None:
                      help="directory for the results")
     opt.add_argument("--no-recording", action="store_true", help="skip the Rerun recordings")
     _gait_options(opt)
+    opt.add_argument("--peak-field-T", type=float, default=d.PEAK_FIELD_T, metavar="B",
+                     help="--problem field: the bound on |B(t)| [T]; default "
+                     f"{d.PEAK_FIELD_T:g}, just above the magnetic scenario's closing field")
     opt.add_argument("--waveform", default=d.WAVEFORM, choices=tuple(d.WAVEFORMS),
                      help="the torque waveform optimised: the paper's square wave (2 "
                      "variables) or the smooth wave (7 variables); default: "
@@ -86,13 +101,16 @@ def add_parser(sub) -> None:
 
 def _gait_options(opt) -> None:
     """The options of ``scallop optimise --problem gait``."""
-    opt.add_argument("--problem", default="stroke", choices=("stroke", "gait"),
+    opt.add_argument("--problem", default="stroke", choices=("stroke", "gait", "field"),
                      help="stroke: the torque-driven scallop's square wave (default); gait: "
-                     "an imposed Fourier gait of an overdamped chain (below)")
-    gait = opt.add_argument_group("imposed gait (--problem gait)")
-    gait.add_argument("--scenario", default=d.GAIT_SCENARIO,
-                      help="chain scenario giving the chain, fluid and period; default: "
-                      f"{d.GAIT_SCENARIO} (Purcell's swimmer, drag ratio 2, T = 1 s)")
+                     "an imposed Fourier gait of an overdamped chain; field: the field moving "
+                     "the magnetic scallop (below)")
+    gait = opt.add_argument_group("imposed gait (--problem gait) and field (--problem field)")
+    gait.add_argument("--scenario", default=None,
+                      help="gait: a chain scenario giving the chain, fluid and period; "
+                      f"default: {d.GAIT_SCENARIO} (Purcell's swimmer, drag ratio 2, T = 1 s). "
+                      "field: a magnetic scenario giving the swimmer and the field's "
+                      f"directions and period; default: {d.FIELD_SCENARIO}")
     gait.add_argument("--links", type=int, default=d.GAIT_LINKS, metavar="N",
                       help=f"number of links (>= 3); default {d.GAIT_LINKS}")
     gait.add_argument("--harmonics", type=int, default=d.GAIT_HARMONICS, metavar="K",
@@ -137,22 +155,41 @@ def _gait_problem(args):
     from ..analysis.optimise.gait import gait_problem
     from ..scenarios import CHAIN_SCENARIOS, scenario_params
 
-    if args.scenario not in CHAIN_SCENARIOS:
-        raise ParameterError("--scenario", args.scenario,
+    scenario = args.scenario or d.GAIT_SCENARIO
+    if scenario not in CHAIN_SCENARIOS:
+        raise ParameterError("--scenario", scenario,
                              f"must be a chain scenario: {sorted(CHAIN_SCENARIOS)}")
     if args.links < 3:
         raise ParameterError("--links", args.links, "a loop in shape space needs N >= 3")
     overrides = {**dict(parse_assignment(a) for a in args.assignments),
                  "geometry.links": args.links}
-    base = scenario_params(args.scenario, overrides)
+    base = scenario_params(scenario, overrides)
     return _problem(lambda: gait_problem(
         base, args.objective or d.GAIT_OBJECTIVE, args.min_displacement_body_lengths,
         harmonics=args.harmonics, family=args.family, bound_rad=args.angle_bound_rad))
 
 
+def _field_problem(args):
+    from ..analysis.optimise.field import FieldProblem
+    from ..scenarios import MAGNETIC_SCENARIOS, scenario_params
+
+    scenario = args.scenario or d.FIELD_SCENARIO
+    if scenario not in MAGNETIC_SCENARIOS:
+        raise ParameterError("--scenario", scenario,
+                             f"must be a magnetic scenario: {sorted(MAGNETIC_SCENARIOS)}")
+    objective = args.objective or "speed"
+    if objective not in d.FIELD_OBJECTIVES:
+        raise ParameterError("--objective", objective, "the field problem has the "
+                             f"objectives {list(d.FIELD_OBJECTIVES)}")
+    base = scenario_params(scenario, dict(parse_assignment(a) for a in args.assignments))
+    return _problem(lambda: FieldProblem(base, objective, args.peak_field_T,
+                                         direction=1 if args.direction == "forward" else -1))
+
+
 def run(args) -> int:
     gait = args.problem == "gait"
-    problem = _gait_problem(args) if gait else _stroke_problem(args)
+    problem = {"gait": _gait_problem, "field": _field_problem,
+               "stroke": _stroke_problem}[args.problem](args)
     fluids = (None if gait else d.STROKE_FLUIDS if args.fluid == "both" else (args.fluid,))
     from tqdm import tqdm
 

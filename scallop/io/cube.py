@@ -17,8 +17,9 @@ cube, ``xarray.open_dataset(path, group="fluid_n")`` one key's cube.
 In every cube: dimensions named by the parameters' columns (``fluid.n`` is ``fluid_n``; the
 dotted key in the coordinate's attribute ``parameter``), a data variable per metric of the
 table (``status``, ``displacement_m``, ``settled_speed_m_per_s``, ..., the slopes where the
-table has them) and ``point``, the run's id (its files are ``sweep=<sweep>/point=<id>/``);
-the unit of each in its ``units`` attribute, from its name; the parameters the sweep does not
+table has them, as ``d_<metric>_by_d_<key>``: HDF5 reserves '/') and ``point``, the run's id
+(its files are ``sweep=<sweep>/point=<id>/``); the unit of each in its ``units`` attribute,
+from its name; the parameters the sweep does not
 vary as attributes of the Dataset, with ``sweep``, ``scenario`` and ``mode``. Text is ``""``
 where a run has none (the ``failure`` of a run that did not fail).
 """
@@ -46,6 +47,13 @@ _ROW_COLUMNS = ("sweep", "scenario", "varied")
 def _column(dotted: str) -> str:
     """``'fluid.mu0_Pa_s'`` -> ``'fluid_mu0_Pa_s'``, the parameter's column."""
     return dotted.replace(".", "_")
+
+
+def _variable(column: str) -> str:
+    """A table column as a NetCDF variable name: HDF5 takes '/' for its groups, so a slope
+    'd_settled_speed_m_per_s/d_fluid.n' is 'd_settled_speed_m_per_s_by_d_fluid.n' (the
+    column's name in its attribute ``column``)."""
+    return column.replace("/", "_by_")
 
 
 def _varied(table: pd.DataFrame) -> list[frozenset[str]]:
@@ -89,13 +97,17 @@ def _cube(rows: pd.DataFrame, dims: list[str], keys: list[str], attrs: dict) -> 
     if index.has_duplicates:
         raise ValueError(f"two points of the sweep share {', '.join(dims)}: "
                          f"{index[index.duplicated()][0]}")
-    variables = [c for c in rows.columns if c not in parameters and c not in _ROW_COLUMNS]
-    frame = pd.DataFrame({c: _plain(rows[c]) for c in variables}, index=index)
+    columns = [c for c in rows.columns if c not in parameters and c not in _ROW_COLUMNS]
+    frame = pd.DataFrame({_variable(c): _plain(rows[c]) for c in columns}, index=index)
     cube = xr.Dataset.from_dataframe(frame.sort_index())
+    variables = [_variable(c) for c in columns]
     for name in variables:  # a cell no point fills (never in a product grid): "" for text
         if cube[name].dtype == object:
             cube[name] = cube[name].fillna("")
-    for name in variables + dims:
+    for column in columns:
+        if "/" in column:  # a slope: its unit is a ratio the name's ending does not give
+            cube[_variable(column)].attrs["column"] = column
+    for name in [c for c in columns if "/" not in c] + dims:
         unit = split_unit(name).unit
         if unit:
             cube[name].attrs["units"] = unit

@@ -133,7 +133,8 @@ def scenario_figure(trajectory: pd.DataFrame, title: str,
                     path: str | os.PathLike | None = None, status: str = "ok",
                     failure: str | None = None) -> Figure:
     """The paper's panels (its figs. 4-22): torque, x, y, alpha and theta against time, and
-    an external field's components if the run has one (below the torque). A
+    an external field's components if the run has one (below the torque; instead of it when
+    the joints are free, their torque zero). A
     run that did not end ok says so under the title, with why, and its end is marked on
     every panel; one with fewer than two saved instants (a failure before the main
     integration) is a figure saying so instead of empty panels. Saved as PNG when ``path``
@@ -148,8 +149,9 @@ def scenario_figure(trajectory: pd.DataFrame, title: str,
                               "series to draw.")
         return _saved(fig, path)
     panels = [(column,) for column, _, _ in PANELS]
-    if "B_x_T" in trajectory:
-        panels.insert(1, ("B_x_T", "B_y_T"))
+    if "B_x_T" in trajectory:  # the field below the torque, or instead of none (free joints)
+        free = not np.any(trajectory["torque_N_m"].to_numpy() != 0)
+        panels[0:1] = [("B_x_T", "B_y_T")] if free else [panels[0], ("B_x_T", "B_y_T")]
     fig = Figure(figsize=(7, 9 + 1.8 * (len(panels) - len(PANELS))))
     axes = fig.subplots(len(panels), 1, sharex=True)
     for ax, columns in zip(axes, panels):

@@ -59,3 +59,15 @@ GAIT_MIN_BODY_LENGTHS = 0.08
 #: about the straight shape (``gait.GaitProblem.start``): small, medium and a slower wave.
 GAIT_STARTS: tuple[tuple[float, float], ...] = ((0.5, math.pi / 2), (1.0, math.pi / 2),
                                                 (0.7, math.pi / 3))
+
+# --- the field moving the magnetic scallop (``field``) ---
+
+#: objective -> the metric of ``analysis.sensitivity`` it maximises (times the direction)
+FIELD_OBJECTIVES: dict[str, str] = STROKE_OBJECTIVES
+#: The magnetic scenario giving the swimmer, its moments, the field's directions and period.
+FIELD_SCENARIO = "magnetic_both"
+#: Bound on |B(t)| [T]: just above the scenario's closing field (2.5176 x 10 mT = 25.2 mT).
+PEAK_FIELD_T = 0.03
+#: Starts (d, |B_open| / bound; the closing field balanced): the scenario's field, a
+#: symmetric one and a fast opening.
+FIELD_STARTS: tuple[tuple[float, ...], ...] = ((0.75, 1 / 3), (0.5, 0.5), (0.3, 0.8))
