@@ -115,7 +115,8 @@ sweeps:
     scenario: purcell_square_wall
     grid:
       fluid.wall_distance_m: [2.0e-6, 1.0e-5, 1.0e-4, 1.0e-3]
-  field_magnitude:            # the magnetic scallop versus the field's magnitude (ratio kept)
+  field_magnitude:            # the magnetic scallop versus the field's magnitude (the closing
+                              # ratio kept: balanced at 10 mT only, the others drift slowly)
     scenario: magnetic_both
     grid:
       field.magnitude_T: [0.005, 0.0075, 0.01, 0.0125, 0.015]

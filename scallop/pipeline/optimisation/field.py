@@ -13,7 +13,7 @@ import pandas as pd
 from ...analysis.optimise import Optimum
 from ...analysis.optimise.defaults import FIELD_OBJECTIVES
 from ...analysis.optimise.field import FieldProblem, named_constraints
-from .report import Report
+from .report import Report, last_periods_figure
 
 #: The metrics reported of the optimum and of the scenario's field: the objectives' first.
 REPORTED = (*FIELD_OBJECTIVES.values(), "axial_displacement_per_cycle_m",
@@ -25,32 +25,17 @@ SPEED, EFFICIENCY = FIELD_OBJECTIVES["speed"], FIELD_OBJECTIVES["efficiency"]
 def field_figure(runs: dict[str, object], title: str, path: str | os.PathLike) -> None:
     """The field along the initial body axis and alpha over the last two periods, one line
     per run."""
-    from matplotlib.figure import Figure
-
-    from ..figures import axis, save_figure
+    from ..figures import axis
 
     field, alpha = axis("B_x_T"), axis("alpha_rad")
-    fig = Figure(figsize=(7, 5))
-    axes = fig.subplots(2, 1, sharex=True)
-    for label, traj in runs.items():
-        c, params = traj.columns, traj.params
-        period = params.period_s
-        end = math.floor(traj.t_final_s / period + 1e-9) * period
-        keep = (c["time_s"] >= end - 2 * period) & (c["time_s"] <= end)
-        t = c["time_s"][keep] - (end - 2 * period)
+
+    def along(c, params):
         theta0 = params.initial.theta_rad
-        along = c["B_x_T"][keep] * math.cos(theta0) + c["B_y_T"][keep] * math.sin(theta0)
-        axes[0].plot(t, along * field.factor, lw=1.0, label=label)
-        axes[1].plot(t, c["alpha_rad"][keep] * alpha.factor, lw=1.0, label=label)
-    axes[0].set_ylabel(f"field along the body axis [{field.unit}]")
-    axes[1].set_ylabel(alpha.label)
-    axes[1].set_xlabel("time in the last two periods [s]")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
-    save_figure(fig, path)
+        return (c["B_x_T"] * math.cos(theta0) + c["B_y_T"] * math.sin(theta0)) * field.factor
+
+    last_periods_figure(runs, [(f"field along the body axis [{field.unit}]", along),
+                               (alpha.label, lambda c, p: c["alpha_rad"] * alpha.factor)],
+                        title, path)
 
 
 def report(problem: FieldProblem, opt: Optimum, out: Path, suffix: str) -> Report:

@@ -20,7 +20,7 @@ from ...analysis.optimise.stroke import (
     named_constraints,
     waveform_base,
 )
-from .report import Report
+from .report import Report, last_periods_figure
 
 #: The metrics reported of the optimum and of the paper's stroke: the objectives' first.
 REPORTED = (*STROKE_OBJECTIVES.values(), "axial_displacement_per_cycle_m",
@@ -30,30 +30,12 @@ SPEED, EFFICIENCY = STROKE_OBJECTIVES["speed"], STROKE_OBJECTIVES["efficiency"]
 
 def stroke_figure(runs: dict[str, object], title: str, path: str | os.PathLike) -> None:
     """Torque and alpha against time over the last two whole periods, one line per run."""
-    from matplotlib.figure import Figure
-
-    from ..figures import axis, save_figure
+    from ..figures import axis
 
     torque, alpha = axis("torque_N_m"), axis("alpha_rad")
-    fig = Figure(figsize=(7, 5))
-    axes = fig.subplots(2, 1, sharex=True)
-    for label, traj in runs.items():
-        c = traj.columns
-        period = traj.params.drive.period_s
-        end = math.floor(traj.t_final_s / period + 1e-9) * period
-        keep = (c["time_s"] >= end - 2 * period) & (c["time_s"] <= end)
-        t = c["time_s"][keep] - (end - 2 * period)
-        axes[0].plot(t, c["torque_N_m"][keep] * torque.factor, lw=1.0, label=label)
-        axes[1].plot(t, c["alpha_rad"][keep] * alpha.factor, lw=1.0, label=label)
-    axes[0].set_ylabel(torque.label)
-    axes[1].set_ylabel(alpha.label)
-    axes[1].set_xlabel("time in the last two periods [s]")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
-    save_figure(fig, path)
+    last_periods_figure(runs, [
+        (torque.label, lambda c, p: c["torque_N_m"] * torque.factor),
+        (alpha.label, lambda c, p: c["alpha_rad"] * alpha.factor)], title, path)
 
 
 def report(problem: StrokeProblem, opt: Optimum, out: Path, suffix: str) -> Report:
