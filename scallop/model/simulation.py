@@ -67,7 +67,7 @@ class Trajectory:
 COLUMNS = ("time_s", "x_m", "y_m", "theta_rad", "alpha_rad", "xdot_m_per_s", "ydot_m_per_s",
            "thetadot_rad_per_s", "alphadot_rad_per_s", "torque_N_m", "input_power_W",
            "dissipation_W", "kinetic_energy_J", "carreau_factor_min", "carreau_factor_max",
-           "work_in_J", "dissipated_J", "link_x_m", "link_y_m", "link_angle_rad")
+           "B_x_T", "B_y_T", "work_in_J", "dissipated_J", "link_x_m", "link_y_m", "link_angle_rad")
 JOINT_COLUMNS = ("alpha_rad", "alphadot_rad_per_s", "torque_N_m")
 LINK_COLUMNS = ("link_x_m", "link_y_m", "link_angle_rad")
 
@@ -130,7 +130,8 @@ def _not_started(params: RunParams, failure: str) -> Trajectory:
     y0 = initial_state(params)
     joints = params.geometry.joints
     columns = {"time_s": np.zeros(1), **state_columns(y0[None], params.geometry.links)}
-    columns.update({name: np.full(1, np.nan) for name in DIAGNOSTICS})
+    columns.update({name: np.full(1, np.nan) for name in DIAGNOSTICS if name != "field_T"})
+    columns.update(B_x_T=np.full(1, np.nan), B_y_T=np.full(1, np.nan))
     columns["torque_N_m"] = np.full((1, joints), np.nan)
     columns["kinetic_energy_J"] = np.zeros(1)  # it starts at rest
     columns.update(link_pose_columns(params, y0[None, :joints + 3]))
@@ -151,7 +152,9 @@ def _up_to_final(params: RunParams, saved: dict[str, np.ndarray], final: dict,
         rows = {k: np.concatenate([v, np.asarray(final[k])[None]]) for k, v in rows.items()}
     states = rows.pop("ys")
     n_links = params.geometry.links
-    columns = {"time_s": rows.pop("ts"), **state_columns(states, n_links), **rows}
+    field = rows.pop("field_T")  # (rows, 2): 0 without a field, in every file alike
+    columns = {"time_s": rows.pop("ts"), **state_columns(states, n_links), **rows,
+               "B_x_T": field[:, 0], "B_y_T": field[:, 1]}
     columns.update(link_pose_columns(params, states[:, :n_links + 2]))
     return {name: columns[name] for name in COLUMNS if name in columns}
 
