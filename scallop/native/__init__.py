@@ -1,0 +1,76 @@
+"""The native forward backend: the run's traced functions compiled into native kernels and
+integrated by a compiled loop that takes diffrax's steps (issue 22; docs/speed.md).
+
+The model is traced once with JAX (``jax.make_jaxpr``) and each primitive of the jaxpr is
+translated into scalar LLVM instructions (``lower``, ``graph``): one straight-line function
+per kernel, no second copy of the physics. A numba-compiled Dopri8 loop (``dopri8``) calls
+the kernels by address with diffrax's tableau, step-size rule, jumps, dense output and
+event. ``run_program(key, *args)`` returns what ``model.integrate.run_program`` does.
+
+It needs the ``native`` extra (numba, with its llvmlite): without it ``available()`` is
+False and ``program`` raises ``NativeUnavailable``. A traced function with a primitive the
+translator does not cover raises ``UnsupportedPrimitive`` naming it. Both are
+``NativeError``s: catch that one to fall back to the JAX path. Importing this package
+imports neither JAX, numba nor llvmlite.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+
+from .errors import NativeError, NativeUnavailable, UnsupportedPrimitive
+
+__all__ = ["NativeError", "NativeUnavailable", "UnsupportedPrimitive", "available", "program",
+           "run_program", "supported_primitives"]
+
+#: What the backend needs beyond the package's own dependencies.
+NEEDS = ("numba", "llvmlite")
+
+
+def _missing() -> str | None:
+    for name in NEEDS:
+        try:
+            found = importlib.util.find_spec(name) is not None
+        except (ImportError, ValueError):  # ValueError: set to None in sys.modules
+            found = False
+        if not found:
+            return name
+    return None
+
+
+def available() -> bool:
+    """Whether numba and llvmlite are installed."""
+    return _missing() is None
+
+
+def _require() -> None:
+    missing = _missing()
+    if missing is not None:
+        raise NativeUnavailable(f"native backend: {missing} is not installed; install the "
+                                "'native' extra (pip install 'scallop[native]') or use the "
+                                "JAX backend")
+
+
+def program(key):
+    """The native integrator for a ``model.integrate.ProgramKey`` (unbatched): call it with
+    the arguments of ``model.integrate.example_arguments(key)``; it returns the arrays of
+    ``model.integrate.OUTPUTS``. Compiled, or loaded from the program cache."""
+    _require()
+    from .integrator import program as build
+
+    return build(key)
+
+
+def run_program(key, *args) -> dict:
+    """``program(key)(*args)`` by output name, as ``model.integrate.run_program``."""
+    _require()
+    from .integrator import run_program as run
+
+    return run(key, *args)
+
+
+def supported_primitives() -> frozenset[str]:
+    """The jaxpr primitives the translator covers."""
+    from .lower import SUPPORTED
+
+    return SUPPORTED

@@ -52,7 +52,7 @@ ROOT_MAX_STEPS, ROOT_RTOL, ROOT_ATOL = 256, 1e-12, 1e-12
 def tableau():
     """(a (13, 13) lower rows padded with zeros, c (13,), b_error (14,), dense (14, 6)):
     diffrax's Dopri8 tableau and its interpolation's polynomial coefficients."""
-    from diffrax._solver.dopri8 import _Dopri8Interpolation, _dopri8_tableau
+    from diffrax._solver.dopri8 import _dopri8_tableau, _Dopri8Interpolation
 
     tab = _dopri8_tableau
     a = np.zeros((STAGES - 1, STAGES - 1))
@@ -151,7 +151,7 @@ FIRST_STEP = 0.01
 
 @njit(cache=True)
 def _margin(margin, inputs, t, y, scratch):
-    kernel_call(margin, t, y, inputs, scratch)
+    kernel_call(margin, 0, t, y, inputs, scratch)
     return scratch[0]
 
 
@@ -216,7 +216,7 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
         dt = tnext - tprev
         # --- one Dopri8 step from (tprev, y) to tnext ------------------------------------
         if first_step or made_jump:
-            kernel_call(field, tprev, y, inputs, f_stage)
+            kernel_call(field, 0, tprev, y, inputs, f_stage)
             for i in range(n):
                 k[0, i] = dt * f_stage[i]
         else:
@@ -230,7 +230,7 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
                     acc += a[row, j] * k[j, i]
                 y_stage[i] = y[i] + acc
             ti = tnext if c[row] == 1.0 else tprev + c[row] * dt
-            kernel_call(field, ti, y_stage, inputs, f_stage)
+            kernel_call(field, 0, ti, y_stage, inputs, f_stage)
             for i in range(n):
                 k[s, i] = dt * f_stage[i]
         # y_stage now holds the last stage's point, the step's solution; f_stage its field.
@@ -359,12 +359,12 @@ def _bisect(margin, inputs, lower, upper, y0, k, coeffs, y, scratch):
 
 
 @njit(cache=True)
-def rows(kernel, inputs, ts, ys, width):
-    """The kernel (the diagnostics) at each row (ts[r], ys[r]): (rows, width)."""
+def rows(kernel, mode, inputs, ts, ys, width):
+    """Output group ``mode`` of the kernel at each row (ts[r], ys[r]): (rows, width)."""
     out = np.empty((ts.size, width))
     y = np.empty(ys.shape[1])
     for r in range(ts.size):
         for i in range(y.size):
             y[i] = ys[r, i]
-        kernel_call(kernel, ts[r], y, inputs, out[r])
+        kernel_call(kernel, mode, ts[r], y, inputs, out[r])
     return out

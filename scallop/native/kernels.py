@@ -1,13 +1,14 @@
-"""Traced functions as native kernels: one LLVM module, compiled to object code, loaded.
+"""Traced functions as native kernels: lowered into one scalar graph, printed as one LLVM
+module, optimised and compiled to object code, loaded.
 
 Every kernel has one calling convention, ``void name(double t, double *y, void **inputs,
-double *out)``: the traced function's arguments are (t, y, *inputs), ``inputs`` the
-addresses of its input arrays (row-major, float64 or int64), and its outputs are written
-one after another, as float64, into ``out``. A kernel is pure: it reads its arguments,
-writes ``out`` and nothing else, and allocates nothing.
+double *out, int mode)``: the traced functions' arguments are (t, y, *inputs), ``inputs``
+the addresses of the input arrays (row-major, float64 or int64), and the outputs of group
+``mode`` are written one after another, as float64, into ``out``. A kernel is pure: it
+reads its arguments, writes ``out`` and nothing else, and allocates nothing.
 
-Object code is what is cached: loading it is a relocation of a few kilobytes (a few
-milliseconds), where optimising the IR again takes most of a compile.
+Object code is what is cached: loading it is a relocation of some kilobytes, where the
+optimisation and code generation take most of a compile.
 """
 
 from __future__ import annotations
@@ -17,13 +18,14 @@ from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
-from llvmlite import ir
 
-from .lower import F64, I8, I64, Emitter, Input, Load, Tensor, evaluate, ir_type
+from .graph import Graph, InputRef, Tensor, kernel, object_array
+from .lower import evaluate
 
-#: LLVM's optimisation level for the kernels (the O2 pipeline, with loop and SLP
-#: vectorisation; O3 adds nothing measurable to straight-line code).
+#: LLVM's optimisation level for the kernels (the O2 pipeline).
 SPEED_LEVEL = 2
+#: The index by which the state y (an argument of its own) is read.
+Y_INPUT = -1
 
 
 class Traced(NamedTuple):
@@ -47,73 +49,39 @@ def trace(name: str, fn: Callable, t, y, inputs: Sequence) -> Traced:
     return Traced(name, closed, sizes)
 
 
-def define(module: ir.Module, traced: Traced) -> set[str]:
-    """Add ``traced`` to ``module`` as a kernel; returns the primitives it used."""
-    ptr = F64.as_pointer()
-    fnty = ir.FunctionType(ir.VoidType(), [F64, ptr, I8.as_pointer().as_pointer(), ptr])
-    fn = ir.Function(module, fnty, name=traced.name)
-    fn.attributes.add("nounwind")
-    for arg in fn.args[1:]:
-        arg.add_attribute("noalias")
-    t_arg, y_arg, inputs_arg, out_arg = fn.args
-    builder = ir.IRBuilder(fn.append_basic_block("entry"))
-    em = Emitter(module, builder)
+def lower(graph: Graph, traced: Traced) -> list:
+    """The traced function's outputs, flattened, as scalars of ``graph``; its inputs are
+    the kernels' shared ones (t, y, then ``inputs`` in order)."""
     jaxpr = traced.closed.jaxpr
     t_var, y_var, *input_vars = jaxpr.invars
-    args = [Tensor(np.float64, _scalar_elems(t_arg)), _input(y_arg, y_var.aval)]
-    for i, var in enumerate(input_vars):
-        raw = builder.load(builder.gep(inputs_arg, [ir.Constant(I64, i)], inbounds=True))
-        elem_t = ir_type(var.aval.dtype) if var.aval.dtype != np.bool_ else I8
-        args.append(_input(builder.bitcast(raw, elem_t.as_pointer()), var.aval))
-    outs = evaluate(em, jaxpr, traced.closed.consts, args)
-    offset = 0
-    for out in outs:
-        for s in out.elems.reshape(-1):
-            value = em.value(em.convert(s, out.dtype, np.float64), np.float64)
-            builder.store(value, builder.gep(out_arg, [ir.Constant(I64, offset)], inbounds=True))
-            offset += 1
-    builder.ret_void()
-    return em.used
-
-
-def _scalar_elems(value) -> np.ndarray:
-    elems = np.empty((), dtype=object)
-    elems[()] = value
-    return elems
-
-
-def _input(pointer, aval) -> Tensor:
-    source = Input(pointer, aval.dtype, aval.shape)
-    elems = np.empty(tuple(aval.shape), dtype=object)
-    flat = elems.reshape(-1)
-    for i in range(flat.size):
-        flat[i] = Load(source, i)
-    return Tensor(aval.dtype, elems, source)
+    t = Tensor(np.float64, object_array((), [graph.argument("t", np.float64)]))
+    args = [t, graph.input(InputRef(Y_INPUT, y_var.aval.dtype, y_var.aval.shape))]
+    args += [graph.input(InputRef(i, v.aval.dtype, v.aval.shape))
+             for i, v in enumerate(input_vars)]
+    outs = evaluate(graph, jaxpr, traced.closed.consts, args)
+    return [s for out in outs for s in out.elems.reshape(-1)]
 
 
 class Built(NamedTuple):
     """A compiled module: its object code and what it took."""
 
     object_code: bytes
-    primitives: frozenset[str]  #: the primitives its kernels used
     instructions: int  #: LLVM instructions before optimisation
-    lower_s: float  #: translating the jaxprs to IR [s]
+    lower_s: float  #: printing the kernels as LLVM IR [s]
     optimise_s: float  #: LLVM's optimisation and code generation [s]
 
 
-def build(traced: Sequence[Traced]) -> Built:
-    """Translate and compile ``traced`` into one module of object code."""
-    start = time.perf_counter()
-    module = ir.Module(name="scallop_native")
-    module.triple = _binding().get_process_triple()
-    used: set[str] = set()
-    for t in traced:
-        used |= define(module, t)
-    text = str(module)
-    lowered = time.perf_counter()
+def build(kernels: Sequence[tuple[str, Sequence[Sequence]]]) -> Built:
+    """Compile ``kernels``, each (name, output groups of scalars), into one module."""
+    start = time.process_time()
+    declarations: set[str] = set()
+    globals_: list[str] = []
+    bodies = [kernel(name, groups, declarations, globals_) for name, groups in kernels]
+    text = "\n".join([f'target triple = "{_binding().get_process_triple()}"', *globals_,
+                      *sorted(declarations), *bodies]) + "\n"
+    printed = time.process_time()
     obj = _optimise_and_emit(text)
-    return Built(obj, frozenset(used), text.count("\n  %") + text.count("\n  store"),
-                 lowered - start, time.perf_counter() - lowered)
+    return Built(obj, text.count("\n  "), printed - start, time.process_time() - printed)
 
 
 def _binding():
@@ -156,8 +124,7 @@ class Library:
 
     def __init__(self, object_code: bytes, names: Sequence[str]):
         llvm = _binding()
-        tm = _target_machine()
-        self._engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), tm)
+        self._engine = llvm.create_mcjit_compiler(llvm.parse_assembly(""), _target_machine())
         self._engine.add_object_file(llvm.ObjectFileRef.from_data(object_code))
         self._engine.finalize_object()
         self.addresses = {name: self._engine.get_function_address(name) for name in names}

@@ -1,566 +1,52 @@
-"""A jaxpr lowered to one straight-line LLVM function: the translator of the native backend.
+"""A jaxpr lowered to scalars: the translator of the native backend.
 
 Every array of the traced function has a static shape, and the field's are few-by-few (two
-links: at most 2 x 8 quadrature nodes), so each array is held element by element: a numpy
-object array of scalars, each an LLVM value, a constant known at translation time, or a
-load of an input element not yet made. Each primitive becomes the scalar instructions of its
-elements, all in one basic block: no loop, no call but libm's, and no memory but the inputs,
-the outputs and, where an index is only known at run time, a stack slot (``alloca``).
-Constants are folded as the jaxpr is walked (``iota``, the literals, the topology's
-matrices), equal instructions are shared, and what the outputs do not read is never
-emitted, so LLVM receives a few thousand instructions for a field of a few hundred
-equations.
+links: at most 2 x 8 quadrature nodes), so each array is held element by element, a numpy
+object array of scalars of a ``graph.Graph``: constants known at translation time, or nodes.
+Each primitive's rule turns its operands' elements into its results' (``RULES``); constants
+are folded as the jaxpr is walked (``iota``, the literals, the topology's matrices) and
+equal operations shared, so a field of a few hundred equations becomes a few thousand
+scalar operations, which ``graph.kernel`` prints as one straight-line LLVM function.
 
 Why LLVM and not numba source: numba's own passes (type inference, lowering) take 1 to 3 ms
 per statement of straight-line code (1,000 statements 1.8 s, 4,000 statements 15 s,
 16,000 statements 58 s on this machine); the field, its diagnostics and its collision margin
-are 3,000 to 8,000 scalar statements. LLVM compiles the same code in well under a second.
+are 2,000 to 50,000 scalar operations. LLVM compiles them in 0.1 to 4 s.
 
 Higher-order primitives are inlined (``jit``, ``custom_jvp_call``, ``custom_vjp_call``,
-``closed_call``, ``remat``), ``custom_linear_solve`` runs its ``solve`` jaxpr, ``scan``
-is unrolled, ``cond`` evaluates its branches and selects. Any other primitive outside
-``RULES`` is refused with ``UnsupportedPrimitive``, one line naming it.
+``closed_call``, ``remat``), ``custom_linear_solve`` runs its ``solve`` jaxpr, ``scan`` is
+unrolled, ``cond`` evaluates its branches and selects. Any other primitive outside ``RULES``
+is refused with ``UnsupportedPrimitive``, one line naming it (``primitives`` lists a
+jaxpr's, as the translator walks it).
 
-Semantics follow XLA's: ``max``/``min`` propagate NaN, integer division truncates (by zero:
--1, remainder: the dividend), float-to-integer conversion saturates, gathers clamp their
-start indices, FILL_OR_DROP scatters drop out-of-bounds windows. Reductions and products are
-summed in index order; XLA may associate differently, which moves results by rounding.
+Reductions and products are summed in index order; XLA may associate differently, and its
+exp, log and sin are its own, so results differ from the JAX path's by rounding.
 """
 
 from __future__ import annotations
 
-import itertools
-import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
-from llvmlite import ir
 
-F64 = ir.DoubleType()
-I1, I8, I32, I64 = ir.IntType(1), ir.IntType(8), ir.IntType(32), ir.IntType(64)
-
-
-class UnsupportedPrimitive(NotImplementedError):
-    """The traced function uses a primitive (or a form of one) the translator does not cover."""
-
-
-def refuse(name: str, why: str = "") -> UnsupportedPrimitive:
-    return UnsupportedPrimitive(
-        f"native backend: primitive {name!r} is not covered{': ' + why if why else ''}")
-
-
-def ir_type(dtype: np.dtype) -> ir.Type:
-    dtype = np.dtype(dtype)
-    if dtype == np.float64:
-        return F64
-    if dtype == np.float32:
-        return ir.FloatType()
-    if dtype == np.bool_:
-        return I1
-    if dtype.kind in "iu":
-        return ir.IntType(8 * dtype.itemsize)
-    raise refuse(f"dtype {dtype}")
-
-
-def _is_float(dtype) -> bool:
-    return np.dtype(dtype).kind == "f"
-
-
-def _signed(dtype) -> bool:
-    return np.dtype(dtype).kind == "i"
-
-
-class Load:
-    """An element of an input array, loaded on first use."""
-
-    __slots__ = ("source", "flat")
-
-    def __init__(self, source: Input, flat: int):
-        self.source, self.flat = source, flat
-
-
-class Input:
-    """An input array: a pointer to its row-major elements."""
-
-    def __init__(self, pointer: ir.Value, dtype, shape):
-        self.pointer, self.dtype, self.shape = pointer, np.dtype(dtype), tuple(shape)
-        self.loaded: dict[int, ir.Value] = {}
-
-
-class Tensor:
-    """An array of the jaxpr: its dtype and its elements (``elems``, an object array of the
-    array's shape holding numpy scalars, LLVM values or Loads); ``base`` is the input it is
-    an unchanged row-major view of, if any (dynamic indices then read the input itself)."""
-
-    __slots__ = ("dtype", "elems", "base")
-
-    def __init__(self, dtype, elems: np.ndarray, base: Input | None = None):
-        self.dtype, self.elems, self.base = np.dtype(dtype), elems, base
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        return self.elems.shape
-
-    def reshaped(self, shape) -> Tensor:
-        return Tensor(self.dtype, self.elems.reshape(shape), self.base)
-
-
-def const_tensor(value) -> Tensor:
-    value = np.asarray(value)
-    elems = np.empty(value.shape, dtype=object)
-    for index in np.ndindex(value.shape):
-        elems[index] = value[index]
-    return Tensor(value.dtype, elems)
-
-
-def _object_array(shape, values) -> np.ndarray:
-    out = np.empty(shape, dtype=object)
-    flat = out.reshape(-1)
-    for i, v in enumerate(values):
-        flat[i] = v
-    return out
-
-
-def is_const(s) -> bool:
-    return isinstance(s, np.generic)
-
-
-class Emitter:
-    """Scalar instructions into one basic block, with constant folding and sharing of equal
-    instructions (keyed by operation and operands)."""
-
-    def __init__(self, module: ir.Module, builder: ir.IRBuilder):
-        self.module, self.b = module, builder
-        self.entry = builder.block
-        self.shared: dict[tuple, ir.Value] = {}
-        self.used: set[str] = set()
-        self._functions: dict[str, ir.Function] = {}
-        self._memory: dict[int, tuple[Tensor, ir.Value]] = {}
-
-    # --- values ---------------------------------------------------------------------------
-
-    def value(self, s, dtype) -> ir.Value:
-        """The LLVM value of scalar ``s`` of ``dtype``."""
-        if isinstance(s, ir.Value):
-            return s
-        if isinstance(s, Load):
-            src = s.source
-            if s.flat not in src.loaded:
-                ptr = self.b.gep(src.pointer, [ir.Constant(I64, s.flat)], inbounds=True)
-                v = self.b.load(ptr)
-                if src.dtype == np.bool_:
-                    v = self.b.icmp_unsigned("!=", v, ir.Constant(v.type, 0))
-                src.loaded[s.flat] = v
-            return src.loaded[s.flat]
-        dtype = np.dtype(dtype)
-        t = ir_type(dtype)
-        if _is_float(dtype):
-            return ir.Constant(t, float(s))
-        if dtype == np.bool_:
-            return ir.Constant(t, int(bool(s)))
-        v = int(s)
-        if v < 0:  # llvmlite wants the two's complement bit pattern for negatives
-            v += 1 << t.width
-        return ir.Constant(t, v)
-
-    def intrinsic(self, name: str, ret: ir.Type, args: Sequence[ir.Type]) -> ir.Function:
-        if name not in self._functions:
-            fnty = ir.FunctionType(ret, list(args))
-            existing = self.module.globals.get(name)
-            self._functions[name] = existing or ir.Function(self.module, fnty, name=name)
-        return self._functions[name]
-
-    def call(self, name: str, args: list[ir.Value], ret: ir.Type = F64) -> ir.Value:
-        fn = self.intrinsic(name, ret, [a.type for a in args])
-        return self.b.call(fn, args)
-
-    def _shared(self, key, make: Callable[[], ir.Value]) -> ir.Value:
-        v = self.shared.get(key)
-        if v is None:
-            v = self.shared[key] = make()
-        return v
-
-    # --- scalar operations ----------------------------------------------------------------
-
-    def op(self, name: str, dtype, *args, out_dtype=None):
-        """Scalar ``name`` of operands ``args`` (all of ``dtype``); the result has
-        ``out_dtype`` (default ``dtype``). Folded when every operand is a constant."""
-        dtype = np.dtype(dtype)
-        out_dtype = dtype if out_dtype is None else np.dtype(out_dtype)
-        if all(is_const(a) for a in args):
-            with np.errstate(all="ignore"):
-                return np.asarray(_FOLD[name](dtype, *[dtype.type(a) for a in args])).astype(
-                    out_dtype)[()]
-        simpler = _simplify(name, dtype, args)
-        if simpler is not None:
-            return simpler
-        values = [self.value(a, dtype) for a in args]
-        key = (name, dtype.str, *[id(v) if not isinstance(v, ir.Constant) else
-                                   (str(v.type), v.constant) for v in values])
-        return self._shared(key, lambda: _EMIT[name](self, dtype, *values))
-
-    def select(self, pred, on_true, on_false, dtype):
-        if is_const(pred):
-            return on_true if bool(pred) else on_false
-        if on_true is on_false or (is_const(on_true) and is_const(on_false)
-                                   and _same_const(on_true, on_false)):
-            return on_true
-        p = self.value(pred, np.bool_)
-        a, b = self.value(on_true, dtype), self.value(on_false, dtype)
-        key = ("select", id(p), _key(a), _key(b))
-        return self._shared(key, lambda: self.b.select(p, a, b))
-
-    def convert(self, s, src, dst):
-        src, dst = np.dtype(src), np.dtype(dst)
-        if src == dst:
-            return s
-        if is_const(s):
-            if dst == np.bool_:
-                return np.bool_(s != 0)
-            if _is_float(src) and not _is_float(dst):
-                x = float(s)
-                if math.isnan(x):
-                    return dst.type(0)
-                info = np.iinfo(dst)
-                return dst.type(min(max(math.trunc(x) if math.isfinite(x) else x, info.min),
-                                    info.max))
-            with np.errstate(all="ignore"):
-                return np.asarray(s).astype(dst)[()]
-        v = self.value(s, src)
-        key = ("convert", src.str, dst.str, id(v))
-        return self._shared(key, lambda: self._convert(v, src, dst))
-
-    def _convert(self, v, src, dst):
-        b, t = self.b, ir_type(dst)
-        if dst == np.bool_:
-            zero = ir.Constant(v.type, 0.0 if _is_float(src) else 0)
-            return (b.fcmp_unordered("!=", v, zero) if _is_float(src)
-                    else b.icmp_unsigned("!=", v, zero))
-        if _is_float(src) and _is_float(dst):
-            return b.fpext(v, t) if t.intrinsic_name == "f64" else b.fptrunc(v, t)
-        if _is_float(dst):
-            return (b.sitofp(v, t) if _signed(src) else b.uitofp(v, t))
-        if _is_float(src):  # XLA saturates; NaN gives 0
-            name = "llvm.fptosi.sat" if _signed(dst) else "llvm.fptoui.sat"
-            return self.call(f"{name}.i{t.width}.f64", [v], t)
-        if t.width == v.type.width:
-            return v
-        if t.width < v.type.width:
-            return b.trunc(v, t)
-        return b.sext(v, t) if _signed(src) else b.zext(v, t)
-
-    # --- memory for run-time indices ------------------------------------------------------
-
-    def pointer_to(self, t: Tensor) -> tuple[ir.Value, np.dtype]:
-        """A pointer to the row-major elements of ``t``: its input's, a constant global, or a
-        stack slot filled here (once per tensor)."""
-        if t.base is not None:
-            return t.base.pointer, t.base.dtype
-        cached = self._memory.get(id(t))
-        if cached is not None:
-            return cached[1], t.dtype
-        flat = t.elems.reshape(-1)
-        elem_t = ir_type(t.dtype)
-        arr_t = ir.ArrayType(elem_t, flat.size)
-        if all(is_const(s) for s in flat):
-            g = ir.GlobalVariable(self.module, arr_t, name=self.module.get_unique_name("const"))
-            g.global_constant = True
-            g.linkage = "internal"
-            g.initializer = ir.Constant(arr_t, [self.value(s, t.dtype) for s in flat])
-            ptr = self.b.gep(g, [ir.Constant(I64, 0), ir.Constant(I64, 0)], inbounds=True)
-        else:
-            with self.b.goto_block(self.entry):
-                self.b.position_at_start(self.entry)
-                slot = self.b.alloca(arr_t)
-            ptr = self.b.gep(slot, [ir.Constant(I64, 0), ir.Constant(I64, 0)], inbounds=True)
-            for i, s in enumerate(flat):
-                self.b.store(self.value(s, t.dtype),
-                             self.b.gep(ptr, [ir.Constant(I64, i)], inbounds=True))
-        self._memory[id(t)] = (t, ptr)
-        return ptr, t.dtype
-
-    def load_at(self, t: Tensor, index: Sequence) -> object:
-        """Element ``index`` of ``t``, each component a Python int or an i64 LLVM value."""
-        if all(isinstance(i, (int, np.integer)) for i in index):
-            return t.elems[tuple(int(i) for i in index)]
-        strides = np.cumprod((t.shape[1:] + (1,))[::-1])[::-1]
-        flat = np.int64(0)
-        for i, stride in zip(index, strides):
-            term = self.op("mul", np.int64, _as_i64(i), np.int64(stride))
-            flat = self.op("add", np.int64, flat, term)
-        ptr, stored = self.pointer_to(t)
-        elem = self.b.load(self.b.gep(ptr, [self.value(flat, np.int64)], inbounds=True))
-        if stored == np.bool_ and t.base is not None:
-            elem = self.b.icmp_unsigned("!=", elem, ir.Constant(elem.type, 0))
-        return elem
-
-
-def _as_i64(i):
-    return np.int64(i) if isinstance(i, (int, np.integer)) else i
-
-
-def _key(v):
-    return (str(v.type), v.constant) if isinstance(v, ir.Constant) else id(v)
-
-
-def _same_const(a, b) -> bool:
-    a, b = np.asarray(a), np.asarray(b)
-    return a.dtype == b.dtype and a.tobytes() == b.tobytes()
-
-
-def _simplify(name, dtype, args):
-    """Identities exact in IEEE arithmetic: x * 1, x / 1, x - 0, x + (-0)."""
-    if not _is_float(dtype) or len(args) != 2:
-        return None
-    a, b = args
-    if name == "mul":
-        if is_const(b) and b == 1.0:
-            return a
-        if is_const(a) and a == 1.0:
-            return b
-    if name == "div" and is_const(b) and b == 1.0:
-        return a
-    if name == "sub" and is_const(b) and b == 0.0 and not np.signbit(b):
-        return a
-    if name == "add":
-        if is_const(b) and b == 0.0 and np.signbit(b):
-            return a
-        if is_const(a) and a == 0.0 and np.signbit(a):
-            return b
-    return None
-
-
-# --- folding (numpy) and emission (LLVM) of each scalar operation ----------------------------
-
-def _int_div(dtype, a, b):
-    if b == 0:
-        return dtype.type(-1) if _signed(dtype) else dtype.type(np.iinfo(dtype).max)
-    q = abs(int(a)) // abs(int(b))
-    return dtype.type(q if (a >= 0) == (b >= 0) else -q)
-
-
-def _int_rem(dtype, a, b):
-    if b == 0:
-        return a
-    return dtype.type(int(a) - int(_int_div(dtype, a, b)) * int(b))
-
-
-def _fmax(x, y):
-    if np.isnan(x) or np.isnan(y):
-        return type(x)(np.nan)
-    if x == y == 0:
-        return y if np.signbit(x) else x
-    return max(x, y)
-
-
-def _fmin(x, y):
-    if np.isnan(x) or np.isnan(y):
-        return type(x)(np.nan)
-    if x == y == 0:
-        return x if np.signbit(x) else y
-    return min(x, y)
-
-
-def _lt_total(x, y):
-    """Total order of floats (lax.lt_to): -0 < +0, NaN above everything."""
-    if np.isnan(x):
-        return False
-    if np.isnan(y):
-        return True
-    if x == y:
-        return bool(np.signbit(x)) and not bool(np.signbit(y))
-    return bool(x < y)
-
-
-def _float_or_int(f, i):
-    return lambda d, *a: f(*a) if _is_float(d) else i(d, *a)
-
-
-_FOLD: dict[str, Callable] = {
-    "add": lambda d, a, b: a + b,
-    "sub": lambda d, a, b: a - b,
-    "mul": lambda d, a, b: a * b,
-    "div": _float_or_int(lambda a, b: a / b, _int_div),
-    "rem": _float_or_int(np.fmod, _int_rem),
-    "max": _float_or_int(_fmax, lambda d, a, b: max(a, b)),
-    "min": _float_or_int(_fmin, lambda d, a, b: min(a, b)),
-    "pow": lambda d, a, b: np.power(a, b),
-    "atan2": lambda d, a, b: np.arctan2(a, b),
-    "nextafter": lambda d, a, b: np.nextafter(a, b),
-    "neg": lambda d, a: -a,
-    "abs": lambda d, a: abs(a),
-    "sign": _float_or_int(lambda a: a if (a == 0 or np.isnan(a)) else np.sign(a),
-                          lambda d, a: np.sign(a)),
-    "exp": lambda d, a: np.exp(a), "exp2": lambda d, a: np.exp2(a),
-    "log": lambda d, a: np.log(a), "log1p": lambda d, a: np.log1p(a),
-    "expm1": lambda d, a: np.expm1(a), "sqrt": lambda d, a: np.sqrt(a),
-    "rsqrt": lambda d, a: 1 / np.sqrt(a), "cbrt": lambda d, a: np.cbrt(a),
-    "sin": lambda d, a: np.sin(a), "cos": lambda d, a: np.cos(a),
-    "tan": lambda d, a: np.tan(a), "tanh": lambda d, a: np.tanh(a),
-    "sinh": lambda d, a: np.sinh(a), "cosh": lambda d, a: np.cosh(a),
-    "asin": lambda d, a: np.arcsin(a), "acos": lambda d, a: np.arccos(a),
-    "atan": lambda d, a: np.arctan(a), "asinh": lambda d, a: np.arcsinh(a),
-    "acosh": lambda d, a: np.arccosh(a), "atanh": lambda d, a: np.arctanh(a),
-    "floor": lambda d, a: np.floor(a), "ceil": lambda d, a: np.ceil(a),
-    "round_away": lambda d, a: np.copysign(np.floor(abs(a) + 0.5), a),
-    "round_even": lambda d, a: np.round(a),
-    "logistic": lambda d, a: 1 / (1 + np.exp(-a)),
-    "erf": lambda d, a: math.erf(a), "erfc": lambda d, a: math.erfc(a),
-    "is_finite": lambda d, a: np.isfinite(a),
-    "not": lambda d, a: ~a if d != np.bool_ else not a,
-    "and": lambda d, a, b: a & b, "or": lambda d, a, b: a | b, "xor": lambda d, a, b: a ^ b,
-    "eq": lambda d, a, b: a == b, "ne": lambda d, a, b: a != b,
-    "lt": lambda d, a, b: a < b, "le": lambda d, a, b: a <= b,
-    "gt": lambda d, a, b: a > b, "ge": lambda d, a, b: a >= b,
-    "lt_to": lambda d, a, b: _lt_total(a, b) if _is_float(d) else a < b,
-    "shift_left": lambda d, a, b: a << b,
-    "shift_right_arithmetic": lambda d, a, b: a >> b,
-}
-
-#: Unary float functions of libm or LLVM, by primitive.
-_LIBM = {"exp": "llvm.exp.f64", "exp2": "llvm.exp2.f64", "log": "llvm.log.f64",
-         "sin": "llvm.sin.f64", "cos": "llvm.cos.f64", "sqrt": "llvm.sqrt.f64",
-         "floor": "llvm.floor.f64", "ceil": "llvm.ceil.f64", "round_away": "llvm.round.f64",
-         "round_even": "llvm.roundeven.f64", "abs": "llvm.fabs.f64",
-         "log1p": "log1p", "expm1": "expm1", "tan": "tan", "tanh": "tanh", "sinh": "sinh",
-         "cosh": "cosh", "asin": "asin", "acos": "acos", "atan": "atan", "asinh": "asinh",
-         "acosh": "acosh", "atanh": "atanh", "cbrt": "cbrt", "erf": "erf", "erfc": "erfc"}
-
-
-def _emit_binary(float_op, int_op):
-    def emit(em: Emitter, dtype, a, b):
-        return getattr(em.b, float_op if _is_float(dtype) else int_op)(a, b)
-    return emit
-
-
-def _emit_div(em: Emitter, dtype, a, b):
-    if _is_float(dtype):
-        return em.b.fdiv(a, b)
-    zero, one = ir.Constant(b.type, 0), ir.Constant(b.type, 1)
-    is_zero = em.b.icmp_unsigned("==", b, zero)
-    safe = em.b.select(is_zero, one, b)
-    q = em.b.sdiv(a, safe) if _signed(dtype) else em.b.udiv(a, safe)
-    return em.b.select(is_zero, ir.Constant(b.type, (1 << b.type.width) - 1), q)
-
-
-def _emit_rem(em: Emitter, dtype, a, b):
-    if _is_float(dtype):
-        return em.b.frem(a, b)
-    zero, one = ir.Constant(b.type, 0), ir.Constant(b.type, 1)
-    is_zero = em.b.icmp_unsigned("==", b, zero)
-    safe = em.b.select(is_zero, one, b)
-    r = em.b.srem(a, safe) if _signed(dtype) else em.b.urem(a, safe)
-    return em.b.select(is_zero, a, r)
-
-
-def _emit_minmax(which):
-    def emit(em: Emitter, dtype, a, b):
-        if _is_float(dtype):  # NaN-propagating, -0 < +0: XLA's max and min
-            return em.call(f"llvm.{which}imum.f64", [a, b])
-        if _signed(dtype):
-            pred = ">" if which == "max" else "<"
-            return em.b.select(em.b.icmp_signed(pred, a, b), a, b)
-        pred = ">" if which == "max" else "<"
-        return em.b.select(em.b.icmp_unsigned(pred, a, b), a, b)
-    return emit
-
-
-def _emit_compare(pred):
-    def emit(em: Emitter, dtype, a, b):
-        if _is_float(dtype):
-            return (em.b.fcmp_unordered("!=", a, b) if pred == "!="
-                    else em.b.fcmp_ordered(pred, a, b))
-        if _signed(dtype):
-            return em.b.icmp_signed(pred, a, b)
-        return em.b.icmp_unsigned(pred, a, b)
-    return emit
-
-
-def _emit_lt_total(em: Emitter, dtype, a, b):
-    if not _is_float(dtype):
-        return _emit_compare("<")(em, dtype, a, b)
-    # Map the bits to integers whose signed order is the total order of the floats.
-    def key(x):
-        bits = em.b.bitcast(x, I64)
-        flip = em.b.lshr(em.b.ashr(bits, ir.Constant(I64, 63)), ir.Constant(I64, 1))
-        return em.b.xor(bits, flip)
-    return em.b.icmp_signed("<", key(a), key(b))
-
-
-def _emit_unary_float(name):
-    def emit(em: Emitter, dtype, a):
-        if not _is_float(dtype):
-            raise refuse(name, f"on {dtype}")
-        return em.call(_LIBM[name], [a])
-    return emit
-
-
-def _emit_neg(em: Emitter, dtype, a):
-    return em.b.fneg(a) if _is_float(dtype) else em.b.neg(a)
-
-
-def _emit_abs(em: Emitter, dtype, a):
-    if _is_float(dtype):
-        return em.call("llvm.fabs.f64", [a])
-    neg = em.b.icmp_signed("<", a, ir.Constant(a.type, 0))
-    return em.b.select(neg, em.b.neg(a), a)
-
-
-def _emit_sign(em: Emitter, dtype, a):
-    b = em.b
-    if _is_float(dtype):
-        one = ir.Constant(a.type, 1.0)
-        signed_one = em.call("llvm.copysign.f64", [one, a])
-        keep = b.fcmp_unordered("==", a, ir.Constant(a.type, 0.0))  # zero or NaN: itself
-        return b.select(keep, a, signed_one)
-    zero = ir.Constant(a.type, 0)
-    pos = b.zext(b.icmp_signed(">", a, zero), a.type)
-    neg = b.zext(b.icmp_signed("<", a, zero), a.type)
-    return b.sub(pos, neg)
-
-
-def _emit_rsqrt(em: Emitter, dtype, a):
-    return em.b.fdiv(ir.Constant(a.type, 1.0), em.call("llvm.sqrt.f64", [a]))
-
-
-def _emit_logistic(em: Emitter, dtype, a):
-    one = ir.Constant(a.type, 1.0)
-    return em.b.fdiv(one, em.b.fadd(one, em.call("llvm.exp.f64", [em.b.fneg(a)])))
-
-
-def _emit_is_finite(em: Emitter, dtype, a):
-    return em.b.fcmp_ordered("!=", em.call("llvm.fabs.f64", [a]),
-                             ir.Constant(a.type, math.inf))
-
-
-def _emit_not(em: Emitter, dtype, a):
-    return em.b.not_(a)
-
-
-_EMIT: dict[str, Callable] = {
-    "add": _emit_binary("fadd", "add"), "sub": _emit_binary("fsub", "sub"),
-    "mul": _emit_binary("fmul", "mul"), "div": _emit_div, "rem": _emit_rem,
-    "max": _emit_minmax("max"), "min": _emit_minmax("min"),
-    "pow": lambda em, d, a, b: em.call("llvm.pow.f64", [a, b]),
-    "atan2": lambda em, d, a, b: em.call("atan2", [a, b]),
-    "nextafter": lambda em, d, a, b: em.call("nextafter", [a, b]),
-    "neg": _emit_neg, "abs": _emit_abs, "sign": _emit_sign, "rsqrt": _emit_rsqrt,
-    "logistic": _emit_logistic, "is_finite": _emit_is_finite, "not": _emit_not,
-    "and": lambda em, d, a, b: em.b.and_(a, b), "or": lambda em, d, a, b: em.b.or_(a, b),
-    "xor": lambda em, d, a, b: em.b.xor(a, b),
-    "eq": _emit_compare("=="), "ne": _emit_compare("!="), "lt": _emit_compare("<"),
-    "le": _emit_compare("<="), "gt": _emit_compare(">"), "ge": _emit_compare(">="),
-    "lt_to": _emit_lt_total,
-    "shift_left": lambda em, d, a, b: em.b.shl(a, b),
-    "shift_right_arithmetic": lambda em, d, a, b: em.b.ashr(a, b),
-    **{name: _emit_unary_float(name) for name in _LIBM if name != "abs"},
-}
-_EMIT["abs"] = _emit_abs
+from .graph import (
+    Graph,
+    Tensor,
+    UnsupportedPrimitive,
+    const_tensor,
+    dtype_of,
+    is_const,
+    is_float,
+    object_array,
+    refuse,
+)
+
+__all__ = ["RULES", "SUPPORTED", "UnsupportedPrimitive", "evaluate", "primitives"]
 
 
 # --- the walk over a jaxpr -------------------------------------------------------------------
 
-def evaluate(em: Emitter, jaxpr, consts: Sequence, args: Sequence[Tensor]) -> list[Tensor]:
+def evaluate(em: Graph, jaxpr, consts: Sequence, args: Sequence[Tensor]) -> list[Tensor]:
     """Lower ``jaxpr`` (a core Jaxpr) applied to ``consts`` (arrays or Tensors) and ``args``."""
     env: dict = {}
 
@@ -586,12 +72,14 @@ def evaluate(em: Emitter, jaxpr, consts: Sequence, args: Sequence[Tensor]) -> li
             if tuple(out.shape) != tuple(aval.shape):
                 raise AssertionError(f"{name}: shape {out.shape} != {aval.shape}")
             if out.dtype != np.dtype(aval.dtype):
-                out = Tensor(aval.dtype, out.elems, out.base)
+                dst = np.dtype(aval.dtype)
+                out = Tensor(dst, _map(lambda s, src=out.dtype, dst=dst: em.convert(s, src, dst),
+                                       out.elems))
             env[var] = out
     return [read(v) for v in jaxpr.outvars]
 
 
-def _closed(em: Emitter, closed, args: Sequence[Tensor]) -> list[Tensor]:
+def _closed(em: Graph, closed, args: Sequence[Tensor]) -> list[Tensor]:
     jaxpr = getattr(closed, "jaxpr", closed)
     consts = getattr(closed, "consts", ())
     return evaluate(em, jaxpr, consts, args)
@@ -608,7 +96,7 @@ def _broadcast_elems(t: Tensor, shape) -> np.ndarray:
 
 
 def _elementwise(op_name, out_bool=False):
-    def rule(em: Emitter, eqn, *ins: Tensor):
+    def rule(em: Graph, eqn, *ins: Tensor):
         aval = _out_aval(eqn)
         shape = tuple(aval.shape)
         dtype = ins[0].dtype
@@ -621,7 +109,7 @@ def _elementwise(op_name, out_bool=False):
     return rule
 
 
-def _rule_integer_pow(em: Emitter, eqn, x: Tensor):
+def _rule_integer_pow(em: Graph, eqn, x: Tensor):
     y = eqn.params["y"]
 
     def one(s):
@@ -650,7 +138,7 @@ def _map(fn, elems: np.ndarray) -> np.ndarray:
     return out
 
 
-def _rule_select_n(em: Emitter, eqn, pred: Tensor, *cases: Tensor):
+def _rule_select_n(em: Graph, eqn, pred: Tensor, *cases: Tensor):
     shape = tuple(_out_aval(eqn).shape)
     p = _broadcast_elems(pred, shape)
     cs = [_broadcast_elems(c, shape) for c in cases]
@@ -668,7 +156,7 @@ def _rule_select_n(em: Emitter, eqn, pred: Tensor, *cases: Tensor):
     return [Tensor(dtype, out)]
 
 
-def _rule_clamp(em: Emitter, eqn, lo: Tensor, x: Tensor, hi: Tensor):
+def _rule_clamp(em: Graph, eqn, lo: Tensor, x: Tensor, hi: Tensor):
     shape = x.shape
     lo_e, hi_e = _broadcast_elems(lo, shape), _broadcast_elems(hi, shape)
     out = np.empty(shape, dtype=object)
@@ -678,30 +166,30 @@ def _rule_clamp(em: Emitter, eqn, lo: Tensor, x: Tensor, hi: Tensor):
     return [Tensor(x.dtype, out)]
 
 
-def _rule_convert(em: Emitter, eqn, x: Tensor):
+def _rule_convert(em: Graph, eqn, x: Tensor):
     dst = np.dtype(eqn.params["new_dtype"])
     if dst == x.dtype:
         return [x]
     return [Tensor(dst, _map(lambda s: em.convert(s, x.dtype, dst), x.elems))]
 
 
-def _rule_identity(em: Emitter, eqn, *ins: Tensor):
+def _rule_identity(em: Graph, eqn, *ins: Tensor):
     return list(ins)
 
 
-def _rule_round(em: Emitter, eqn, x: Tensor):
+def _rule_round(em: Graph, eqn, x: Tensor):
     method = int(eqn.params.get("rounding_method", 0))
     name = "round_even" if method == 1 else "round_away"
     return [Tensor(x.dtype, _map(lambda s: em.op(name, x.dtype, s), x.elems))]
 
 
-def _rule_square(em: Emitter, eqn, x: Tensor):
+def _rule_square(em: Graph, eqn, x: Tensor):
     return [Tensor(x.dtype, _map(lambda s: em.op("mul", x.dtype, s, s), x.elems))]
 
 
 # --- structure ---------------------------------------------------------------------------------
 
-def _rule_broadcast_in_dim(em: Emitter, eqn, x: Tensor, *dyn):
+def _rule_broadcast_in_dim(em: Graph, eqn, x: Tensor, *dyn):
     if dyn:
         raise refuse("broadcast_in_dim", "dynamic shapes")
     shape = tuple(eqn.params["shape"])
@@ -715,32 +203,32 @@ def _rule_broadcast_in_dim(em: Emitter, eqn, x: Tensor, *dyn):
     return [Tensor(x.dtype, np.broadcast_to(elems, shape).copy())]
 
 
-def _rule_reshape(em: Emitter, eqn, x: Tensor, *dyn):
+def _rule_reshape(em: Graph, eqn, x: Tensor, *dyn):
     if dyn or eqn.params.get("dimensions") not in (None, ()):
         raise refuse("reshape", "dynamic shapes or a dimension order")
     return [x.reshaped(tuple(eqn.params["new_sizes"]))]
 
 
-def _rule_squeeze(em: Emitter, eqn, x: Tensor):
+def _rule_squeeze(em: Graph, eqn, x: Tensor):
     return [x.reshaped(tuple(_out_aval(eqn).shape))]
 
 
-def _rule_expand_dims(em: Emitter, eqn, x: Tensor):
+def _rule_expand_dims(em: Graph, eqn, x: Tensor):
     return [x.reshaped(tuple(_out_aval(eqn).shape))]
 
 
-def _rule_transpose(em: Emitter, eqn, x: Tensor):
+def _rule_transpose(em: Graph, eqn, x: Tensor):
     perm = tuple(eqn.params["permutation"])
     base = x.base if perm == tuple(range(len(perm))) else None
     return [Tensor(x.dtype, np.transpose(x.elems, perm).copy(), base)]
 
 
-def _rule_rev(em: Emitter, eqn, x: Tensor):
+def _rule_rev(em: Graph, eqn, x: Tensor):
     dims = tuple(eqn.params["dimensions"])
     return [Tensor(x.dtype, np.flip(x.elems, dims).copy() if dims else x.elems)]
 
 
-def _rule_slice(em: Emitter, eqn, x: Tensor):
+def _rule_slice(em: Graph, eqn, x: Tensor):
     start, limit = eqn.params["start_indices"], eqn.params["limit_indices"]
     strides = eqn.params["strides"] or (1,) * len(start)
     index = tuple(slice(int(a), int(b), int(s)) for a, b, s in zip(start, limit, strides))
@@ -749,17 +237,17 @@ def _rule_slice(em: Emitter, eqn, x: Tensor):
     return [Tensor(x.dtype, x.elems[index].copy(), x.base if whole else None)]
 
 
-def _rule_concatenate(em: Emitter, eqn, *xs: Tensor):
+def _rule_concatenate(em: Graph, eqn, *xs: Tensor):
     axis = eqn.params["dimension"]
     return [Tensor(xs[0].dtype, np.concatenate([x.elems for x in xs], axis=axis))]
 
 
-def _rule_stack(em: Emitter, eqn, *xs: Tensor):
+def _rule_stack(em: Graph, eqn, *xs: Tensor):
     axis = eqn.params["axis"]
     return [Tensor(xs[0].dtype, np.stack([x.elems for x in xs], axis=axis))]
 
 
-def _rule_split(em: Emitter, eqn, x: Tensor):
+def _rule_split(em: Graph, eqn, x: Tensor):
     axis, sizes = eqn.params["axis"], [int(s) for s in eqn.params["sizes"]]
     bounds = np.cumsum([0] + sizes)
     outs = []
@@ -771,7 +259,7 @@ def _rule_split(em: Emitter, eqn, x: Tensor):
     return outs
 
 
-def _rule_pad(em: Emitter, eqn, x: Tensor, fill: Tensor):
+def _rule_pad(em: Graph, eqn, x: Tensor, fill: Tensor):
     config = [(int(lo), int(hi), int(interior)) for lo, hi, interior in
               eqn.params["padding_config"]]
     if all(c == (0, 0, 0) for c in config):
@@ -788,7 +276,7 @@ def _rule_pad(em: Emitter, eqn, x: Tensor, fill: Tensor):
     return [Tensor(x.dtype, out)]
 
 
-def _rule_iota(em: Emitter, eqn):
+def _rule_iota(em: Graph, eqn):
     p = eqn.params
     shape, dim, dtype = tuple(p["shape"]), p["dimension"], np.dtype(p["dtype"])
     value = np.broadcast_to(
@@ -797,30 +285,14 @@ def _rule_iota(em: Emitter, eqn):
     return [const_tensor(value)]
 
 
-def _clamp_index(em: Emitter, start, size: int, limit: int):
-    """An i64 start index clamped to [0, limit - size] (XLA's rule for slices)."""
-    start = em.convert(start, _dtype_of(start), np.int64)
+def _clamp_index(em: Graph, start, size: int, limit: int):
+    """An int64 start index clamped to [0, limit - size] (XLA's rule for slices)."""
+    start = em.convert(start, dtype_of(start), np.int64)
     top = np.int64(max(limit - size, 0))
     return em.op("min", np.int64, em.op("max", np.int64, start, np.int64(0)), top)
 
 
-def _dtype_of(s):
-    if is_const(s):
-        return s.dtype
-    t = s.type if isinstance(s, ir.Value) else None
-    if t is None:
-        raise AssertionError("a dynamic index of unknown type")
-    return {1: np.bool_, 8: np.int8, 32: np.int32, 64: np.int64}[t.width]
-
-
-def _index_scalar(t: Tensor):
-    s = t.elems[()]
-    if isinstance(s, Load):
-        return s  # resolved by convert via value()
-    return s
-
-
-def _rule_dynamic_slice(em: Emitter, eqn, x: Tensor, *starts: Tensor):
+def _rule_dynamic_slice(em: Graph, eqn, x: Tensor, *starts: Tensor):
     sizes = tuple(eqn.params["slice_sizes"])
     begin = [_clamp_index(em, _scalar(em, s), size, n) for s, size, n in
              zip(starts, sizes, x.shape)]
@@ -831,19 +303,18 @@ def _rule_dynamic_slice(em: Emitter, eqn, x: Tensor, *starts: Tensor):
     return [Tensor(x.dtype, out)]
 
 
-def _scalar(em: Emitter, t: Tensor):
-    """The one element of a 0-d tensor, with its input load made (an LLVM value or const)."""
-    s = t.elems[()] if t.elems.ndim == 0 else t.elems.reshape(-1)[0]
-    return em.value(s, t.dtype) if isinstance(s, Load) else s
+def _scalar(em: Graph, t: Tensor):
+    """The one element of a tensor of size 1."""
+    return t.elems.reshape(-1)[0]
 
 
-def _add_index(em: Emitter, base, offset: int):
+def _add_index(em: Graph, base, offset: int):
     if is_const(base):
         return int(base) + offset
     return em.op("add", np.int64, base, np.int64(offset))
 
 
-def _rule_dynamic_update_slice(em: Emitter, eqn, x: Tensor, update: Tensor, *starts: Tensor):
+def _rule_dynamic_update_slice(em: Graph, eqn, x: Tensor, update: Tensor, *starts: Tensor):
     begin = [_clamp_index(em, _scalar(em, s), size, n) for s, size, n in
              zip(starts, update.shape, x.shape)]
     out = x.elems.copy()
@@ -867,7 +338,7 @@ def _rule_dynamic_update_slice(em: Emitter, eqn, x: Tensor, update: Tensor, *sta
     return [Tensor(x.dtype, out)]
 
 
-def _gather_index(em: Emitter, eqn, operand: Tensor, indices: Tensor):
+def _gather_index(em: Graph, eqn, operand: Tensor, indices: Tensor):
     """For each output element of a gather, the operand index (ints or i64 values) and
     whether it is in bounds (FILL_OR_DROP), by XLA's gather semantics."""
     p = eqn.params
@@ -896,7 +367,7 @@ def _gather_index(em: Emitter, eqn, operand: Tensor, indices: Tensor):
             s = starts[d]
             if d in start_map:
                 if mode == "FILL_OR_DROP":
-                    s64 = em.convert(s, _dtype_of(s), np.int64)
+                    s64 = em.convert(s, dtype_of(s), np.int64)
                     ok = em.op("and", np.bool_,
                                em.op("ge", np.int64, s64, np.int64(0), out_dtype=np.bool_),
                                em.op("le", np.int64, s64, np.int64(operand.shape[d] -
@@ -911,17 +382,16 @@ def _gather_index(em: Emitter, eqn, operand: Tensor, indices: Tensor):
         yield out_index, [int(v) if is_const(v) else v for v in full], in_bounds
 
 
-def _scalar_of(em: Emitter, t: Tensor, index):
-    s = t.elems[index]
-    return em.value(s, t.dtype) if isinstance(s, Load) else s
+def _scalar_of(em: Graph, t: Tensor, index):
+    return t.elems[index]
 
 
-def _rule_gather(em: Emitter, eqn, operand: Tensor, indices: Tensor):
+def _rule_gather(em: Graph, eqn, operand: Tensor, indices: Tensor):
     out_shape = tuple(_out_aval(eqn).shape)
     out = np.empty(out_shape, dtype=object)
     fill = eqn.params.get("fill_value")
     if fill is None:
-        fill = np.nan if _is_float(operand.dtype) else 0
+        fill = np.nan if is_float(operand.dtype) else 0
     for out_index, at, ok in _gather_index(em, eqn, operand, indices):
         value = em.load_at(operand, at)
         out[out_index] = value if ok is True else em.select(ok, value,
@@ -930,7 +400,7 @@ def _rule_gather(em: Emitter, eqn, operand: Tensor, indices: Tensor):
     return [Tensor(operand.dtype, out)]
 
 
-def _rule_scatter(em: Emitter, eqn, operand: Tensor, indices: Tensor, updates: Tensor):
+def _rule_scatter(em: Graph, eqn, operand: Tensor, indices: Tensor, updates: Tensor):
     """scatter (replace) and scatter-add with indices known at translation time."""
     p = eqn.params
     if p.get("update_jaxpr") is not None and eqn.primitive.name == "scatter":
@@ -977,7 +447,7 @@ def _rule_scatter(em: Emitter, eqn, operand: Tensor, indices: Tensor, updates: T
 # --- reductions and products --------------------------------------------------------------------
 
 def _reduce(op_name):
-    def rule(em: Emitter, eqn, x: Tensor):
+    def rule(em: Graph, eqn, x: Tensor):
         axes = tuple(eqn.params["axes"])
         keep = [d for d in range(x.elems.ndim) if d not in axes]
         out_shape = tuple(x.shape[d] for d in keep)
@@ -998,14 +468,14 @@ def _reduce(op_name):
 
 
 _REDUCE_INIT = {"add": lambda d: d.type(0), "mul": lambda d: d.type(1),
-                "max": lambda d: d.type(-np.inf) if _is_float(d) else np.iinfo(d).min,
-                "min": lambda d: d.type(np.inf) if _is_float(d) else np.iinfo(d).max,
+                "max": lambda d: d.type(-np.inf) if is_float(d) else np.iinfo(d).min,
+                "min": lambda d: d.type(np.inf) if is_float(d) else np.iinfo(d).max,
                 "and": lambda d: d.type(True) if d == np.bool_ else d.type(-1),
                 "or": lambda d: d.type(False) if d == np.bool_ else d.type(0)}
 
 
 def _argreduce(compare):
-    def rule(em: Emitter, eqn, x: Tensor):
+    def rule(em: Graph, eqn, x: Tensor):
         (axis,) = tuple(eqn.params["axes"])
         index_dtype = np.dtype(eqn.params["index_dtype"])
         keep = [d for d in range(x.elems.ndim) if d != axis]
@@ -1018,7 +488,7 @@ def _argreduce(compare):
             for i, s in enumerate(terms[1:], start=1):
                 # First extreme wins; NaN counts as the extreme (XLA's argmax).
                 better = em.op(compare, x.dtype, s, best, out_dtype=np.bool_)
-                if _is_float(x.dtype):
+                if is_float(x.dtype):
                     s_nan = em.op("ne", x.dtype, s, s, out_dtype=np.bool_)
                     best_nan = em.op("ne", x.dtype, best, best, out_dtype=np.bool_)
                     better = em.op("and", np.bool_,
@@ -1031,7 +501,7 @@ def _argreduce(compare):
     return rule
 
 
-def _rule_dot_general(em: Emitter, eqn, a: Tensor, b: Tensor):
+def _rule_dot_general(em: Graph, eqn, a: Tensor, b: Tensor):
     (lc, rc), (lb, rb) = eqn.params["dimension_numbers"]
     lc, rc, lb, rb = (tuple(int(v) for v in x) for x in (lc, rc, lb, rb))
     out_dtype = np.dtype(_out_aval(eqn).dtype)
@@ -1060,7 +530,7 @@ def _rule_dot_general(em: Emitter, eqn, a: Tensor, b: Tensor):
 
 # --- linear algebra -------------------------------------------------------------------------
 
-def _rule_lu(em: Emitter, eqn, a: Tensor):
+def _rule_lu(em: Graph, eqn, a: Tensor):
     """LU with partial pivoting (LAPACK getrf): the factors in one matrix, the pivots (the
     row swapped with row k at step k) and the permutation; the pivot is the first largest
     |a| of its column."""
@@ -1093,12 +563,12 @@ def _rule_lu(em: Emitter, eqn, a: Tensor):
             rows[i][k] = factor
             for j in range(k + 1, n):
                 rows[i][j] = em.op("sub", dt, rows[i][j], em.op("mul", dt, factor, rows[k][j]))
-    lu = _object_array((m, n), [s for row in rows for s in row])
-    return [Tensor(dt, lu), Tensor(piv_dtype, _object_array((len(pivots),), pivots)),
-            Tensor(piv_dtype, _object_array((m,), perm))]
+    lu = object_array((m, n), [s for row in rows for s in row])
+    return [Tensor(dt, lu), Tensor(piv_dtype, object_array((len(pivots),), pivots)),
+            Tensor(piv_dtype, object_array((m,), perm))]
 
 
-def _rule_triangular_solve(em: Emitter, eqn, a: Tensor, b: Tensor):
+def _rule_triangular_solve(em: Graph, eqn, a: Tensor, b: Tensor):
     p = eqn.params
     if not p["left_side"]:
         raise refuse("triangular_solve", "right-side systems")
@@ -1127,22 +597,22 @@ def _rule_triangular_solve(em: Emitter, eqn, a: Tensor, b: Tensor):
 # --- higher-order primitives ------------------------------------------------------------------
 
 def _rule_inline(param):
-    def rule(em: Emitter, eqn, *ins: Tensor):
+    def rule(em: Graph, eqn, *ins: Tensor):
         return _closed(em, eqn.params[param], ins)
     return rule
 
 
-def _rule_custom_jvp(em: Emitter, eqn, *ins: Tensor):
+def _rule_custom_jvp(em: Graph, eqn, *ins: Tensor):
     return _closed(em, eqn.params["call_jaxpr"], ins)
 
 
-def _rule_custom_vjp(em: Emitter, eqn, *ins: Tensor):
+def _rule_custom_vjp(em: Graph, eqn, *ins: Tensor):
     p = eqn.params
     closed = p.get("call_jaxpr", p.get("fun_jaxpr"))
     return _closed(em, closed, ins)
 
 
-def _rule_custom_linear_solve(em: Emitter, eqn, *ins: Tensor):
+def _rule_custom_linear_solve(em: Graph, eqn, *ins: Tensor):
     lengths = eqn.params["const_lengths"]
     jaxprs = eqn.params["jaxprs"]
     counts = [lengths.matvec, lengths.vecmat, lengths.solve, lengths.transpose_solve]
@@ -1156,7 +626,7 @@ def _rule_custom_linear_solve(em: Emitter, eqn, *ins: Tensor):
 SCAN_UNROLL = 64
 
 
-def _rule_scan(em: Emitter, eqn, *ins: Tensor):
+def _rule_scan(em: Graph, eqn, *ins: Tensor):
     p = eqn.params
     length, reverse = int(p["length"]), bool(p["reverse"])
     if length > SCAN_UNROLL:
@@ -1181,7 +651,7 @@ def _rule_scan(em: Emitter, eqn, *ins: Tensor):
     return carry + stacked
 
 
-def _rule_cond(em: Emitter, eqn, index: Tensor, *ops: Tensor):
+def _rule_cond(em: Graph, eqn, index: Tensor, *ops: Tensor):
     branches = eqn.params["branches"]
     results = [_closed(em, br, ops) for br in branches]
     idx = _scalar(em, index)
@@ -1206,7 +676,7 @@ def _rule_cond(em: Emitter, eqn, index: Tensor, *ops: Tensor):
 
 
 def _unary(name):
-    def rule(em: Emitter, eqn, x: Tensor):
+    def rule(em: Graph, eqn, x: Tensor):
         return [Tensor(x.dtype, _map(lambda s: em.op(name, x.dtype, s), x.elems))]
     return rule
 
@@ -1271,5 +741,31 @@ RULES: dict[str, Callable] = {
 SUPPORTED = frozenset(RULES)
 
 
-def _flatten(values):
-    return list(itertools.chain.from_iterable(values))
+def _walked(eqn) -> list:
+    """The sub-jaxprs of ``eqn`` the translator lowers (as its rules do)."""
+    name, p = eqn.primitive.name, eqn.params
+    if name in ("jit", "pjit", "remat", "checkpoint", "scan"):
+        return [p["jaxpr"]]
+    if name in ("closed_call", "core_call", "custom_jvp_call"):
+        return [p["call_jaxpr"]]
+    if name in ("custom_vjp_call", "custom_vjp_call_jaxpr"):
+        return [p.get("call_jaxpr", p.get("fun_jaxpr"))]
+    if name == "custom_linear_solve":
+        return [p["jaxprs"].solve]
+    if name == "cond":
+        return list(p["branches"])
+    return []
+
+
+def primitives(closed) -> set[str]:
+    """The primitives of a (closed) jaxpr, as the translator walks it: into the bodies it
+    inlines, not into those it does not run (a linear solve's transpose)."""
+    found: set[str] = set()
+    stack = [getattr(closed, "jaxpr", closed)]
+    while stack:
+        for eqn in stack.pop().eqns:
+            found.add(eqn.primitive.name)
+            stack.extend(getattr(sub, "jaxpr", sub) for sub in _walked(eqn))
+    return found
+
+

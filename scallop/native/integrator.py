@@ -21,9 +21,13 @@ import numpy as np
 
 from ..model.integrate import OUTPUTS, ProgramKey, example_arguments
 from . import kernels
+from .graph import Graph, reachable_count
 
-#: The kernels of a program, in the order of the object code's symbols.
-KERNELS = ("field", "margin", "diagnose", "grid", "scale")
+#: The traced functions of a program.
+FUNCTIONS = ("field", "margin", "diagnose", "scale")
+#: Modes of the kernel ``step``: the field, the diagnostics of a row (and the grid's, when
+#: it shares the kernel).
+FIELD, DIAGNOSE, GRID = 0, 1, 2
 #: Libraries whose versions change the traced jaxpr or the compiled code.
 NATIVE_LIBRARIES = ("jax", "jaxlib", "diffrax", "equinox", "llvmlite", "numba", "numpy")
 
@@ -56,37 +60,55 @@ def traced(key: ProgramKey) -> list[kernels.Traced]:
         y_out, diag = diagnose(spec, m, d, t, y * sc)
         return (y_out, *diag)
 
-    def grid(t, y, *inputs):
-        m, d, sc = unpack(inputs)
-        y_out, diag = diagnose(spec, m, d, t, y * sc)
-        return y_out, diag.kinetic_energy_J
-
     def scale_of(t, y, *inputs):
         return state_scale(unpack(inputs)[0])
 
     t = jnp.zeros(())
     inputs = [*leaves, scale]
     return [kernels.trace(name, fn, t, y0, inputs) for name, fn in
-            zip(KERNELS, (field, margin, rows, grid, scale_of))]
+            zip(FUNCTIONS, (field, margin, rows, scale_of))]
 
 
 class Compiled(NamedTuple):
-    """A program's object code and the layout of its kernels' outputs."""
+    """A program's object code and the layout of its kernels."""
 
     object_code: bytes
-    widths: dict[str, int]  #: elements each kernel writes
+    kernels: tuple[str, ...]  #: the symbols of the object code
+    grid: tuple[str, int]  #: the kernel and mode of the metric grid's rows
     diagnose_sizes: tuple[int, ...]  #: sizes of diagnose's outputs (y, then Diagnostics)
-    seconds: dict[str, float]  #: trace, lower, optimise [s]
+    seconds: dict[str, float]  #: CPU time of trace, lower, print, optimise [s]
 
 
 def compile_key(key: ProgramKey) -> Compiled:
-    start = time.perf_counter()
+    """Trace, translate and compile the program's kernels. The field and the diagnostics
+    share one kernel (two modes): they solve the same equations at the same state, and the
+    graph shares that work, which halves the code of an overdamped field (its force balance
+    is most of it). The metric grid's rows (the state and the kinetic energy) join them as a
+    third mode when they need most of that work anyway (an imposed gait, overdamped), else
+    (a torque drive, inertial: no fluid loads at all) they get a small kernel of their own."""
+    start = time.process_time()
     functions = traced(key)
-    trace_s = time.perf_counter() - start
-    built = kernels.build(functions)
-    widths = {t.name: t.out_size for t in functions}
-    return Compiled(built.object_code, widths, functions[2].out_sizes,
-                    {"trace": trace_s, "lower": built.lower_s, "optimise": built.optimise_s})
+    traced_s = time.process_time()
+    graph = Graph()
+    field, margin, diagnose, scale = (kernels.lower(graph, f) for f in functions)
+    sizes = functions[2].out_sizes
+    kinetic = sum(sizes[:4])  # y, torque, input power, dissipation, then the kinetic energy
+    grid = [*diagnose[:sizes[0]], diagnose[kinetic]]
+    lowered_s = time.process_time()
+    apart = reachable_count([field, diagnose]) + reachable_count([grid])
+    together = reachable_count([field, diagnose, grid])
+    if together <= apart:
+        specs = [("step", [field, diagnose, grid])]
+        grid_at = ("step", GRID)
+    else:
+        specs = [("step", [field, diagnose]), ("grid", [grid])]
+        grid_at = ("grid", 0)
+    specs += [("margin", [margin]), ("scale", [scale])]
+    built = kernels.build(specs)
+    return Compiled(built.object_code, tuple(name for name, _ in specs), grid_at, sizes,
+                    {"trace": traced_s - start, "lower": lowered_s - traced_s,
+                     "print": built.lower_s, "optimise": built.optimise_s,
+                     "instructions": built.instructions})
 
 
 def _native_digest() -> str:
@@ -125,8 +147,8 @@ def cache_path(key: ProgramKey) -> Path | None:
 def _save(path: Path, compiled: Compiled) -> None:
     from ..io.atomic import write_bytes_atomic
 
-    header = json.dumps({"widths": compiled.widths,
-                         "diagnose_sizes": list(compiled.diagnose_sizes)}).encode()
+    header = json.dumps({"kernels": compiled.kernels, "grid": compiled.grid,
+                         "diagnose_sizes": compiled.diagnose_sizes}).encode()
     write_bytes_atomic(path, header + b"\n" + compiled.object_code)
 
 
@@ -134,7 +156,8 @@ def _load(path: Path) -> Compiled:
     data = path.read_bytes()
     header, _, obj = data.partition(b"\n")
     meta = json.loads(header)
-    return Compiled(obj, meta["widths"], tuple(meta["diagnose_sizes"]), {})
+    return Compiled(obj, tuple(meta["kernels"]), tuple(meta["grid"]),
+                    tuple(meta["diagnose_sizes"]), {})
 
 
 class Program:
@@ -145,7 +168,7 @@ class Program:
         from . import dopri8
 
         self.key, self.compiled = key, compiled
-        self.library = kernels.Library(compiled.object_code, KERNELS)
+        self.library = kernels.Library(compiled.object_code, compiled.kernels)
         self.address = self.library.addresses
         self._tableau = dopri8.tableau()
         self._dopri8 = dopri8
@@ -154,34 +177,34 @@ class Program:
         import jax
 
         d8 = self._dopri8
-        leaves = [np.ascontiguousarray(np.asarray(v)) for v in jax.tree.leaves((model, drive))]
+        leaves = [np.asarray(v, order="C") for v in jax.tree.leaves((model, drive))]
         leaves = [v if v.dtype in (np.float64, np.int64) else
                   v.astype(np.float64 if v.dtype.kind == "f" else np.int64) for v in leaves]
         y0 = np.asarray(y0, dtype=np.float64)
         scale = np.ones_like(y0)
         arrays = [*leaves, scale]  # kept alive while their addresses are used
         inputs = np.array([a.ctypes.data for a in arrays], dtype=np.int64)
-        scale[:] = d8.rows(self.address["scale"], inputs, np.zeros(1), y0[None, :],
+        step, grid_kernel = self.address["step"], self.address[self.compiled.grid[0]]
+        scale[:] = d8.rows(self.address["scale"], 0, inputs, np.zeros(1), y0[None, :],
                            y0.size)[0]
         n_out = self.key.n_out
         save_ts = np.asarray(ts_save, dtype=np.float64)
         ts, ys, t_final, y_final, status, steps = d8.solve(
-            self.address["field"], self.address["margin"], inputs, y0 / scale, 0.0,
+            step, self.address["margin"], inputs, y0 / scale, 0.0,
             float(t_end), save_ts, n_out, np.sort(np.asarray(jump_ts, dtype=np.float64)),
             float(rtol), float(atol), self.key.max_steps, *self._tableau)
         row_ts = np.concatenate([ts[:n_out], [t_final]])
         row_ys = np.concatenate([ys[:n_out], y_final[None, :]])
-        table = d8.rows(self.address["diagnose"], inputs, row_ts, row_ys,
-                        self.compiled.widths["diagnose"])
-        grid = d8.rows(self.address["grid"], inputs, ts[n_out:], ys[n_out:],
-                       self.compiled.widths["grid"])
-        columns = np.split(table, np.cumsum(self.compiled.diagnose_sizes)[:-1], axis=1)
-        state, torque, *scalars = columns
+        sizes = self.compiled.diagnose_sizes
+        table = d8.rows(step, DIAGNOSE, inputs, row_ts, row_ys, sum(sizes))
+        grid = d8.rows(grid_kernel, self.compiled.grid[1], inputs, ts[n_out:], ys[n_out:],
+                       sizes[0] + 1)
+        state, torque, *scalars = np.split(table, np.cumsum(sizes)[:-1], axis=1)
         del arrays
         return (row_ts, state, torque, *(c[:, 0] for c in scalars),
                 ts[n_out:], grid[:, :-1], grid[:, -1],
                 np.bool_(status == d8.EVENT), np.bool_(status == d8.MAX_STEPS),
-                np.bool_(status == d8.FAILED), np.int64(steps))
+                np.bool_(status not in (d8.SUCCESSFUL, d8.EVENT)), np.int64(steps))
 
 
 def program(key: ProgramKey) -> Program:

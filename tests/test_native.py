@@ -1,0 +1,302 @@
+"""The native backend (scallop.native) against the JAX path it is compiled from.
+
+- the translator: every primitive each fluid law, drive kind and dynamics traces is covered;
+  one it does not cover is refused in one line naming it; the translated kernels give the
+  traced functions' values at random states;
+- the loop: diffrax's own first step, and whole runs of every law, drive kind and dynamics
+  agreeing with ``model.integrate.run_program`` output by output (the displacement and the
+  final state within 1e-8, or within ten times the JAX path's own change from a one-ulp
+  change of the initial state where the law is not smooth at rest), a collision, a run cut
+  short by max_steps;
+- the program cache and the refusal without numba.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import jax
+import jax.extend
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from scallop import native
+from scallop.model.fluid_laws import LAWS
+from scallop.model.integrate import OUTPUTS, ProgramKey, run_program
+from scallop.model.motion import state_scale
+from scallop.model.simulation import Layout, _prepare, resolve_tau_close
+from scallop.native import dopri8, kernels
+from scallop.native import integrator as native_program
+from scallop.native.graph import Graph
+from scallop.native.lower import SUPPORTED, primitives
+from scallop.params import RunParams
+from scallop.scenarios import scenario_params
+
+KINDS = ("torque", "smooth_torque", "prescribed", "polygon", "fourier")
+DYNAMICS = ("inertial", "overdamped")
+#: Laws whose viscosity has an infinite derivative at rest (the Cross law, Carreau-Yasuda
+#: with a < 2, as used here): a run through rest is then sensitive to rounding (the JAX path
+#: moves its own displacement by about 1e-7 for one ulp of the initial angle).
+ROUGH_LAWS = ("cross", "carreau_yasuda")
+#: The agreement asked of the native path (relative; issue 22).
+AGREEMENT = 1e-8
+
+LAW_OVERRIDES = {
+    "newtonian": {"fluid.law": "newtonian", "fluid.n": 1.0},
+    "carreau": {"fluid.law": "carreau"},
+    "carreau_yasuda": {"fluid.law": "carreau_yasuda", "fluid.yasuda_a": 1.5},
+    "cross": {"fluid.law": "cross"},
+    "power_law": {"fluid.law": "power_law"},
+}
+
+
+def case_params(kind: str, law: str, dynamics: str) -> RunParams:
+    """A short run: the paper's scallop for the two-link drives (4 s), Purcell's three-link
+    swimmer for the polygon and Fourier gaits (1 s)."""
+    overrides = {**LAW_OVERRIDES[law], "solver.dynamics": dynamics}
+    if kind in ("polygon", "fourier"):
+        if law != "newtonian":
+            overrides.update({"fluid.n": 0.5, "fluid.lambda_s": 0.5})
+        name = "purcell_square" if kind == "polygon" else "purcell_circle"
+        return scenario_params(name, {**overrides, "solver.t_end_s": 1.0})
+    overrides["solver.t_end_s"] = 4.0
+    if kind != "prescribed":
+        overrides["drive.tau_close_N_m"] = "zero_mean"
+    if kind != "torque":
+        overrides["drive.kind"] = kind
+    return RunParams().with_overrides(overrides)
+
+
+def prepared(params: RunParams):
+    tau, _ = resolve_tau_close(params)
+    return _prepare(params, tau, params.solver.t_end_s, Layout.for_params(params))
+
+
+def cases(slow_when):
+    out = []
+    for kind in KINDS:
+        for law in LAWS:
+            for dynamics in DYNAMICS:
+                marks = [pytest.mark.slow] if slow_when(kind, law, dynamics) else []
+                out.append(pytest.param(kind, law, dynamics, marks=marks,
+                                        id=f"{kind}-{law}-{dynamics}"))
+    return out
+
+
+# --- the translator ------------------------------------------------------------------------
+
+def _heavy(kind, law, dynamics):
+    """The overdamped solve of a non-Newtonian law: 15,000 equations, seconds to trace."""
+    return dynamics == "overdamped" and law != "newtonian"
+
+
+@pytest.mark.parametrize("kind,law,dynamics", cases(_heavy))
+def test_every_primitive_a_case_traces_is_covered(kind, law, dynamics):
+    key = prepared(case_params(kind, law, dynamics)).key
+    needed = {f.name: primitives(f.closed) for f in native_program.traced(key)}
+    uncovered = {name: sorted(p - SUPPORTED) for name, p in needed.items() if p - SUPPORTED}
+    assert not uncovered, f"{kind}, {law}, {dynamics}: primitives not covered: {uncovered}"
+    # And the translation goes through: the walk and the rules agree on what is lowered.
+    graph = Graph()
+    for f in native_program.traced(key):
+        kernels.lower(graph, f)
+    assert graph.used == set().union(*needed.values())
+
+
+def test_an_uncovered_primitive_is_refused_in_one_line_naming_it():
+    def looping(t, y, x):
+        return jax.lax.while_loop(lambda v: v[0] < 10.0, lambda v: v * 2.0, y + x)
+
+    traced = kernels.trace("looping", looping, jnp.zeros(()), jnp.ones(3), [jnp.ones(3)])
+    with pytest.raises(native.UnsupportedPrimitive) as caught:
+        kernels.lower(Graph(), traced)
+    message = str(caught.value)
+    assert "'while'" in message and "\n" not in message
+    assert isinstance(caught.value, native.NativeError)
+
+
+def _inputs(args):
+    model, drive = args[0], args[1]
+    leaves = [np.asarray(v, order="C") for v in jax.tree.leaves((model, drive))]
+    arrays = [*leaves, np.asarray(state_scale(model))]
+    return arrays, np.array([a.ctypes.data for a in arrays], dtype=np.int64)
+
+
+@pytest.mark.parametrize("kind,law", [("torque", "carreau"), ("smooth_torque", "cross"),
+                                      ("prescribed", "carreau_yasuda"),
+                                      ("polygon", "power_law"), ("fourier", "newtonian")])
+def test_kernels_give_the_traced_functions_values(kind, law):
+    """The field and the diagnostics at random states and instants, as jax.jit computes
+    them (within rounding: XLA has its own exp, log and sin)."""
+    call = prepared(case_params(kind, law, "inertial"))
+    program = native_program.program(call.key)
+    arrays, inputs = _inputs(call.args)
+    functions = {f.name: f for f in native_program.traced(call.key)}
+    rng = np.random.default_rng(3)
+    scale = arrays[-1]
+    ys = (np.asarray(call.args[2]) / scale + 0.2 * rng.normal(size=(6, scale.size)))
+    ts = rng.uniform(0.0, 3.0, size=6)
+    for name, mode in (("field", native_program.FIELD), ("diagnose", native_program.DIAGNOSE)):
+        f = functions[name]
+        ours = dopri8.rows(program.address["step"], mode, inputs, ts, ys, f.out_size)
+        fn = jax.jit(jax.extend.core.jaxpr_as_fun(f.closed))
+        for row, (t, y) in enumerate(zip(ts, ys)):
+            theirs = np.concatenate([np.ravel(v) for v in fn(t, y, *arrays)])
+            np.testing.assert_allclose(ours[row], theirs, rtol=1e-12,
+                                       atol=1e-14 * np.max(np.abs(theirs)))
+
+
+# --- the loop ---------------------------------------------------------------------------
+
+def test_the_first_step_is_diffrax_s():
+    """diffeqsolve wraps its terms, and the wrapped term never gets Hairer's starting step:
+    the first step of a zero field (always accepted) ends at t0 + FIRST_STEP."""
+    import diffrax
+
+    sol = diffrax.diffeqsolve(diffrax.ODETerm(lambda t, y, args: jnp.zeros_like(y)),
+                              diffrax.Dopri8(), 0.0, 1.0, None, jnp.ones(3),
+                              saveat=diffrax.SaveAt(steps=True),
+                              stepsize_controller=diffrax.PIDController(rtol=1e-8, atol=1e-10),
+                              max_steps=4)
+    assert float(sol.ts[0]) == dopri8.FIRST_STEP
+
+
+def _agreement(key: ProgramKey, args, ours, theirs):
+    """(displacement, final state) relative differences of two runs' outputs: the
+    displacement relative to itself or a thousandth of link 1's length, whichever is larger
+    (a reciprocal stroke in a Newtonian fluid does not move: the scallop theorem); the
+    state's components relative to themselves or their unit of integration (link length,
+    1 rad, drag energy), whichever is larger."""
+    scale = np.asarray(state_scale(args[0]))
+    y0 = np.asarray(args[2])
+    a, b = ours["ys"][-1], theirs["ys"][-1]
+    da, db = (np.hypot(*(s[:2] - y0[:2])) for s in (a, b))
+    length = scale[0]
+    displacement = abs(da - db) / max(db, 1e-3 * length)
+    return displacement, float(np.max(np.abs(a - b) / np.maximum(np.abs(b), scale)))
+
+
+def _bound(law, call, theirs):
+    """AGREEMENT, or for a law that is not smooth at rest ten times the JAX path's own
+    change from one ulp more of the initial joint angle."""
+    if law not in ROUGH_LAWS:
+        return AGREEMENT, AGREEMENT
+    args = list(call.args)
+    y0 = np.asarray(args[2]).copy()
+    y0[3] = np.nextafter(y0[3], np.inf)
+    args[2] = jnp.asarray(y0)
+    nudged = run_program(call.key, *args)
+    return tuple(max(AGREEMENT, 10 * d) for d in _agreement(call.key, call.args, nudged, theirs))
+
+
+def _compare_outputs(call, ours, theirs, bound):
+    assert set(ours) == set(OUTPUTS)
+    for name in OUTPUTS:
+        a, b = np.asarray(ours[name]), np.asarray(theirs[name])
+        assert a.shape == b.shape and a.dtype == b.dtype, name
+    for name in ("collided", "max_steps_reached", "failed"):
+        assert bool(ours[name]) == bool(theirs[name]), name
+    np.testing.assert_array_equal(np.isfinite(ours["ts"]), np.isfinite(theirs["ts"]))
+    finite = np.isfinite(theirs["ts"])
+    np.testing.assert_allclose(ours["ts"][finite], theirs["ts"][finite], rtol=bound, atol=0)
+    # Every diagnostic at every output row, relative to its largest magnitude.
+    for name in ("torque_N_m", "input_power_W", "dissipation_W", "kinetic_energy_J",
+                 "grid_kinetic_energy_J"):
+        a, b = np.asarray(ours[name]), np.asarray(theirs[name])
+        rows = finite if a.shape[0] == finite.size else np.isfinite(theirs["grid_ts"])
+        magnitude = np.max(np.abs(b[rows]), initial=0.0)
+        np.testing.assert_allclose(a[rows], b[rows], rtol=0, atol=1e-6 * magnitude + 1e-300,
+                                   err_msg=name)
+
+
+def _rough_or_heavy(kind, law, dynamics):
+    """The fast tier keeps one case per drive kind and one per law, inertial, and the
+    Newtonian overdamped torque drive; the rest (a JAX compilation each) are slow."""
+    fast = {("torque", "carreau", "inertial"), ("smooth_torque", "newtonian", "inertial"),
+            ("prescribed", "power_law", "inertial"), ("polygon", "cross", "inertial"),
+            ("fourier", "carreau_yasuda", "inertial"), ("torque", "newtonian", "overdamped")}
+    return (kind, law, dynamics) not in fast
+
+
+@pytest.mark.parametrize("kind,law,dynamics", cases(_rough_or_heavy))
+def test_runs_agree_with_the_jax_path(kind, law, dynamics):
+    call = prepared(case_params(kind, law, dynamics))
+    theirs = run_program(call.key, *call.args)
+    ours = native.run_program(call.key, *call.args)
+    displacement_bound, state_bound = _bound(law, call, theirs)
+    _compare_outputs(call, ours, theirs, max(displacement_bound, 1e-12))
+    displacement, state = _agreement(call.key, call.args, ours, theirs)
+    assert displacement <= displacement_bound, (kind, law, dynamics, displacement)
+    assert state <= state_bound, (kind, law, dynamics, state)
+
+
+def test_a_collision_ends_both_runs_at_the_same_instant():
+    """A closing torque three times the zero-mean one folds the links shut: the event's
+    bisection on the dense output finds the same instant."""
+    params = RunParams().with_overrides({"solver.t_end_s": 6.0})
+    tau = 3.0 * params.drive.zero_mean_tau_close_N_m()
+    call = _prepare(params, tau, 6.0, Layout.for_params(params))
+    theirs = run_program(call.key, *call.args)
+    ours = native.run_program(call.key, *call.args)
+    assert bool(theirs["collided"]) and bool(ours["collided"])
+    assert abs(ours["ts"][-1] - theirs["ts"][-1]) <= 1e-10 * theirs["ts"][-1]
+    assert 0 < theirs["ts"][-1] < 6.0
+    _compare_outputs(call, ours, theirs, 1e-10)
+
+
+def test_max_steps_stops_both_runs_at_the_same_step():
+    """Both stop after 30 steps, where their step sizes have led them: the first steps' error
+    estimates are at rounding level, so the instants agree to AGREEMENT, not to rounding."""
+    params = RunParams().with_overrides({"solver.t_end_s": 4.0, "solver.max_steps": 30,
+                                         "drive.tau_close_N_m": "zero_mean"})
+    call = prepared(params)
+    theirs = run_program(call.key, *call.args)
+    ours = native.run_program(call.key, *call.args)
+    assert bool(theirs["max_steps_reached"]) and bool(ours["max_steps_reached"])
+    assert int(ours["steps"]) == int(theirs["steps"]) == 30
+    _compare_outputs(call, ours, theirs, AGREEMENT)
+
+
+# --- the cache and the refusal ------------------------------------------------------------
+
+def test_a_cached_program_is_loaded_and_runs_the_same(tmp_path, monkeypatch):
+    from scallop.model import jaxconfig
+
+    monkeypatch.setitem(jaxconfig._cache, "dir", tmp_path)
+    call = prepared(case_params("torque", "carreau", "inertial"))
+    path = native_program.cache_path(call.key)
+    assert path is not None and path.parent == tmp_path and not path.exists()
+    first = native_program._program(call.key, path)
+    assert path.exists()
+    loaded = native_program.Program(call.key, native_program._load(path))
+    a, b = first(*call.args), loaded(*call.args)
+    for name, x, y in zip(OUTPUTS, a, b):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y), err_msg=name)
+
+
+def test_batched_programs_are_refused():
+    call = prepared(case_params("torque", "carreau", "inertial"))
+    with pytest.raises(ValueError, match="batch"):
+        native.program(call.key._replace(batch=4))
+
+
+def test_without_numba_the_package_refuses_in_one_line():
+    script = textwrap.dedent("""
+        import sys
+        sys.modules["numba"] = None
+        from scallop import native
+        assert not native.available()
+        try:
+            native.program(None)
+        except native.NativeUnavailable as err:
+            print(err)
+        else:
+            raise SystemExit("no refusal")
+    """)
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         check=True).stdout
+    lines = out.strip().splitlines()
+    assert len(lines) == 1 and "numba" in lines[0] and "native" in lines[0]
