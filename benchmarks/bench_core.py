@@ -6,14 +6,20 @@
    - a plain scipy ``solve_ivp`` (LSODA, NumPy right-hand side vectorised over the quadrature
      nodes, stroke by stroke): the package's target is at least 20x faster than this;
    - the package (diffrax, compiled with JAX);
+   - the package's native backend (``scallop.native``: the same traced functions compiled
+     into native kernels, in a compiled loop that takes diffrax's steps). Target: at or
+     below the numba peer (ratio <= 1.0), its displacement within 1e-8 of the package's;
    - a numba peer (allocation-free right-hand side, Dormand-Prince 5(4) with PI control,
      the strokes stepped onto exactly): how far the package is from a hand-written loop.
    Printed as a markdown table with steps and times per step and per field evaluation (CPU
-   time of the process, the package and its peer timed in turn, best of 15), then
-   the numba peer's displacement checked against the package's at rtol 1e-8 and 1e-10.
+   time of the process, the package, its native backend and the peer timed in turn, best of
+   15), then the numba peer's displacement checked against the package's at rtol 1e-8 and
+   1e-10.
 2. The balanced closing-torque root solve, in units of one warm run. Target: 0.5 or less.
 3. Whole ``scallop simulate --scenario asymmetric`` processes: with an empty compilation
    cache, then with the cache it filled. Target: under 4 s with the cache.
+4. The native program of a new field, compiled in a fresh process (target < 10 s), and
+   loaded from the program cache in another (target < 0.5 s).
 """
 
 from __future__ import annotations
@@ -33,8 +39,17 @@ sys.path.insert(0, str(ROOT))
 from benchmarks.markdown import markdown_table  # noqa: E402
 from benchmarks.numba_model import hinge_displacement_m, simulate_numba  # noqa: E402
 from benchmarks.numpy_model import simulate_numpy  # noqa: E402
+from scallop import native  # noqa: E402
 from scallop.analysis.metrics import run_metrics  # noqa: E402
-from scallop.model.simulation import output_times, resolve_tau_close, simulate  # noqa: E402
+from scallop.model.simulation import (  # noqa: E402
+    Layout,
+    _collect,
+    _prepare,
+    _trajectory,
+    output_times,
+    resolve_tau_close,
+    simulate,
+)
 from scallop.scenarios import scenario_params  # noqa: E402
 
 #: Field evaluations per step of the package's explicit methods (stages, less the first
@@ -73,6 +88,45 @@ def interleaved_best_of(fns, repeat, clock=time.process_time):
     return list(zip(best, results))
 
 
+def simulate_native(params, tau_close_N_m):
+    """``simulate(params, tau_close_N_m)`` with the native backend in place of the JAX
+    program: the same preparation, outputs and trajectory around it."""
+    call = _prepare(params, tau_close_N_m, params.solver.t_end_s, Layout.for_params(params))
+    raw = native.run_program(call.key, *call.args)
+    return _trajectory(params, tau_close_N_m, "given", _collect(call, raw))
+
+
+#: A fresh process that compiles (or loads) the asymmetric run's native program into the
+#: cache folder argv[1] and runs it once (which loads numba's cached loop too), and prints
+#: the CPU and wall seconds that took (the run itself: about 15 ms), then numba's import.
+NATIVE_PROCESS = """
+import sys, time
+wall, cpu = time.perf_counter(), time.process_time()
+import numba
+numba_s = time.perf_counter() - wall
+from scallop.model import jaxconfig
+from scallop.model.simulation import Layout, _prepare
+from scallop.scenarios import scenario_params
+from scallop import native
+jaxconfig.enable_compilation_cache(sys.argv[1])
+params = scenario_params("asymmetric")
+call = _prepare(params, 1e-3, params.solver.t_end_s, Layout.for_params(params))
+wall, cpu = time.perf_counter(), time.process_time()
+native.run_program(call.key, *call.args)
+print(time.process_time() - cpu, time.perf_counter() - wall, numba_s)
+"""
+
+
+def native_compile_and_load(env) -> tuple[list[float], list[float]]:
+    """(compile, load): [CPU s, wall s, numba's import s] of the asymmetric run's native
+    program in a fresh process with an empty cache folder, then in another that loads it."""
+    with tempfile.TemporaryDirectory() as tmp:
+        runs = [subprocess.run([sys.executable, "-c", NATIVE_PROCESS, tmp], check=True,
+                               env=env, capture_output=True, text=True).stdout.split()
+                for _ in range(2)]
+    return [[float(v) for v in run] for run in runs]
+
+
 def timed_process(args, env):
     start = time.perf_counter()
     subprocess.run(args, check=True, env=env, capture_output=True)
@@ -108,12 +162,14 @@ def main() -> None:
     tau_close, _ = resolve_tau_close(params)  # also compiles
     t_eval = output_times(params.solver)
     simulate(params, tau_close)
+    simulate_native(params, tau_close)  # compiles (or loads the program cache)
     simulate_numba(params, tau_close, t_eval=t_eval)  # compiles (or loads numba's cache)
 
-    (warm, traj), (peer_time, peer) = interleaved_best_of(
-        [lambda: simulate(params, tau_close),
+    (warm, traj), (native_time, native_traj), (peer_time, peer) = interleaved_best_of(
+        [lambda: simulate(params, tau_close), lambda: simulate_native(params, tau_close),
          lambda: simulate_numba(params, tau_close, t_eval=t_eval)], REPEAT)
     ours = run_metrics(traj)["displacement_m"]
+    native_displacement = run_metrics(native_traj)["displacement_m"]
     base, _ = best_of(lambda: simulate_numpy(params, tau_close, t_eval=t_eval), 3,
                       time.process_time)
     counts: dict = {}
@@ -125,6 +181,9 @@ def main() -> None:
                   counts["evaluations"], float(np.hypot(*(final[-1, :2] - final[0, :2]))), ours),
         speed_row(f"scallop (diffrax {params.solver.method}, JAX)", warm, traj.steps,
                   traj.steps * per_step if per_step else traj.steps, ours, ours),
+        speed_row(f"scallop native ({params.solver.method}, LLVM kernels, numba loop)",
+                  native_time, native_traj.steps, native_traj.steps * per_step,
+                  native_displacement, ours),
         speed_row("numba (DP5(4), PI control)", peer_time, peer.accepted + peer.rejected,
                   peer.evaluations, hinge_displacement_m(peer), ours),
     ]
@@ -139,6 +198,9 @@ def main() -> None:
     print(f"\nscallop / numba time: {warm / peer_time:.2f}; "
           f"LSODA / scallop: {base / warm:.1f}x (target >= 20x)"
           + ("" if per_step else "; scallop's evaluations are its steps (implicit method)"))
+    print(f"native / numba time: {native_time / peer_time:.2f} (target <= 1.0); "
+          f"scallop / native: {warm / native_time:.1f}x; native displacement vs scallop's "
+          f"{abs(native_displacement - ours) / ours:.1e} (target <= 1e-8)")
 
     print("\nAgreement of the displacement (same closing torque):\n")
     print(markdown_table(["rtol", "scallop [um]", "numba [um]", "relative difference",
@@ -158,6 +220,13 @@ def main() -> None:
         filled = min(timed_process(exe + out, env) for _ in range(3))
     print(f"`scallop simulate` process: empty cache {empty:5.2f} s; with cache {filled:5.2f} s "
           "(target < 4 s)")
+
+    (compile_cpu, compile_wall, _), (load_cpu, load_wall, numba_s) = native_compile_and_load(
+        dict(os.environ))
+    print(f"native program of the asymmetric run: compiled in {compile_cpu:.2f} s of CPU "
+          f"({compile_wall:.2f} s wall; target < 10 s), loaded from the cache in "
+          f"{load_cpu:.3f} s of CPU ({load_wall:.3f} s wall; target < 0.5 s), after "
+          f"numba's import ({numba_s:.2f} s)")
 
 
 if __name__ == "__main__":

@@ -133,22 +133,31 @@ def _first_stretch(key: ProgramKey, args: tuple, tau_free_s) -> _Start:
     import diffrax
 
     model, drive, y0, t_end, _, jump_ts, rtol, atol = args
-    # A switch is stepped onto from below, its next step starts one float after it (diffrax's
-    # ClipStepSizeController): the stretch ends and the residuals start where the
-    # uninterrupted solve would. Ending the stretch on the switch itself would make the
-    # controller creep up to it in dozens of ever shorter steps.
-    some = tau_free_s > 0
-    end = jnp.where(some, jnp.nextafter(tau_free_s, -jnp.inf), 0.0)
-    sol = diffeqsolve(key, model, drive, y0 / state_scale(model), 0.0, end,
+    sol = diffeqsolve(key, model, drive, y0 / state_scale(model), 0.0,
+                      _stretch_end(tau_free_s),
                       diffrax.SaveAt(t1=True, solver_state=True, controller_state=True,
                                      made_jump=True), jump_ts, rtol, atol)
     collided, max_steps, failed = stopped(sol)
     y = sol.ys[-1]
-    # A stretch that stopped early decides every residual: the later solves are left empty.
-    t_s = jnp.where(collided | max_steps | failed, t_end,
-                    jnp.where(some, jnp.nextafter(tau_free_s, jnp.inf), 0.0))
-    return _Start(t_s, y, Resume(sol.solver_state, sol.controller_state, sol.made_jump),
+    return _Start(_residuals_start(tau_free_s, t_end, collided | max_steps | failed), y,
+                  Resume(sol.solver_state, sol.controller_state, sol.made_jump),
                   y[3], sol.ts[-1], collided, max_steps, failed, sol.stats["num_steps"])
+
+
+def _stretch_end(tau_free_s):
+    """Where the first stretch ends [s]: one float before ``tau_free_s`` (0: no stretch).
+    A switch is stepped onto from below, its next step starts one float after it (diffrax's
+    ClipStepSizeController): the stretch ends and the residuals start where the
+    uninterrupted solve would. Ending the stretch on the switch itself would make the
+    controller creep up to it in dozens of ever shorter steps."""
+    return jnp.where(tau_free_s > 0, jnp.nextafter(tau_free_s, -jnp.inf), 0.0)
+
+
+def _residuals_start(tau_free_s, t_end, stopped_early):
+    """Where the residuals' solves start [s]: one float after ``tau_free_s`` (0: at 0); at
+    t_end (empty solves) if the stretch stopped early, which then decides every residual."""
+    return jnp.where(stopped_early, t_end,
+                     jnp.where(tau_free_s > 0, jnp.nextafter(tau_free_s, jnp.inf), 0.0))
 
 
 def _residual(key: ProgramKey, args: tuple, start: _Start, tau, first_stroke_s, i_one, i_two):
@@ -160,8 +169,16 @@ def _residual(key: ProgramKey, args: tuple, start: _Start, tau, first_stroke_s, 
     sol = diffeqsolve(key, model, drive._replace(tau_close_N_m=tau), start.y, start.t_s,
                       t_end, diffrax.SaveAt(ts=jnp.maximum(ts_save, start.t_s), t1=True),
                       jump_ts, rtol, atol, start.resume)
-    ts, alpha = sol.ts, sol.ys[:, 3]  # alpha is integrated in radians: unscaled
-    collided, max_steps, failed = stopped(sol)
+    # alpha is integrated in radians: unscaled
+    return (*_residual_of(start, sol.ts, sol.ys[:, 3], *stopped(sol), first_stroke_s, i_one,
+                          i_two), sol.stats["num_steps"])
+
+
+def _residual_of(start: _Start, ts, alpha, collided, max_steps, failed, first_stroke_s, i_one,
+                 i_two):
+    """(r [rad], collided, opened through in the first opening stroke, status) of a
+    residual's solve from its saved instants ``ts`` and joint angle ``alpha`` (the saved
+    instants, then the final one), and how it stopped."""
     # The solver packs the saved instants first, then the final one (the collision instant).
     last = jnp.sum(jnp.isfinite(ts)) - 1
     early = start.collided
@@ -172,7 +189,7 @@ def _residual(key: ProgramKey, args: tuple, start: _Start, tau, first_stroke_s, 
                                          <= first_stroke_s)
     status = jnp.where(max_steps | start.max_steps, MAX_STEPS,
                        jnp.where(failed | start.failed | ~jnp.isfinite(r), FAILED, OK))
-    return r, collided, opens_through, status, sol.stats["num_steps"]
+    return r, collided, opens_through, status
 
 
 def _secant(a: _Point, b: _Point):
@@ -213,8 +230,13 @@ def _next_torque(s: _State, x, collided):
 def _step(key: ProgramKey, args, start: _Start, first_stroke_s, i_one, i_two, xtol_rel,
           s: _State) -> _State:
     x = s.next_x
-    r, collided, opens_through, status, steps = _residual(key, args, start, x, first_stroke_s,
-                                                          i_one, i_two)
+    return _advance(s, x, *_residual(key, args, start, x, first_stroke_s, i_one, i_two),
+                    xtol_rel)
+
+
+def _advance(s: _State, x, r, collided, opens_through, status, steps, xtol_rel) -> _State:
+    """The iteration's state after evaluating ``x``: the points kept, the next torque, and
+    whether (and how) the solve ends, by the rules of the module docstring."""
     here = _Point(x, r)
     keep = ~collided
     oldest = jax.tree.map(lambda a, b: jnp.where(keep, a, b), s.older, s.oldest)
@@ -250,20 +272,29 @@ def find_balanced(key: BalanceKey, args: tuple, tau_start_N_m, first_stroke_s, i
     rows of the saved instants T and 2 T, ``log_slope_hint`` a neighbouring run's
     d r / d ln tau (nan: none), ``tau_free_s`` the instant up to which the closing torque
     plays no part (0: none)."""
-    nan = jnp.full((), jnp.nan)
-    unset = _Point(nan, nan)
-    start = _State(jnp.asarray(tau_start_N_m, float), unset, unset, unset, jnp.zeros((), int),
-                   unset, unset, jnp.full((), -1), jnp.zeros((), bool), jnp.zeros((), int),
-                   jnp.zeros((), int), jnp.asarray(log_slope_hint, float))
 
     def cond(s):
         return ~s.done & (s.evaluations < key.max_iter)
 
     stretch = _first_stretch(key.solve, args, tau_free_s)
-    start = start._replace(steps=stretch.steps.astype(int))
+    start = _initial_state(tau_start_N_m, log_slope_hint, stretch.steps)
     final = lax.while_loop(
         cond, lambda s: _step(key.solve, args, stretch, first_stroke_s, i_one, i_two, xtol_rel,
                               s), start)
+    return _result(final, tau_start_N_m)
+
+
+def _initial_state(tau_start_N_m, log_slope_hint, steps) -> _State:
+    """The iteration before its first evaluation, ``steps`` integrator steps spent."""
+    nan = jnp.full((), jnp.nan)
+    unset = _Point(nan, nan)
+    return _State(jnp.asarray(tau_start_N_m, float), unset, unset, unset, jnp.zeros((), int),
+                  unset, unset, jnp.full((), -1), jnp.zeros((), bool), jnp.zeros((), int),
+                  jnp.asarray(steps).astype(int), jnp.asarray(log_slope_hint, float))
+
+
+def _result(final: _State, tau_start_N_m) -> BalanceResult:
+    """The root solve's result from the iteration's last state."""
     status = jnp.where(final.done, final.status, NO_ROOT)
     tau = jnp.where((status == OK) | (status == MAX_STEPS) | (status == FAILED), final.next_x,
                     tau_start_N_m)

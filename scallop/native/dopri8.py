@@ -166,16 +166,18 @@ def _sign(x):
 
 @njit(cache=True)
 def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol, max_steps,
-          a, c, b_error, coeffs):
+          a, c, b_error, coeffs, first_step0, f_fsal0, made_jump0):
     """Integrate from (t0, y0) to t1 as diffrax does with the package's set-up
     (``model.integrate.solver_setup``), y in the integrator's units.
 
     ``field`` and ``margin`` are kernel addresses (``margin`` 0: no event), ``inputs`` the
     addresses of their input arrays; ``save_ts`` the saved instants, its first ``n_out`` one
-    non-decreasing series, the rest another; ``jump_ts`` sorted (+inf padded).
+    non-decreasing series, the rest another; ``jump_ts`` sorted (+inf padded). The solver's
+    state (``first_step0``, ``f_fsal0``: a fresh solve's True and anything) and
+    ``made_jump0`` (False) carry on from an earlier solve, as diffrax's continuation does.
 
     Returns (saved instants, saved states (+inf where not reached), final instant, final
-    state, status, steps)."""
+    state, status, steps, and the solver's state and made_jump to carry on from)."""
     n = y0.size
     n_save = save_ts.size
     out_ts = np.full(n_save, np.inf)
@@ -185,7 +187,7 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
     y_step0 = np.empty(n)
     y_stage = np.empty(n)
     y_err = np.empty(n)
-    f_fsal = np.zeros(n)
+    f_fsal = f_fsal0.copy()
     f_stage = np.empty(n)
     tmp = np.empty(n)
     scratch = np.empty(1)
@@ -201,8 +203,8 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
     tprev = t0
     tnext = _minimum(_prevbefore(_jump_at(jump_ts, jump_index)), t0 + dt0)
     tnext = _minimum(tnext, t1)
-    first_step = True
-    made_jump = False
+    first_step = first_step0
+    made_jump = made_jump0
     status = SUCCESSFUL
     steps = 0
     save_end = (n_out, n_save)
@@ -326,7 +328,7 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
                 out_ys[idx, i] = y_final[i]
     if status == SUCCESSFUL and tprev < t1:
         status = MAX_STEPS
-    return out_ts, out_ys, t_final, y_final, status, steps
+    return out_ts, out_ys, t_final, y_final, status, steps, first_step, f_fsal, made_jump
 
 
 @njit(cache=True)

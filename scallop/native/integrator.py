@@ -131,17 +131,22 @@ def cache_path(key: ProgramKey) -> Path | None:
     """Where the compiled program for ``key`` is kept (None: not kept), beside the JAX
     program's export: keyed by the traced model code, this package's source, the libraries
     and the host CPU, so that any change misses it."""
+    return object_path(f"native-{key.kind}", tuple(key._replace(batch=0)))
+
+
+def object_path(kind: str, ident: tuple, source: Path | None = None) -> Path | None:
+    """The cache file of compiled kernels named ``kind``, identified by ``ident`` and the
+    traced code (``model.integrate``'s, or ``source``'s, with the model modules it imports)."""
     from ..model import jaxconfig
     from ..model.integrate import traced_code_digest
 
     folder = jaxconfig.export_dir()
     if folder is None:
         return None
-    ident = repr((traced_code_digest(), _native_digest(), _versions(),
-                  kernels.host_description(), jaxconfig.equinox_error_mode(),
-                  tuple(key._replace(batch=0))))
-    digest = hashlib.sha256(ident.encode()).hexdigest()[:20]
-    return folder / f"scallop-native-{key.kind}-{digest}.o"
+    traced = traced_code_digest() if source is None else traced_code_digest(source)
+    full = repr((traced, _native_digest(), _versions(), kernels.host_description(),
+                 jaxconfig.equinox_error_mode(), ident))
+    return folder / f"scallop-{kind}-{hashlib.sha256(full.encode()).hexdigest()[:20]}.o"
 
 
 def _save(path: Path, compiled: Compiled) -> None:
@@ -160,6 +165,42 @@ def _load(path: Path) -> Compiled:
                     tuple(meta["diagnose_sizes"]), {})
 
 
+class Carry(NamedTuple):
+    """What a solve carries on from (diffrax's continuation): the solver's state and whether
+    its last step landed on a jump. ``Carry.fresh(n)`` starts a solve."""
+
+    first_step: bool
+    f_fsal: np.ndarray  #: the field at the end of the last step (first same as last)
+    made_jump: bool
+
+    @classmethod
+    def fresh(cls, size: int) -> Carry:
+        return cls(True, np.zeros(size), False)
+
+
+class Solved(NamedTuple):
+    """One native solve, y in the integrator's units."""
+
+    ts: np.ndarray  #: the saved instants (+inf where not reached)
+    ys: np.ndarray  #: the saved states
+    t_final: float  #: t1, the collision instant, or where the solve stopped
+    y_final: np.ndarray
+    status: int  #: dopri8's SUCCESSFUL, EVENT, MAX_STEPS or FAILED
+    steps: int  #: accepted and rejected
+    carry: Carry
+
+
+class Inputs(NamedTuple):
+    """The kernels' input arrays and their addresses (valid while this lives)."""
+
+    arrays: list  #: the leaves of (model, drive), then the state scale
+    addresses: np.ndarray
+
+    @property
+    def scale(self) -> np.ndarray:
+        return self.arrays[-1]
+
+
 class Program:
     """The native integrator for one key: call it with the arguments of
     ``example_arguments(key)`` (unbatched); it returns the arrays of OUTPUTS."""
@@ -173,38 +214,56 @@ class Program:
         self._tableau = dopri8.tableau()
         self._dopri8 = dopri8
 
-    def __call__(self, model, drive, y0, t_end, ts_save, jump_ts, rtol, atol):
+    def inputs(self, model, drive, size: int) -> Inputs:
+        """The input arrays of (model, drive), the state scale (size ``size``) computed."""
         import jax
 
-        d8 = self._dopri8
-        leaves = [np.asarray(v, order="C") for v in jax.tree.leaves((model, drive))]
-        leaves = [v if v.dtype in (np.float64, np.int64) else
+        # Copies: the kernels read them by address, and a root solve writes its torques in.
+        leaves = [np.array(v, order="C") for v in jax.tree.leaves((model, drive))]
+        leaves = [v if v.dtype in (np.float64, np.int64, np.bool_) else
                   v.astype(np.float64 if v.dtype.kind == "f" else np.int64) for v in leaves]
+        scale = np.ones(size)
+        arrays = [*leaves, scale]
+        addresses = np.array([a.ctypes.data for a in arrays], dtype=np.int64)
+        scale[:] = self._dopri8.rows(self.address["scale"], 0, addresses, np.zeros(1),
+                                     scale[None, :], size)[0]
+        return Inputs(arrays, addresses)
+
+    def solve(self, inputs: Inputs, y0, t0, t1, save_ts, n_out: int, jump_ts, rtol, atol,
+              carry: Carry | None = None) -> Solved:
+        """diffrax's solve from (t0, y0) (integrator units) to t1, saving at ``save_ts``
+        (its first ``n_out`` one series, the rest another), carrying on from ``carry``."""
         y0 = np.asarray(y0, dtype=np.float64)
-        scale = np.ones_like(y0)
-        arrays = [*leaves, scale]  # kept alive while their addresses are used
-        inputs = np.array([a.ctypes.data for a in arrays], dtype=np.int64)
-        step, grid_kernel = self.address["step"], self.address[self.compiled.grid[0]]
-        scale[:] = d8.rows(self.address["scale"], 0, inputs, np.zeros(1), y0[None, :],
-                           y0.size)[0]
+        carry = carry or Carry.fresh(y0.size)
+        out = self._dopri8.solve(
+            self.address["step"], self.address["margin"], inputs.addresses, y0, float(t0),
+            float(t1), np.asarray(save_ts, dtype=np.float64), n_out,
+            np.sort(np.asarray(jump_ts, dtype=np.float64)), float(rtol), float(atol),
+            self.key.max_steps, *self._tableau, bool(carry.first_step),
+            np.asarray(carry.f_fsal, dtype=np.float64), bool(carry.made_jump))
+        ts, ys, t_final, y_final, status, steps, first_step, f_fsal, made_jump = out
+        return Solved(ts, ys, float(t_final), y_final, int(status), int(steps),
+                      Carry(bool(first_step), f_fsal, bool(made_jump)))
+
+    def __call__(self, model, drive, y0, t_end, ts_save, jump_ts, rtol, atol):
+        d8 = self._dopri8
+        y0 = np.asarray(y0, dtype=np.float64)
+        inputs = self.inputs(model, drive, y0.size)
         n_out = self.key.n_out
-        save_ts = np.asarray(ts_save, dtype=np.float64)
-        ts, ys, t_final, y_final, status, steps = d8.solve(
-            step, self.address["margin"], inputs, y0 / scale, 0.0,
-            float(t_end), save_ts, n_out, np.sort(np.asarray(jump_ts, dtype=np.float64)),
-            float(rtol), float(atol), self.key.max_steps, *self._tableau)
-        row_ts = np.concatenate([ts[:n_out], [t_final]])
-        row_ys = np.concatenate([ys[:n_out], y_final[None, :]])
+        sol = self.solve(inputs, y0 / inputs.scale, 0.0, t_end, ts_save, n_out, jump_ts, rtol,
+                         atol)
+        row_ts = np.concatenate([sol.ts[:n_out], [sol.t_final]])
+        row_ys = np.concatenate([sol.ys[:n_out], sol.y_final[None, :]])
         sizes = self.compiled.diagnose_sizes
-        table = d8.rows(step, DIAGNOSE, inputs, row_ts, row_ys, sum(sizes))
-        grid = d8.rows(grid_kernel, self.compiled.grid[1], inputs, ts[n_out:], ys[n_out:],
-                       sizes[0] + 1)
+        step, (grid_name, grid_mode) = self.address["step"], self.compiled.grid
+        table = d8.rows(step, DIAGNOSE, inputs.addresses, row_ts, row_ys, sum(sizes))
+        grid = d8.rows(self.address[grid_name], grid_mode, inputs.addresses, sol.ts[n_out:],
+                       sol.ys[n_out:], sizes[0] + 1)
         state, torque, *scalars = np.split(table, np.cumsum(sizes)[:-1], axis=1)
-        del arrays
         return (row_ts, state, torque, *(c[:, 0] for c in scalars),
-                ts[n_out:], grid[:, :-1], grid[:, -1],
-                np.bool_(status == d8.EVENT), np.bool_(status == d8.MAX_STEPS),
-                np.bool_(status not in (d8.SUCCESSFUL, d8.EVENT)), np.int64(steps))
+                sol.ts[n_out:], grid[:, :-1], grid[:, -1],
+                np.bool_(sol.status == d8.EVENT), np.bool_(sol.status == d8.MAX_STEPS),
+                np.bool_(sol.status not in (d8.SUCCESSFUL, d8.EVENT)), np.int64(sol.steps))
 
 
 def program(key: ProgramKey) -> Program:

@@ -131,3 +131,64 @@ class Library:
         missing = [n for n, a in self.addresses.items() if not a]
         if missing:
             raise RuntimeError(f"native backend: kernels {missing} missing from the object code")
+
+
+class PytreeFunction(NamedTuple):
+    """A pure function of pytrees of arrays as a kernel: its arguments' leaves are the
+    kernel's inputs (t and y unused), its result's leaves its outputs."""
+
+    name: str
+    fn: Callable
+    example: tuple  #: arguments of the right structure, shapes and dtypes
+    in_dtypes: tuple  #: each argument leaf's dtype
+    out_tree: object  #: the result's pytree structure
+    out_dtypes: tuple  #: each result leaf's dtype
+    out_shapes: tuple
+
+    @property
+    def out_size(self) -> int:
+        return int(sum(int(np.prod(s, dtype=int)) for s in self.out_shapes))
+
+
+def pytree_function(name: str, fn: Callable, *example) -> PytreeFunction:
+    """``fn`` with its result's structure (``jax.eval_shape``: no jaxpr kept)."""
+    import jax
+
+    leaves = jax.tree.leaves(example)
+    out_leaves, out_tree = jax.tree.flatten(jax.eval_shape(fn, *example))
+    return PytreeFunction(name, fn, example, tuple(np.asarray(v).dtype for v in leaves),
+                          out_tree, tuple(np.dtype(v.dtype) for v in out_leaves),
+                          tuple(v.shape for v in out_leaves))
+
+
+def trace_pytree(function: PytreeFunction) -> Traced:
+    """The function traced for its kernel."""
+    import jax
+    import jax.numpy as jnp
+
+    leaves, in_tree = jax.tree.flatten(function.example)
+
+    def flat(t, y, *inputs):
+        return tuple(jax.tree.leaves(function.fn(*jax.tree.unflatten(in_tree, inputs))))
+
+    return trace(function.name, flat, jnp.zeros(()), jnp.zeros(1),
+                 [jnp.asarray(v) for v in leaves])
+
+
+def call_pytree(function: PytreeFunction, address: int, *args):
+    """``function.fn(*args)`` by its kernel at ``address``: numpy results in its pytree."""
+    import jax
+
+    from .dopri8 import rows
+
+    arrays = [np.asarray(v, dtype=d, order="C")
+              for v, d in zip(jax.tree.leaves(args), function.in_dtypes)]
+    addresses = np.array([a.ctypes.data for a in arrays], dtype=np.int64)
+    out = rows(address, 0, addresses, np.zeros(1), np.zeros((1, 1)), function.out_size)[0]
+    leaves, at = [], 0
+    for dtype, shape in zip(function.out_dtypes, function.out_shapes):
+        size = int(np.prod(shape, dtype=int))
+        leaves.append(out[at:at + size].reshape(shape).astype(dtype))
+        at += size
+    del arrays
+    return jax.tree.unflatten(function.out_tree, leaves)

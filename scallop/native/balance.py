@@ -1,0 +1,148 @@
+"""The balanced closing torque's root solve (``model.balance``) in the native backend.
+
+``model.balance.find_balanced`` is one ``lax.while_loop`` of two-period solves and pure
+functions of scalars. Here the solves are the native integrator's (the same two-period
+program, carried on from the first stretch as diffrax carries on), and the pure functions
+are ``model.balance``'s own, traced and translated into kernels like the field:
+``_stretch_end``, ``_residuals_start``, ``_initial_state``, ``_residual_of``, ``_advance``
+and ``_result``. What is left here is the loop that calls them in ``find_balanced``'s order,
+its condition restated (``_State.done``, ``key.max_iter``). ``program(key)(*args)`` returns
+what ``model.balance.program(key)(*args)`` does, as numpy values.
+"""
+
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from ..model import balance as jax_balance
+from ..model.balance import BalanceKey, BalanceResult, _Start
+from . import integrator, kernels
+
+#: model.balance's pure functions, in the order of the object code's symbols.
+FUNCTIONS = ("_stretch_end", "_residuals_start", "_initial_state", "_residual_of",
+             "_advance", "_result")
+
+
+def _functions(key: BalanceKey) -> dict[str, kernels.PytreeFunction]:
+    """model.balance's pure functions with example arguments of ``key``'s shapes."""
+    import jax.numpy as jnp
+
+    f64, i64 = jnp.zeros(()), jnp.zeros((), int)
+    no = jnp.zeros((), bool)
+    size = 2 * (key.solve.links + 2) + 2
+    saved = jnp.zeros(key.solve.n_save + 1)  # the saved instants, then the final one
+    start = _Start(f64, jnp.zeros(size), None, f64, f64, no, no, no, i64)
+    state = jax_balance._initial_state(f64, f64, i64)
+    examples = {
+        "_stretch_end": (f64,),
+        "_residuals_start": (f64, f64, no),
+        "_initial_state": (f64, f64, i64),
+        "_residual_of": (start, saved, saved, no, no, no, f64, i64, i64),
+        "_advance": (state, f64, f64, no, no, i64, i64, f64),
+        "_result": (state, f64),
+    }
+    return {name: kernels.pytree_function(name, getattr(jax_balance, name), *examples[name])
+            for name in FUNCTIONS}
+
+
+class BalanceProgram:
+    """The native root solve for one key: call it with the arguments of
+    ``model.balance._example_arguments(key)``; it returns a BalanceResult."""
+
+    def __init__(self, key: BalanceKey, object_code: bytes):
+        from . import dopri8
+
+        self.key = key
+        self.solver = integrator.program(key.solve)
+        self.functions = _functions(key)
+        self.library = kernels.Library(object_code, FUNCTIONS)
+        self._dopri8 = dopri8
+
+    def _call(self, name: str, *args):
+        return kernels.call_pytree(self.functions[name], self.library.addresses[name], *args)
+
+    def _stopped(self, status: int) -> tuple[bool, bool, bool]:
+        """(collided, max_steps_reached, failed otherwise), as ``integrate.stopped``."""
+        d8 = self._dopri8
+        return (status == d8.EVENT, status == d8.MAX_STEPS,
+                status not in (d8.SUCCESSFUL, d8.EVENT))
+
+    def __call__(self, args, tau_start_N_m, first_stroke_s, i_one, i_two, xtol_rel,
+                 log_slope_hint, tau_free_s) -> BalanceResult:
+        model, drive, y0, t_end, ts_save, jump_ts, rtol, atol = args
+        y0 = np.asarray(y0, dtype=np.float64)
+        solver = self.solver
+        inputs = solver.inputs(model, drive, y0.size)
+        # The drive's closing torque, replaced in place for each residual.
+        closing = inputs.arrays[len(inputs.arrays) - 1 - len(drive) +
+                                type(drive)._fields.index("tau_close_N_m")]
+        # find_balanced: the first stretch, solved once.
+        stretch = solver.solve(inputs, y0 / inputs.scale, 0.0,
+                               self._call("_stretch_end", tau_free_s), np.zeros(0), 0,
+                               jump_ts, rtol, atol)
+        collided, max_steps, failed = self._stopped(stretch.status)
+        t_s = self._call("_residuals_start", tau_free_s, t_end,
+                         collided or max_steps or failed)
+        start = _Start(t_s, stretch.y_final, None, stretch.y_final[3], stretch.t_final,
+                       collided, max_steps, failed, stretch.steps)
+        s = self._call("_initial_state", tau_start_N_m, log_slope_hint, stretch.steps)
+        save_ts = np.maximum(np.asarray(ts_save, dtype=np.float64), t_s)
+        while not bool(s.done) and int(s.evaluations) < self.key.max_iter:  # its cond
+            x = s.next_x
+            closing[...] = x
+            sol = solver.solve(inputs, start.y, t_s, t_end, save_ts, save_ts.size, jump_ts,
+                               rtol, atol, stretch.carry)
+            ts, alpha = _packed(sol)
+            r, hit, opens_through, status = self._call(
+                "_residual_of", start, ts, alpha, *self._stopped(sol.status), first_stroke_s,
+                i_one, i_two)
+            s = self._call("_advance", s, x, r, hit, opens_through, status, sol.steps,
+                           xtol_rel)
+        return BalanceResult(*self._call("_result", s, tau_start_N_m))
+
+
+def _packed(sol) -> tuple[np.ndarray, np.ndarray]:
+    """(instants, alpha) as diffrax returns a ``SaveAt(ts=..., t1=True)`` solve: the
+    instants reached, then the final one, then +inf."""
+    reached = int(np.count_nonzero(np.isfinite(sol.ts)))
+    ts = np.full(sol.ts.size + 1, np.inf)
+    alpha = np.full(sol.ts.size + 1, np.inf)
+    ts[:reached], alpha[:reached] = sol.ts[:reached], sol.ys[:reached, 3]
+    ts[reached], alpha[reached] = sol.t_final, sol.y_final[3]
+    return ts, alpha
+
+
+def _cache_path(key: BalanceKey) -> Path | None:
+    return integrator.object_path(
+        "native-balance", (key.solve.n_save, key.solve.links),
+        Path(jax_balance.__file__))
+
+
+def program(key: BalanceKey) -> BalanceProgram:
+    """The native root solve for ``key`` (unbatched), compiled or loaded from the cache."""
+    if key.batch:
+        raise ValueError("native backend: batched root solves are not supported; solve them "
+                         "one by one (batch 0)")
+    return _program(key, _cache_path(key))
+
+
+@lru_cache(maxsize=16)
+def _program(key: BalanceKey, path: Path | None) -> BalanceProgram:
+    if path is not None and path.exists():
+        header, _, obj = path.read_bytes().partition(b"\n")
+        if tuple(json.loads(header)["kernels"]) == FUNCTIONS:
+            return BalanceProgram(key, obj)
+    functions = _functions(key)
+    graph = kernels.Graph()
+    specs = [(name, [kernels.lower(graph, kernels.trace_pytree(functions[name]))])
+             for name in FUNCTIONS]
+    obj = kernels.build(specs).object_code
+    if path is not None:
+        from ..io.atomic import write_bytes_atomic
+
+        write_bytes_atomic(path, json.dumps({"kernels": FUNCTIONS}).encode() + b"\n" + obj)
+    return BalanceProgram(key, obj)
