@@ -41,8 +41,12 @@ from benchmarks.numba_model import hinge_displacement_m, simulate_numba  # noqa:
 from benchmarks.numpy_model import simulate_numpy  # noqa: E402
 from scallop import native  # noqa: E402
 from scallop.analysis.metrics import run_metrics  # noqa: E402
+from scallop.model.balance import BalanceKey  # noqa: E402
 from scallop.model.simulation import (  # noqa: E402
+    BALANCE_MAX_ITER,
+    BALANCE_START,
     Layout,
+    _balance_arguments,
     _collect,
     _prepare,
     _trajectory,
@@ -94,6 +98,16 @@ def simulate_native(params, tau_close_N_m):
     call = _prepare(params, tau_close_N_m, params.solver.t_end_s, Layout.for_params(params))
     raw = native.run_program(call.key, *call.args)
     return _trajectory(params, tau_close_N_m, "given", _collect(call, raw))
+
+
+def balance_native(params):
+    """The balanced closing torque by the native root solve (``resolve_tau_close``'s
+    numbers: the same start, tolerance and iteration cap) [N m]."""
+    from scallop.native.balance import program
+
+    key, args = _balance_arguments(
+        params, BALANCE_START * params.drive.zero_mean_tau_close_N_m(), 1e-10)
+    return float(program(BalanceKey(key, BALANCE_MAX_ITER))(*args).tau_close_N_m)
 
 
 #: A fresh process that compiles (or loads) the asymmetric run's native program into the
@@ -206,11 +220,19 @@ def main() -> None:
     print(markdown_table(["rtol", "scallop [um]", "numba [um]", "relative difference",
                           "bound", ""], agreement(params, tau_close)))
 
-    (cpu_balance, _), (cpu_run, _) = interleaved_best_of(
-        [lambda: resolve_tau_close(params), lambda: simulate(params, tau_close)], REPEAT)
+    balance_native(params)  # compiles (or loads the program cache)
+    (cpu_balance, _), (cpu_run, _), (native_balance, tau_native), (native_run, _) = (
+        interleaved_best_of([lambda: resolve_tau_close(params),
+                             lambda: simulate(params, tau_close),
+                             lambda: balance_native(params),
+                             lambda: simulate_native(params, tau_close)], REPEAT))
     print(f"\nbalanced root solve: CPU time {cpu_balance * 1e3:.1f} ms = "
           f"{cpu_balance / cpu_run:.2f} runs of {cpu_run * 1e3:.1f} ms (best of {REPEAT} "
           "interleaved; target <= 0.5)")
+    print(f"native balanced root solve: {native_balance * 1e3:.1f} ms = "
+          f"{native_balance / native_run:.2f} native runs of {native_run * 1e3:.1f} ms; "
+          f"JAX / native {cpu_balance / native_balance:.1f}x; its torque vs the JAX path's "
+          f"{abs(tau_native - tau_close) / abs(tau_close):.1e}")
 
     exe = [sys.executable, "-m", "scallop.cli", "simulate", "--scenario", "asymmetric"]
     with tempfile.TemporaryDirectory() as tmp:
