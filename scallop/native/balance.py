@@ -117,9 +117,7 @@ def _packed(sol) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _cache_path(key: BalanceKey) -> Path | None:
-    return integrator.object_path(
-        "native-balance", (key.solve.n_save, key.solve.links),
-        Path(jax_balance.__file__))
+    return integrator.object_path("native-balance", (key.solve.n_save, key.solve.links))
 
 
 def program(key: BalanceKey) -> BalanceProgram:

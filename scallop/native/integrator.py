@@ -76,6 +76,9 @@ class Compiled(NamedTuple):
     kernels: tuple[str, ...]  #: the symbols of the object code
     grid: tuple[str, int]  #: the kernel and mode of the metric grid's rows
     diagnose_sizes: tuple[int, ...]  #: sizes of diagnose's outputs (y, then Diagnostics)
+    #: diffrax's Dopri8 tableau and interpolation (``dopri8.tableau``), kept with the code so
+    #: that loading it needs no diffrax (whose import takes 0.5 s)
+    tableau: tuple[np.ndarray, ...]
     seconds: dict[str, float]  #: CPU time of trace, lower, print, optimise [s]
 
 
@@ -105,17 +108,31 @@ def compile_key(key: ProgramKey) -> Compiled:
         grid_at = ("grid", 0)
     specs += [("margin", [margin]), ("scale", [scale])]
     built = kernels.build(specs)
+    from .dopri8 import tableau
+
     return Compiled(built.object_code, tuple(name for name, _ in specs), grid_at, sizes,
-                    {"trace": traced_s - start, "lower": lowered_s - traced_s,
+                    tableau(), {"trace": traced_s - start, "lower": lowered_s - traced_s,
                      "print": built.lower_s, "optimise": built.optimise_s,
                      "instructions": built.instructions})
 
 
-def _native_digest() -> str:
-    """Digest of this package's own source (the translator and the loop)."""
+#: Folders of the package above the model, which no traced function imports.
+_ABOVE_MODEL = ("cli.py", "pipeline", "analysis", "io")
+
+
+@lru_cache(maxsize=1)
+def source_digest() -> str:
+    """Digest of the bytes of the package's source up to the model (the model, its
+    parameters, this package: what the kernels are traced and compiled from). Bytes, not
+    syntax trees: any edit misses the cache, which costs one compile (0.3 to 10 s), and
+    reading 40 files takes a few milliseconds where parsing them takes 0.3 s."""
+    root = Path(__file__).resolve().parents[1]
     h = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("*.py")):
-        h.update(path.name.encode())
+    for path in sorted(root.rglob("*.py")):
+        relative = path.relative_to(root)
+        if relative.parts[0] in _ABOVE_MODEL:
+            continue
+        h.update(str(relative).encode())
         h.update(path.read_bytes())
     return h.hexdigest()
 
@@ -129,23 +146,19 @@ def _versions() -> tuple[str, ...]:
 
 def cache_path(key: ProgramKey) -> Path | None:
     """Where the compiled program for ``key`` is kept (None: not kept), beside the JAX
-    program's export: keyed by the traced model code, this package's source, the libraries
-    and the host CPU, so that any change misses it."""
+    programs' exports: keyed by the source (``source_digest``), the libraries and the host
+    CPU, so that any change misses it."""
     return object_path(f"native-{key.kind}", tuple(key._replace(batch=0)))
 
 
-def object_path(kind: str, ident: tuple, source: Path | None = None) -> Path | None:
-    """The cache file of compiled kernels named ``kind``, identified by ``ident`` and the
-    traced code (``model.integrate``'s, or ``source``'s, with the model modules it imports)."""
+def object_path(kind: str, ident: tuple) -> Path | None:
+    """The cache file of compiled kernels named ``kind``, identified by ``ident``."""
     from ..model import jaxconfig
-    from ..model.integrate import traced_code_digest
 
     folder = jaxconfig.export_dir()
     if folder is None:
         return None
-    traced = traced_code_digest() if source is None else traced_code_digest(source)
-    full = repr((traced, _native_digest(), _versions(), kernels.host_description(),
-                 jaxconfig.equinox_error_mode(), ident))
+    full = repr((source_digest(), _versions(), kernels.host_description(), ident))
     return folder / f"scallop-{kind}-{hashlib.sha256(full.encode()).hexdigest()[:20]}.o"
 
 
@@ -153,7 +166,8 @@ def _save(path: Path, compiled: Compiled) -> None:
     from ..io.atomic import write_bytes_atomic
 
     header = json.dumps({"kernels": compiled.kernels, "grid": compiled.grid,
-                         "diagnose_sizes": compiled.diagnose_sizes}).encode()
+                         "diagnose_sizes": compiled.diagnose_sizes,
+                         "tableau": [t.tolist() for t in compiled.tableau]}).encode()
     write_bytes_atomic(path, header + b"\n" + compiled.object_code)
 
 
@@ -161,8 +175,10 @@ def _load(path: Path) -> Compiled:
     data = path.read_bytes()
     header, _, obj = data.partition(b"\n")
     meta = json.loads(header)
+    # JSON keeps floats exactly (shortest repr round-trips).
     return Compiled(obj, tuple(meta["kernels"]), tuple(meta["grid"]),
-                    tuple(meta["diagnose_sizes"]), {})
+                    tuple(meta["diagnose_sizes"]),
+                    tuple(np.asarray(t, dtype=np.float64) for t in meta["tableau"]), {})
 
 
 class Carry(NamedTuple):
@@ -211,7 +227,7 @@ class Program:
         self.key, self.compiled = key, compiled
         self.library = kernels.Library(compiled.object_code, compiled.kernels)
         self.address = self.library.addresses
-        self._tableau = dopri8.tableau()
+        self._tableau = compiled.tableau
         self._dopri8 = dopri8
 
     def inputs(self, model, drive, size: int) -> Inputs:
