@@ -323,3 +323,66 @@ def test_the_root_solve_agrees_with_the_jax_path(scenario):
         AGREEMENT * abs(theirs["tau_close_N_m"]))
     assert abs(ours["log_slope_rad"] - theirs["log_slope_rad"]) <= 1e-4 * abs(
         theirs["log_slope_rad"])
+
+
+def _covered_functions():
+    """Small functions that use, between them, every covered primitive the model does not
+    use today: (name, fn(t, y, x), x)."""
+    from jax import lax
+
+    @jax.custom_vjp
+    def doubled(v):
+        return 2.0 * v
+
+    doubled.defvjp(lambda v: (2.0 * v, None), lambda _, g: (2.0 * g,))
+
+    def elementwise(t, y, x):
+        u = jnp.tanh(y)  # in (-1, 1)
+        return jnp.concatenate([
+            jnp.abs(y), jnp.sign(y - 0.25), jnp.floor(3 * y), jnp.ceil(3 * y),
+            jnp.round(3 * y), lax.round(3 * y, lax.RoundingMethod.TO_NEAREST_EVEN),
+            jnp.expm1(y), jnp.exp2(y), jnp.tan(u), jnp.sinh(y), jnp.cosh(y), jnp.arcsin(u),
+            jnp.arccos(u), jnp.arctan(y), jnp.arctan2(y, x), jnp.arcsinh(y),
+            jnp.arccosh(1.5 + y * y), jnp.arctanh(0.9 * u), jnp.cbrt(y),
+            jax.scipy.special.erf(y), jax.scipy.special.erfc(y), lax.rsqrt(1 + y * y),
+            jax.nn.sigmoid(y), jnp.isfinite(y / (y - y[0])).astype(float),
+            jnp.nextafter(y, x), lax.clamp(-0.5, y, 0.5), lax.square(y), jax.nn.relu(y),
+            doubled(y), jnp.power(1.5 + y * y, x)])
+
+    def structural(t, y, x):
+        m = jnp.reshape(jnp.concatenate([y, x]), (2, 3))
+        i = jnp.argmax(y) + jnp.argmin(x)
+        updated = lax.dynamic_update_slice(m, jnp.full((1, 2), t), (i % 2, i % 3))
+        branch = lax.cond(t > 0.5, lambda v: v * 2.0, lambda v: v - 1.0, y)
+        kept = lax.optimization_barrier(jnp.copy(y)) + lax.reduce_precision(y, 11, 52)
+        return jnp.concatenate([
+            kept, (y >= x).astype(float), jax.checkpoint(jnp.sin)(y), y.at[1].add(t),
+            jnp.flip(m, axis=1).ravel(), jnp.expand_dims(y, 0).ravel(), updated.ravel(),
+            branch, jnp.prod(m, axis=0), jnp.all(m > 0, axis=1).astype(float),
+            jnp.any(m > 0.8, axis=0).astype(float), jnp.asarray([i], float),
+            jnp.asarray([jnp.max(m), jnp.min(m)]).ravel()])
+
+    def integers(t, y, x):
+        k = (jnp.abs(y) * 100).astype(jnp.int32) + 1
+        j = (jnp.abs(x) * 37).astype(jnp.int32)
+        return jnp.concatenate([k << 2, k >> 1, k ^ j, k | j, ~k, k // (j - 3), k % (j - 3),
+                                jnp.sign(j - 5), jnp.abs(j - 20)]).astype(float)
+
+    return [("elementwise", elementwise), ("structural", structural), ("integers", integers)]
+
+
+@pytest.mark.parametrize("name", ["elementwise", "structural", "integers"])
+def test_covered_primitives_the_model_does_not_use_agree_with_xla(name):
+    fn = dict(_covered_functions())[name]
+    rng = np.random.default_rng(11)
+    x = rng.uniform(0.2, 0.9, size=3)
+    traced = kernels.trace(name, fn, jnp.zeros(()), jnp.zeros(3), [jnp.asarray(x)])
+    graph = Graph()
+    built = kernels.build([(name, [kernels.lower(graph, traced)])])
+    library = kernels.Library(built.object_code, [name])
+    inputs = np.array([x.ctypes.data], dtype=np.int64)
+    ts, ys = np.array([0.2, 0.7]), rng.normal(size=(2, 3))
+    ours = dopri8.rows(library.addresses[name], 0, inputs, ts, ys, traced.out_size)
+    for row, (t, y) in enumerate(zip(ts, ys)):
+        theirs = np.asarray(jax.jit(fn)(t, y, x), dtype=float)
+        np.testing.assert_allclose(ours[row], theirs, rtol=1e-13, atol=1e-15, err_msg=name)

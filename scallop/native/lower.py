@@ -14,7 +14,7 @@ per statement of straight-line code (1,000 statements 1.8 s, 4,000 statements 15
 are 2,000 to 50,000 scalar operations. LLVM compiles them in 0.1 to 4 s.
 
 Higher-order primitives are inlined (``jit``, ``custom_jvp_call``, ``custom_vjp_call``,
-``closed_call``, ``remat``), ``custom_linear_solve`` runs its ``solve`` jaxpr, ``scan`` is
+``remat2``: jax.checkpoint), ``custom_linear_solve`` runs its ``solve`` jaxpr, ``scan`` is
 unrolled, ``cond`` evaluates its branches and selects. Any other primitive outside ``RULES``
 is refused with ``UnsupportedPrimitive``, one line naming it (``primitives`` lists a
 jaxpr's, as the translator walks it).
@@ -177,6 +177,14 @@ def _rule_identity(em: Graph, eqn, *ins: Tensor):
     return list(ins)
 
 
+def _rule_reduce_precision(em: Graph, eqn, x: Tensor):
+    """The identity at float64's own precision; any narrower is not covered."""
+    bits = (eqn.params["exponent_bits"], eqn.params["mantissa_bits"])
+    if x.dtype != np.float64 or bits != (11, 52):
+        raise refuse("reduce_precision", f"to {bits} bits")
+    return [x]
+
+
 def _rule_round(em: Graph, eqn, x: Tensor):
     method = int(eqn.params.get("rounding_method", 0))
     name = "round_even" if method == 1 else "round_away"
@@ -210,10 +218,6 @@ def _rule_reshape(em: Graph, eqn, x: Tensor, *dyn):
 
 
 def _rule_squeeze(em: Graph, eqn, x: Tensor):
-    return [x.reshaped(tuple(_out_aval(eqn).shape))]
-
-
-def _rule_expand_dims(em: Graph, eqn, x: Tensor):
     return [x.reshaped(tuple(_out_aval(eqn).shape))]
 
 
@@ -701,12 +705,11 @@ RULES: dict[str, Callable] = {
     "select_n": _rule_select_n,
     "clamp": _rule_clamp,
     "convert_element_type": _rule_convert,
-    "stop_gradient": _rule_identity, "copy": _rule_identity, "copy_p": _rule_identity,
-    "optimization_barrier": _rule_identity, "reduce_precision": _rule_identity,
+    "stop_gradient": _rule_identity, "copy": _rule_identity,
+    "optimization_barrier": _rule_identity, "reduce_precision": _rule_reduce_precision,
     "broadcast_in_dim": _rule_broadcast_in_dim,
     "reshape": _rule_reshape,
     "squeeze": _rule_squeeze,
-    "expand_dims": _rule_expand_dims,
     "transpose": _rule_transpose,
     "rev": _rule_rev,
     "slice": _rule_slice,
@@ -727,11 +730,9 @@ RULES: dict[str, Callable] = {
     "dot_general": _rule_dot_general,
     "lu": _rule_lu,
     "triangular_solve": _rule_triangular_solve,
-    "jit": _rule_inline("jaxpr"), "pjit": _rule_inline("jaxpr"),
-    "closed_call": _rule_inline("call_jaxpr"), "core_call": _rule_inline("call_jaxpr"),
-    "remat": _rule_inline("jaxpr"), "checkpoint": _rule_inline("jaxpr"),
+    "jit": _rule_inline("jaxpr"), "remat2": _rule_inline("jaxpr"),
     "custom_jvp_call": _rule_custom_jvp,
-    "custom_vjp_call": _rule_custom_vjp, "custom_vjp_call_jaxpr": _rule_custom_vjp,
+    "custom_vjp_call": _rule_custom_vjp,
     "custom_linear_solve": _rule_custom_linear_solve,
     "scan": _rule_scan,
     "cond": _rule_cond,
@@ -744,11 +745,11 @@ SUPPORTED = frozenset(RULES)
 def _walked(eqn) -> list:
     """The sub-jaxprs of ``eqn`` the translator lowers (as its rules do)."""
     name, p = eqn.primitive.name, eqn.params
-    if name in ("jit", "pjit", "remat", "checkpoint", "scan"):
+    if name in ("jit", "remat2", "scan"):
         return [p["jaxpr"]]
-    if name in ("closed_call", "core_call", "custom_jvp_call"):
+    if name == "custom_jvp_call":
         return [p["call_jaxpr"]]
-    if name in ("custom_vjp_call", "custom_vjp_call_jaxpr"):
+    if name == "custom_vjp_call":
         return [p.get("call_jaxpr", p.get("fun_jaxpr"))]
     if name == "custom_linear_solve":
         return [p["jaxprs"].solve]
