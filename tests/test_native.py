@@ -277,10 +277,12 @@ def test_a_cached_program_is_loaded_and_runs_the_same(tmp_path, monkeypatch):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y), err_msg=name)
 
 
-def test_batched_programs_are_refused():
+def test_batched_programs_and_other_methods_are_refused():
     call = prepared(case_params("torque", "carreau", "inertial"))
     with pytest.raises(ValueError, match="batch"):
         native.program(call.key._replace(batch=4))
+    with pytest.raises(native.NativeError, match="tsit5"):
+        native.program(call.key._replace(method="tsit5"))
 
 
 def test_without_numba_the_package_refuses_in_one_line():

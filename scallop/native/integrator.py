@@ -21,8 +21,11 @@ import numpy as np
 
 from ..model.integrate import OUTPUTS, ProgramKey, example_arguments
 from . import kernels
+from .errors import NativeError
 from .graph import Graph, reachable_count
 
+#: The integrator the native loop implements (model.integrate.solver_setup's Dopri8).
+METHOD = "dopri8"
 #: The traced functions of a program.
 FUNCTIONS = ("field", "margin", "diagnose", "scale")
 #: Modes of the kernel ``step``: the field, the diagnostics of a row (and the grid's, when
@@ -288,6 +291,9 @@ def program(key: ProgramKey) -> Program:
     if key.batch:
         raise ValueError("native backend: batched programs are not supported; run them "
                          "one by one (batch 0)")
+    if key.method != METHOD:
+        raise NativeError(f"native backend: solver.method = {key.method!r} is not covered "
+                          f"(only {METHOD!r})")
     return _program(key._replace(batch=0), cache_path(key))
 
 

@@ -362,7 +362,7 @@ def _gather_index(em: Graph, eqn, operand: Tensor, indices: Tensor):
         g = [out_index[d] for d in batch_out_dims]  # indices' batch position
         starts = [0] * rank
         for k, d in enumerate(start_map):
-            starts[d] = _scalar_of(em, indices, tuple(g) + (k,))
+            starts[d] = indices.elems[tuple(g) + (k,)]
         for od, idim in zip(op_batch, idx_batch):
             starts[od] = g[idim]
         in_bounds = True
@@ -384,10 +384,6 @@ def _gather_index(em: Graph, eqn, operand: Tensor, indices: Tensor):
         for od, wd in zip(offset_dims, window_dims):
             full[wd] = _add_index(em, full[wd], out_index[od])
         yield out_index, [int(v) if is_const(v) else v for v in full], in_bounds
-
-
-def _scalar_of(em: Graph, t: Tensor, index):
-    return t.elems[index]
 
 
 def _rule_gather(em: Graph, eqn, operand: Tensor, indices: Tensor):
