@@ -279,7 +279,7 @@ def test_a_cached_program_is_loaded_and_runs_the_same(tmp_path, monkeypatch):
 
 def test_batched_programs_and_other_methods_are_refused():
     call = prepared(case_params("torque", "carreau", "inertial"))
-    with pytest.raises(ValueError, match="batch"):
+    with pytest.raises(native.NativeError, match="batch"):
         native.program(call.key._replace(batch=4))
     with pytest.raises(native.NativeError, match="tsit5"):
         native.program(call.key._replace(method="tsit5"))

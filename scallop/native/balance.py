@@ -21,6 +21,7 @@ import numpy as np
 from ..model import balance as jax_balance
 from ..model.balance import BalanceKey, BalanceResult, _Start
 from . import integrator, kernels
+from .errors import NativeError
 
 #: model.balance's pure functions, in the order of the object code's symbols.
 FUNCTIONS = ("_stretch_end", "_residuals_start", "_initial_state", "_residual_of",
@@ -123,7 +124,7 @@ def _cache_path(key: BalanceKey) -> Path | None:
 def program(key: BalanceKey) -> BalanceProgram:
     """The native root solve for ``key`` (unbatched), compiled or loaded from the cache."""
     if key.batch:
-        raise ValueError("native backend: batched root solves are not supported; solve them "
+        raise NativeError("native backend: batched root solves are not supported; solve them "
                          "one by one (batch 0)")
     return _program(key, _cache_path(key))
 

@@ -239,20 +239,16 @@ def _int_rem(dtype, a, b):
     return dtype.type(int(a) - int(_int_div(dtype, a, b)) * int(b))
 
 
-def _fmax(x, y):
-    if np.isnan(x) or np.isnan(y):
-        return type(x)(np.nan)
-    if x == y == 0:
-        return y if np.signbit(x) else x
-    return max(x, y)
-
-
-def _fmin(x, y):
-    if np.isnan(x) or np.isnan(y):
-        return type(x)(np.nan)
-    if x == y == 0:
-        return x if np.signbit(x) else y
-    return min(x, y)
+def _extreme(larger: bool):
+    """XLA's float max (``larger``) or min: NaN if either is, -0 below +0."""
+    def pick(x, y):
+        if np.isnan(x) or np.isnan(y):
+            return type(x)(np.nan)
+        if x == y == 0:
+            negative, positive = (x, y) if np.signbit(x) else (y, x)
+            return positive if larger else negative
+        return max(x, y) if larger else min(x, y)
+    return pick
 
 
 def _lt_total(x, y):
@@ -273,8 +269,8 @@ def _either(f, i):
 FOLD = {
     "add": lambda d, a, b: a + b, "sub": lambda d, a, b: a - b, "mul": lambda d, a, b: a * b,
     "div": _either(lambda a, b: a / b, _int_div), "rem": _either(np.fmod, _int_rem),
-    "max": _either(_fmax, lambda d, a, b: max(a, b)),
-    "min": _either(_fmin, lambda d, a, b: min(a, b)),
+    "max": _either(_extreme(True), lambda d, a, b: max(a, b)),
+    "min": _either(_extreme(False), lambda d, a, b: min(a, b)),
     "pow": lambda d, a, b: np.power(a, b), "atan2": lambda d, a, b: np.arctan2(a, b),
     "nextafter": lambda d, a, b: np.nextafter(a, b),
     "neg": lambda d, a: -a, "abs": lambda d, a: abs(a),

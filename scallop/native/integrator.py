@@ -289,7 +289,7 @@ def program(key: ProgramKey) -> Program:
     """The native program for ``key``: loaded from the cache if it is there, else traced,
     compiled and (if programs are cached) written there."""
     if key.batch:
-        raise ValueError("native backend: batched programs are not supported; run them "
+        raise NativeError("native backend: batched programs are not supported; run them "
                          "one by one (batch 0)")
     if key.method != METHOD:
         raise NativeError(f"native backend: solver.method = {key.method!r} is not covered "
