@@ -103,11 +103,9 @@ def simulate_native(params, tau_close_N_m):
 def balance_native(params):
     """The balanced closing torque by the native root solve (``resolve_tau_close``'s
     numbers: the same start, tolerance and iteration cap) [N m]."""
-    from scallop.native.balance import program
-
     key, args = _balance_arguments(
         params, BALANCE_START * params.drive.zero_mean_tau_close_N_m(), 1e-10)
-    return float(program(BalanceKey(key, BALANCE_MAX_ITER))(*args).tau_close_N_m)
+    return float(native.balance_program(BalanceKey(key, BALANCE_MAX_ITER))(*args).tau_close_N_m)
 
 
 #: A fresh process that compiles (or loads) the asymmetric run's native program into the

@@ -311,14 +311,14 @@ def test_the_root_solve_agrees_with_the_jax_path(scenario):
     from scallop.model.balance import BalanceKey
     from scallop.model.balance import program as jax_program
     from scallop.model.simulation import BALANCE_MAX_ITER, BALANCE_START, _balance_arguments
-    from scallop.native.balance import program as native_balance
 
     params = scenario_params(scenario)
     key, args = _balance_arguments(
         params, BALANCE_START * params.drive.zero_mean_tau_close_N_m(), 1e-10)
     balance_key = BalanceKey(key, BALANCE_MAX_ITER)
     theirs = {k: np.asarray(v) for k, v in jax_program(balance_key)(*args)._asdict().items()}
-    ours = {k: np.asarray(v) for k, v in native_balance(balance_key)(*args)._asdict().items()}
+    ours = {k: np.asarray(v) for k, v in native.balance_program(balance_key)(*args)
+            ._asdict().items()}
     assert int(ours["status"]) == int(theirs["status"]) == 0
     assert int(ours["evaluations"]) == int(theirs["evaluations"])
     assert abs(ours["tau_close_N_m"] - theirs["tau_close_N_m"]) <= (

@@ -20,8 +20,8 @@ import importlib.util
 
 from .errors import NativeError, NativeUnavailable, UnsupportedPrimitive
 
-__all__ = ["NativeError", "NativeUnavailable", "UnsupportedPrimitive", "available", "program",
-           "run_program", "supported_primitives"]
+__all__ = ["NativeError", "NativeUnavailable", "UnsupportedPrimitive", "available",
+           "balance_program", "program", "run_program", "supported_primitives"]
 
 #: What the backend needs beyond the package's own dependencies.
 NEEDS = ("numba", "llvmlite")
@@ -67,6 +67,15 @@ def run_program(key, *args) -> dict:
     from .integrator import run_program as run
 
     return run(key, *args)
+
+
+def balance_program(key):
+    """The native balanced root solve for a ``model.balance.BalanceKey`` (unbatched): call it
+    as ``model.balance.program(key)`` is called; it returns a ``BalanceResult``."""
+    _require()
+    from .balance import program as build
+
+    return build(key)
 
 
 def supported_primitives() -> frozenset[str]:
