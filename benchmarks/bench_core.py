@@ -39,18 +39,10 @@ sys.path.insert(0, str(ROOT))
 from benchmarks.markdown import markdown_table  # noqa: E402
 from benchmarks.numba_model import hinge_displacement_m, simulate_numba  # noqa: E402
 from benchmarks.numpy_model import simulate_numpy  # noqa: E402
-from scallop import native  # noqa: E402
 from scallop.analysis.metrics import run_metrics  # noqa: E402
-from scallop.model.balance import BalanceKey  # noqa: E402
-from scallop.model.calls import collect, prepare  # noqa: E402
-from scallop.model.closing import (  # noqa: E402
-    BALANCE_MAX_ITER,
-    BALANCE_START,
-    balance_arguments,
-    resolve_tau_close,
-)
-from scallop.model.layout import Layout, output_times  # noqa: E402
-from scallop.model.simulation import _trajectory, simulate  # noqa: E402
+from scallop.model.closing import resolve_tau_close  # noqa: E402
+from scallop.model.layout import output_times  # noqa: E402
+from scallop.model.simulation import simulate  # noqa: E402
 from scallop.scenarios import scenario_params  # noqa: E402
 
 #: Field evaluations per step of the package's explicit methods (stages, less the first
@@ -89,20 +81,9 @@ def interleaved_best_of(fns, repeat, clock=time.process_time):
     return list(zip(best, results))
 
 
-def simulate_native(params, tau_close_N_m):
-    """``simulate(params, tau_close_N_m)`` with the native backend in place of the JAX
-    program: the same preparation, outputs and trajectory around it."""
-    call = prepare(params, tau_close_N_m, params.solver.t_end_s, Layout.for_params(params))
-    raw = native.run_program(call.key, *call.args)
-    return _trajectory(params, tau_close_N_m, "given", collect(call, raw))
-
-
-def balance_native(params):
-    """The balanced closing torque by the native root solve (``resolve_tau_close``'s
-    numbers: the same start, tolerance and iteration cap) [N m]."""
-    key, args = balance_arguments(
-        params, BALANCE_START * params.drive.zero_mean_tau_close_N_m(), 1e-10)
-    return float(native.balance_program(BalanceKey(key, BALANCE_MAX_ITER))(*args).tau_close_N_m)
+def on(params, backend: str):
+    """``params`` run by ``backend`` ('jax' or 'native': solver.backend)."""
+    return params.with_overrides({"solver.backend": backend})
 
 
 #: A fresh process that compiles (or loads) the asymmetric run's native program into the
@@ -168,15 +149,16 @@ def agreement(params, tau_close_N_m) -> list[list[str]]:
 
 
 def main() -> None:
-    params = scenario_params("asymmetric")
+    params = on(scenario_params("asymmetric"), "jax")
+    fast = on(params, "native")
     tau_close, _ = resolve_tau_close(params)  # also compiles
     t_eval = output_times(params.solver)
     simulate(params, tau_close)
-    simulate_native(params, tau_close)  # compiles (or loads the program cache)
+    simulate(fast, tau_close)  # compiles (or loads the program cache)
     simulate_numba(params, tau_close, t_eval=t_eval)  # compiles (or loads numba's cache)
 
     (warm, traj), (native_time, native_traj), (peer_time, peer) = interleaved_best_of(
-        [lambda: simulate(params, tau_close), lambda: simulate_native(params, tau_close),
+        [lambda: simulate(params, tau_close), lambda: simulate(fast, tau_close),
          lambda: simulate_numba(params, tau_close, t_eval=t_eval)], REPEAT)
     ours = run_metrics(traj)["displacement_m"]
     native_displacement = run_metrics(native_traj)["displacement_m"]
@@ -216,12 +198,12 @@ def main() -> None:
     print(markdown_table(["rtol", "scallop [um]", "numba [um]", "relative difference",
                           "bound", ""], agreement(params, tau_close)))
 
-    balance_native(params)  # compiles (or loads the program cache)
-    (cpu_balance, _), (cpu_run, _), (native_balance, tau_native), (native_run, _) = (
+    resolve_tau_close(fast)  # compiles (or loads the program cache)
+    (cpu_balance, _), (cpu_run, _), (native_balance, (tau_native, _)), (native_run, _) = (
         interleaved_best_of([lambda: resolve_tau_close(params),
                              lambda: simulate(params, tau_close),
-                             lambda: balance_native(params),
-                             lambda: simulate_native(params, tau_close)], REPEAT))
+                             lambda: resolve_tau_close(fast),
+                             lambda: simulate(fast, tau_close)], REPEAT))
     print(f"\nbalanced root solve: CPU time {cpu_balance * 1e3:.1f} ms = "
           f"{cpu_balance / cpu_run:.2f} runs of {cpu_run * 1e3:.1f} ms (best of {REPEAT} "
           "interleaved; target <= 0.5)")
@@ -231,13 +213,14 @@ def main() -> None:
           f"{abs(tau_native - tau_close) / abs(tau_close):.1e}")
 
     exe = [sys.executable, "-m", "scallop.cli", "simulate", "--scenario", "asymmetric"]
-    with tempfile.TemporaryDirectory() as tmp:
-        env = {**os.environ, "SCALLOP_JAX_CACHE": str(Path(tmp) / "cache")}
-        out = ["--out", str(Path(tmp) / "a.parquet")]
-        empty = timed_process(exe + out, env)
-        filled = min(timed_process(exe + out, env) for _ in range(3))
-    print(f"`scallop simulate` process: empty cache {empty:5.2f} s; with cache {filled:5.2f} s "
-          "(target < 4 s)")
+    for backend in ("jax", "native"):
+        with tempfile.TemporaryDirectory() as tmp:
+            env = {**os.environ, "SCALLOP_JAX_CACHE": str(Path(tmp) / "cache")}
+            out = ["--backend", backend, "--out", str(Path(tmp) / "a.parquet")]
+            empty = timed_process(exe + out, env)
+            filled = min(timed_process(exe + out, env) for _ in range(3))
+        print(f"`scallop simulate --backend {backend}` process: empty cache {empty:5.2f} s; "
+              f"with cache {filled:5.2f} s (target < 4 s)")
 
     (compile_cpu, compile_wall, _), (load_cpu, load_wall, numba_s) = native_compile_and_load(
         dict(os.environ))

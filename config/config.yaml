@@ -40,6 +40,7 @@ base:
     atol: 1.0e-10             # on the state scaled by L, 1 rad and the drag energy
     quadrature_nodes: 16      # Gauss-Legendre nodes along each link
     method: dopri8
+    backend: auto             # native code where it can run (the 'native' extra), else jax
 
 # Named scenarios: changes to the base, as dotted keys. These five are the paper's section
 # V.A; results/tables/paper_scenarios.parquet checks its claims on them.

@@ -8,7 +8,8 @@
   final state within 1e-8, or within ten times the JAX path's own change from a one-ulp
   change of the initial state where the law is not smooth at rest), a collision, a run cut
   short by max_steps;
-- the program cache and the refusal without numba.
+- the program cache, and the refusals: without numba, another method, a batched key, an
+  external load.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from scallop.native.lower import SUPPORTED, primitives
 from scallop.params import RunParams
 from scallop.scenarios import scenario_params
 
-KINDS = ("torque", "smooth_torque", "prescribed", "polygon", "fourier")
+KINDS = ("torque", "smooth_torque", "prescribed", "polygon", "fourier", "free")
 DYNAMICS = ("inertial", "overdamped")
 #: Laws whose viscosity has an infinite derivative at rest (the Cross law, Carreau-Yasuda
 #: with a < 2, as used here): a run through rest is then sensitive to rounding (the JAX path
@@ -73,8 +74,25 @@ def case_params(kind: str, law: str, dynamics: str) -> RunParams:
 
 
 def prepared(params: RunParams):
-    tau, _ = resolve_tau_close(params)
+    tau, _ = resolve_tau_close(params.with_overrides({"solver.backend": "jax"}))
     return prepare(params, tau, params.solver.t_end_s, Layout.for_params(params))
+
+
+def case_call(kind: str, law: str, dynamics: str):
+    """The prepared call of a case. Free joints (zero torque) need an external load to
+    move, and loads are JAX-only for now: the paper's scallop with free joints coasts from
+    an initial drift, spin and opening rate (inertial), or stays at rest (overdamped)."""
+    if kind != "free":
+        return prepared(case_params(kind, law, dynamics))
+    from scallop.drives.free import Free
+
+    call = prepared(case_params("torque", law, dynamics))
+    system = call.args[0]._replace(drive=Free(jnp.zeros(1)))
+    y0 = np.asarray(call.args[1]).copy()
+    if dynamics == "inertial":  # xdot [m/s], ydot, thetadot [rad/s], alphadot
+        y0[4:8] = (2e-4, -1e-4, 0.3, 1.0)
+    return call._replace(key=call.key._replace(kind="free"),
+                         args=(system, jnp.asarray(y0), *call.args[2:]))
 
 
 def cases(slow_when):
@@ -97,7 +115,7 @@ def _heavy(kind, law, dynamics):
 
 @pytest.mark.parametrize("kind,law,dynamics", cases(_heavy))
 def test_every_primitive_a_case_traces_is_covered(kind, law, dynamics):
-    key = prepared(case_params(kind, law, dynamics)).key
+    key = case_call(kind, law, dynamics).key
     needed = {f.name: primitives(f.closed) for f in native_program.traced(key)}
     uncovered = {name: sorted(p - SUPPORTED) for name, p in needed.items() if p - SUPPORTED}
     assert not uncovered, f"{kind}, {law}, {dynamics}: primitives not covered: {uncovered}"
@@ -129,11 +147,12 @@ def _inputs(args):
 
 @pytest.mark.parametrize("kind,law", [("torque", "carreau"), ("smooth_torque", "cross"),
                                       ("prescribed", "carreau_yasuda"),
-                                      ("polygon", "power_law"), ("fourier", "newtonian")])
+                                      ("polygon", "power_law"), ("fourier", "newtonian"),
+                                      ("free", "carreau")])
 def test_kernels_give_the_traced_functions_values(kind, law):
     """The field and the diagnostics at random states and instants, as jax.jit computes
     them (within rounding: XLA has its own exp, log and sin)."""
-    call = prepared(case_params(kind, law, "inertial"))
+    call = case_call(kind, law, "inertial")
     program = native_program.program(call.key)
     arrays, inputs = _inputs(call.args)
     functions = {f.name: f for f in native_program.traced(call.key)}
@@ -219,13 +238,14 @@ def _rough_or_heavy(kind, law, dynamics):
     Newtonian overdamped torque drive; the rest (a JAX compilation each) are slow."""
     fast = {("torque", "carreau", "inertial"), ("smooth_torque", "newtonian", "inertial"),
             ("prescribed", "power_law", "inertial"), ("polygon", "cross", "inertial"),
-            ("fourier", "carreau_yasuda", "inertial"), ("torque", "newtonian", "overdamped")}
+            ("fourier", "carreau_yasuda", "inertial"), ("torque", "newtonian", "overdamped"),
+            ("free", "carreau", "inertial")}
     return (kind, law, dynamics) not in fast
 
 
 @pytest.mark.parametrize("kind,law,dynamics", cases(_rough_or_heavy))
 def test_runs_agree_with_the_jax_path(kind, law, dynamics):
-    call = prepared(case_params(kind, law, dynamics))
+    call = case_call(kind, law, dynamics)
     theirs = run_program(call.key, *call.args)
     ours = native.run_program(call.key, *call.args)
     displacement_bound, state_bound = _bound(law, call, theirs)
@@ -285,6 +305,16 @@ def test_batched_programs_and_other_methods_are_refused():
         native.program(call.key._replace(batch=4))
     with pytest.raises(native.NativeError, match="tsit5"):
         native.program(call.key._replace(method="tsit5"))
+
+
+def test_an_external_load_is_refused_in_one_line():
+    """A run with a field (an external load) stays on the JAX path until a test compares it
+    natively: refused before anything is traced."""
+    key = case_call("free", "carreau", "inertial").key._replace(load="magnet", load_size=3)
+    assert "external load" in native.refusal(key.spec, key.method)
+    with pytest.raises(native.NativeError, match="external load") as caught:
+        native.program(key)
+    assert "\n" not in str(caught.value)
 
 
 def test_without_numba_the_package_refuses_in_one_line():

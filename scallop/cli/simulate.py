@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..params import BACKENDS
 from .common import EXIT_FAILED, check_output_path, load_params, parameter_keys
 
 
@@ -27,6 +28,10 @@ def add_parser(sub) -> None:
                      help="override one parameter, units in the key, e.g. fluid.n=0.2, "
                      "drive.period_s=6, drive.tau_close_N_m=zero_mean, solver.t_end_s=20, "
                      "geometry.length_m=[1e-3,2e-3,1e-3] (a list in brackets); repeatable")
+    sim.add_argument("--backend", choices=BACKENDS,
+                     help="what integrates the run (solver.backend): jax (diffrax), native "
+                     "(the same model compiled to native code; the 'native' extra), or auto "
+                     "(native where it can run, else jax); default: the config's, auto")
     sim.add_argument("--out", type=Path, required=True, metavar="PATH.parquet",
                      help="trajectory file to write (atomically)")
     sim.add_argument("--rrd", type=Path, metavar="PATH.rrd",
@@ -44,6 +49,8 @@ def run(args) -> int:
     if args.rrd is not None:
         check_output_path("--rrd", args.rrd, ".rrd")
     params = load_params(args)
+    if args.backend is not None:
+        params = params.with_overrides({"solver.backend": args.backend})
     # Heavy imports only once the input is known to be good.
     from ..analysis.metrics import run_metrics, summary_line
     from ..core.errors import SimulationError

@@ -1,6 +1,7 @@
 """One run as a call of its compiled program: the arguments it is prepared from (the one
-assembly, ``system.build``) and the outputs read back as rows, metric grid and final instant,
-with why the solver stopped early, if it did."""
+assembly, ``system.build``), the backend that runs it (``backend``: the JAX program or the
+native one, which take the same arguments and give the same outputs), and the outputs read
+back as rows, metric grid and final instant, with why the solver stopped early, if it did."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import numpy as np
 
 from ..drives.base import pad_times
 from ..params import RunParams
+from .backend import JAX, NATIVE, run_native
 from .integrate import ProgramKey, run_program
 from .layout import Layout, output_times
 from .motion import Diagnostics
@@ -57,6 +59,7 @@ class Call(NamedTuple):
     t_end_s: float
     max_steps: int
     stage: str  #: named in a failure: which integration of the run this is
+    backend: str = "auto"  #: the backend asked for (solver.backend)
 
 
 MAIN_STAGE = "main integration"
@@ -86,7 +89,7 @@ def prepare(params: RunParams, tau_close_N_m: float | None, t_end_s: float, layo
         jnp.asarray(solver.rtol), jnp.asarray(solver.atol),
     )
     return Call(key, args, out_ts.size, n_grid, layout, t_end_s, solver.max_steps,
-                 stage)
+                stage, solver.backend)
 
 
 def _failure(call: Call, raw: dict[str, np.ndarray], reached_s: float,
@@ -108,9 +111,9 @@ def _first_non_finite_s(ts: np.ndarray, ys: np.ndarray) -> float:
     return float(np.min(ts[bad], initial=np.inf))
 
 
-def collect(call: Call, raw: dict[str, np.ndarray]) -> dict:
+def collect(call: Call, raw: dict[str, np.ndarray], backend: str = JAX) -> dict:
     """Split one run's outputs into output rows, metric grid and the final instant, and say
-    why the solver stopped early, if it did (``failure``)."""
+    why the solver stopped early, if it did (``failure``); ``backend`` the one that ran it."""
     rows = {name: raw[name] for name in ("ts", "ys", *DIAGNOSTICS)}
     out = {k: v[: call.n_out] for k, v in rows.items()}
     final = {k: v[call.layout.n_out] for k, v in rows.items()}
@@ -131,19 +134,28 @@ def collect(call: Call, raw: dict[str, np.ndarray]) -> dict:
         collided=bool(raw["collided"]),
         steps=int(raw["steps"]),
         failure=_failure(call, raw, float(final["ts"]), diverged=bad_s < np.inf),
+        backend=backend,
     )
 
 
 def run_calls(calls: list[Call], batch: int) -> list[dict]:
-    """Run prepared calls sharing one ProgramKey: one by one (batch 0), or ``batch`` at a
-    time through the vmapped program, the last group padded with copies of its last call."""
+    """Run prepared calls sharing one ProgramKey, each on its backend (``backend``): the
+    native ones one by one, the JAX ones one by one (batch 0) or ``batch`` at a time through
+    the vmapped program, the last group padded with copies of its last call."""
+    results: dict[int, dict] = {}
+    for i, c in enumerate(calls):
+        raw = run_native(c.backend, c.key, c.args)
+        if raw is not None:
+            results[i] = collect(c, raw, NATIVE)
+    rest = [i for i in range(len(calls)) if i not in results]
     if batch == 0:
-        return [collect(c, run_program(c.key, *c.args)) for c in calls]
-    results = []
-    for begin in range(0, len(calls), batch):
-        group = calls[begin: begin + batch]
+        results.update({i: collect(calls[i], run_program(calls[i].key, *calls[i].args))
+                        for i in rest})
+    for begin in range(0, len(rest), batch) if batch else ():
+        group = [calls[i] for i in rest[begin: begin + batch]]
         padded = group + [group[-1]] * (batch - len(group))
         stacked = jax.tree.map(lambda *leaves: jnp.stack(leaves), *(c.args for c in padded))
         raw = run_program(group[0].key._replace(batch=batch), *stacked)
-        results += [collect(c, {k: v[i] for k, v in raw.items()}) for i, c in enumerate(group)]
-    return results
+        results.update({i: collect(c, {k: v[j] for k, v in raw.items()})
+                        for j, (i, c) in enumerate(zip(rest[begin: begin + batch], group))})
+    return [results[i] for i in range(len(calls))]

@@ -1,6 +1,6 @@
 """The closing torque of a torque drive: its rules, and the balanced one (the torque that
-makes the gait periodic) found by the compiled root solve of ``balance``, one run after
-another or batched."""
+makes the gait periodic) found by the compiled root solve of ``balance`` (or its native
+counterpart, as ``backend`` decides), one run after another or batched."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ import numpy as np
 from ..core.errors import SimulationError
 from ..drives import ClosingTorque
 from ..params import RunParams
+from .backend import native_program
 from .calls import prepare
 from .layout import BALANCE_LAYOUT
 
@@ -51,28 +52,33 @@ def balanced_tau_close(runs: list[RunParams], batch: int = 0,
     from .balance import MAX_STEPS, NO_ROOT, OK, OPENS_THROUGH, BalanceKey, program
 
     guess = [p.drive.zero_mean_tau_close_N_m() for p in runs]
-    results = []
-    if batch == 0:
-        ratio, slope = BALANCE_START, np.nan
-        for p, g in zip(runs, guess):
-            key, args = balance_arguments(p, ratio * g, xtol_rel, slope)
-            out = program(BalanceKey(key, BALANCE_MAX_ITER))(*args)
-            results.append({k: np.asarray(v) for k, v in out._asdict().items()})
-            if int(out.status) == OK:
-                ratio, slope = float(out.tau_close_N_m) / g, float(out.log_slope_rad)
-    else:
-        for begin in range(0, len(runs), batch):
-            group = list(zip(runs, guess))[begin: begin + batch]
-            padded = group + [group[-1]] * (batch - len(group))
-            prepared = [balance_arguments(p, BALANCE_START * g, xtol_rel) for p, g in padded]
-            stacked = jax.tree.map(lambda *leaves: jnp.stack([jnp.asarray(v) for v in leaves]),
-                                   *(args for _, args in prepared))
-            key = prepared[0][0]._replace(batch=batch)
-            out = program(BalanceKey(key, BALANCE_MAX_ITER, batch))(*stacked)
-            results += [{k: np.asarray(v)[i] for k, v in out._asdict().items()}
-                        for i in range(len(group))]
+    results: dict[int, dict] = {}
+    # One after another: the native ones (the backend decides, model.backend) and, unbatched,
+    # the JAX ones, each from its predecessor's ratio and slope.
+    ratio, slope = BALANCE_START, np.nan
+    for i, (p, g) in enumerate(zip(runs, guess)):
+        key, args = balance_arguments(p, ratio * g, xtol_rel, slope)
+        balance_key = BalanceKey(key, BALANCE_MAX_ITER)
+        solve = native_program(p.solver.backend, "balance", balance_key, key.spec, key.method)
+        if solve is None and batch:
+            continue
+        out = (solve or program(balance_key))(*args)
+        results[i] = {k: np.asarray(v) for k, v in out._asdict().items()}
+        if int(out.status) == OK:
+            ratio, slope = float(out.tau_close_N_m) / g, float(out.log_slope_rad)
+    rest = [i for i in range(len(runs)) if i not in results]
+    for begin in range(0, len(rest), batch) if batch else ():
+        group = [(runs[i], guess[i]) for i in rest[begin: begin + batch]]
+        padded = group + [group[-1]] * (batch - len(group))
+        prepared = [balance_arguments(p, BALANCE_START * g, xtol_rel) for p, g in padded]
+        stacked = jax.tree.map(lambda *leaves: jnp.stack([jnp.asarray(v) for v in leaves]),
+                               *(args for _, args in prepared))
+        key = prepared[0][0]._replace(batch=batch)
+        out = program(BalanceKey(key, BALANCE_MAX_ITER, batch))(*stacked)
+        results.update({i: {k: np.asarray(v)[j] for k, v in out._asdict().items()}
+                        for j, i in enumerate(rest[begin: begin + batch])})
     chosen = []
-    for p, g, res in zip(runs, guess, results):
+    for p, g, res in zip(runs, guess, (results[i] for i in range(len(runs)))):
         status = int(res["status"])
         if status == OPENS_THROUGH:
             chosen.append((g, ("zero_mean (cannot balance: the links open through each other "

@@ -1,8 +1,9 @@
 """A run: parameters in, a Trajectory out.
 
 Resolves the closing torque (``closing``: the 'balanced' root solve), calls the compiled
-integrator (``calls``: its arguments from the one assembly, ``system``), and assembles the
-saved rows, the states at cycle starts and the status (``ok``, ``collided`` or ``failed``).
+integrator (``calls``: its arguments from the one assembly, ``system``; on the backend
+``backend`` chooses), and assembles the saved rows, the states at cycle starts and the
+status (``ok``, ``collided`` or ``failed``).
 
 A run the solver cannot finish is a result, not an exception: status ``failed``, the reason
 (naming the stage: the balanced-torque solve or the main integration) in
@@ -18,6 +19,7 @@ import numpy as np
 from ..core.errors import SimulationError
 from ..drives import ClosingTorque
 from ..params import RunParams
+from .backend import check
 from .calls import DIAGNOSTICS, initial_state, prepare, run_calls
 from .chain import topology
 from .closing import balance_each, resolve_tau_close
@@ -31,7 +33,9 @@ __all__ = ["Trajectory", "simulate", "simulate_many"]
 class Trajectory:
     """The result of one run: saved rows, states at cycle starts, and how it ended."""
 
-    params: RunParams  #: the parameters as given (tau_close may be a rule)
+    #: the parameters as given (tau_close may be a rule), solver.backend the one that ran
+    #: the main integration ('jax' or 'native')
+    params: RunParams
     tau_close_N_m: float | None  #: the closing torque used (torque drives) [N m]
     closing_rule: str  #: how it was chosen: balanced, zero_mean, given, or why not balanced
     columns: dict[str, np.ndarray]  #: one array per output column, units in the names
@@ -92,6 +96,8 @@ def simulate_many(runs: list[RunParams], tau_close_N_m: list[float | None] | Non
     """Run several models with one compiled program: one after another (``batch`` 0), or
     ``batch`` at a time vectorised with ``jax.vmap``. All runs must share kind, method,
     quadrature nodes and output rows; ``layout`` defaults to one covering them all."""
+    for p in runs:  # a backend that cannot be had is refused before any work
+        check(p)
     layout = layout or Layout.covering(runs)
     given = tau_close_N_m or [None] * len(runs)
     rules = [(tau, "given") if tau is not None else None for tau in given]
@@ -126,10 +132,17 @@ def _not_started(params: RunParams, failure: str) -> Trajectory:
     columns["work_in_J"] = y0[WORK: WORK + 1]
     columns["dissipated_J"] = y0[DISSIPATED: DISSIPATED + 1]
     columns.update(link_pose_columns(params, y0[None, :params.geometry.links + 2]))
-    return Trajectory(params=params, tau_close_N_m=None, closing_rule="balanced (failed)",
-                      columns=columns, cycle_times_s=np.zeros(1), cycle_states=y0[None],
-                      samples=columns, status="failed", t_final_s=0.0, steps=0,
-                      failure=failure)
+    return Trajectory(params=_ran_on(params, check(params)), tau_close_N_m=None,
+                      closing_rule="balanced (failed)", columns=columns,
+                      cycle_times_s=np.zeros(1), cycle_states=y0[None], samples=columns,
+                      status="failed", t_final_s=0.0, steps=0, failure=failure)
+
+
+def _ran_on(params: RunParams, backend: str) -> RunParams:
+    """``params`` with solver.backend the backend that ran them."""
+    if params.solver.backend == backend:
+        return params
+    return replace(params, solver=replace(params.solver, backend=backend))
 
 
 def _up_to_final(params: RunParams, saved: dict[str, np.ndarray], final: dict,
@@ -164,7 +177,7 @@ def _trajectory(params: RunParams, tau_close_N_m, rule: str, raw) -> Trajectory:
     starts = {k: v[:: raw["per_period"]] for k, v in grid.items()}
     reached = np.isfinite(starts["ts"]) & (starts["ts"] <= t_final)
     return Trajectory(
-        params=params,
+        params=_ran_on(params, raw["backend"]),
         tau_close_N_m=tau_close_N_m,
         closing_rule=rule,
         columns=_up_to_final(params, raw["out"], final, t_final),

@@ -10,8 +10,11 @@ event. ``run_program(key, *args)`` returns what ``model.integrate.run_program`` 
 It needs the ``native`` extra (numba, with its llvmlite): without it ``available()`` is
 False and ``program`` raises ``NativeUnavailable``. A traced function with a primitive the
 translator does not cover raises ``UnsupportedPrimitive`` naming it. Both are
-``NativeError``s: catch that one to fall back to the JAX path. Importing this package
-imports neither JAX, numba nor llvmlite.
+``NativeError``s: catch that one to fall back to the JAX path. ``refusal(spec, method)``
+says, before any work, why a solve cannot run here (numba missing, a method other than
+Dopri8, an external load: JAX-only until it is tested natively). ``model.backend`` is the
+one place that decides which backend runs a solve. Importing this package imports neither
+JAX, numba nor llvmlite.
 """
 
 from __future__ import annotations
@@ -20,11 +23,13 @@ import importlib.util
 
 from .errors import NativeError, NativeUnavailable, UnsupportedPrimitive
 
-__all__ = ["NativeError", "NativeUnavailable", "UnsupportedPrimitive", "available",
-           "balance_program", "program", "run_program", "supported_primitives"]
+__all__ = ["METHOD", "NativeError", "NativeUnavailable", "UnsupportedPrimitive", "available",
+           "balance_program", "program", "refusal", "run_program", "supported_primitives"]
 
 #: What the backend needs beyond the package's own dependencies.
 NEEDS = ("numba", "llvmlite")
+#: The one integration method the native loop implements (diffrax's, rule by rule).
+METHOD = "dopri8"
 
 
 def _missing() -> str | None:
@@ -41,6 +46,23 @@ def _missing() -> str | None:
 def available() -> bool:
     """Whether numba and llvmlite are installed."""
     return _missing() is None
+
+
+def refusal(spec, method: str) -> str | None:
+    """Why the native backend cannot run a solve of ``spec`` (a ``model.system.Spec``) by
+    ``method``, in one line; None if it can, as far as is known before the model is traced
+    (a primitive the translator does not cover is found then: ``UnsupportedPrimitive``)."""
+    missing = _missing()
+    if missing is not None:
+        return (f"{missing} is not installed (the 'native' extra: pip install "
+                "'scallop[native]')")
+    if method != METHOD:
+        return f"solver.method = {method!r} is not covered (only {METHOD!r})"
+    if spec.load:
+        # Issue 22: a load's gradient traces like the field, but no test compares it yet.
+        return (f"an external load (field: {spec.load!r}) runs on the JAX backend only, "
+                "until it is tested natively")
+    return None
 
 
 def _require() -> None:

@@ -247,7 +247,8 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
         # --- PID control ------------------------------------------------------------------
         error = _rms_scaled(y_err, y, y if nan_y else y_stage, rtol, atol)
         keep = error < 1.0
-        inv = 1.0 / error
+        # A zero error (a field that vanishes) gives diffrax an infinite factor, clipped.
+        inv = math.inf if error == 0.0 else 1.0 / error
         factor = SAFETY * inv ** (1.0 / ERROR_ORDER)
         lo, hi = (1.0, FACTOR_MAX) if keep else (FACTOR_MIN, SAFETY)
         factor = _minimum(_maximum(factor, lo), hi)

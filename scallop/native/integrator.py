@@ -20,12 +20,10 @@ from typing import NamedTuple
 import numpy as np
 
 from ..model.integrate import OUTPUTS, ProgramKey, example_arguments
-from . import kernels
+from . import kernels, refusal
 from .errors import NativeError
 from .graph import Graph, reachable_count
 
-#: The integrator the native loop implements (model.solve.method_of's Dopri8).
-METHOD = "dopri8"
 #: The traced functions of a program.
 FUNCTIONS = ("field", "margin", "diagnose", "scale")
 #: Modes of the kernel ``step``: the field, the diagnostics of a row (and the grid's, when
@@ -291,9 +289,9 @@ def program(key: ProgramKey) -> Program:
     if key.batch:
         raise NativeError("native backend: batched programs are not supported; run them "
                          "one by one (batch 0)")
-    if key.method != METHOD:
-        raise NativeError(f"native backend: solver.method = {key.method!r} is not covered "
-                          f"(only {METHOD!r})")
+    why = refusal(key.spec, key.method)
+    if why is not None:
+        raise NativeError(f"native backend: {why}")
     return _program(key._replace(batch=0), cache_path(key))
 
 

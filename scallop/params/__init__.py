@@ -26,10 +26,10 @@ from .geometry import SHAPES, Geometry
 from .initial import ANGLE_MAX_RAD, POSITION_MAX_M, Initial
 from .overrides import SECTIONS, apply_overrides, parse_assignment, parse_value
 from .run import MAX_PERIODS, RunParams
-from .solver import DYNAMICS, MAX_OUTPUT_ROWS, MAX_STEPS_LIMIT, METHODS, Solver
+from .solver import BACKENDS, DYNAMICS, MAX_OUTPUT_ROWS, MAX_STEPS_LIMIT, METHODS, Solver
 
 __all__ = [
-    "ANGLE_MAX_RAD", "DRIVES", "DYNAMICS", "LAWS", "MAX_OUTPUT_ROWS", "MAX_PERIODS",
+    "ANGLE_MAX_RAD", "BACKENDS", "DRIVES", "DYNAMICS", "LAWS", "MAX_OUTPUT_ROWS", "MAX_PERIODS",
     "MAX_STEPS_LIMIT", "METHODS", "N_MAX", "POSITION_MAX_M", "SECTIONS", "SHAPES",
     "TORQUE_DRIVES", "TWO_PI", "Drive", "Fluid", "FourierGait", "Geometry", "Initial",
     "ParameterError", "PolygonGait", "PrescribedDrive", "RunParams", "SmoothTorqueDrive",

@@ -14,6 +14,10 @@ MAX_STEPS_LIMIT = 1_000_000_000  #: solver.max_steps above this is a typo (days 
 
 METHODS = ("dopri8", "tsit5", "kvaerno5")
 DYNAMICS = ("inertial", "overdamped")
+#: What integrates a run's forward solves (``model.backend``): 'jax' the compiled diffrax
+#: program; 'native' the same traced model as native kernels in a compiled loop
+#: (``scallop.native``, the 'native' extra); 'auto' native where it can run, else jax.
+BACKENDS = ("auto", "jax", "native")
 
 
 @dataclass(frozen=True)
@@ -27,6 +31,7 @@ class Solver(Section):
         "settle_cycles": "int",
         "method": "str",
         "dynamics": "str",
+        "backend": "str",
     }
     t_end_s: float = 100.0  #: simulated duration [s]
     output_rate_Hz: float = 20.0  #: rows per second of simulated time in the output [Hz]
@@ -40,6 +45,9 @@ class Solver(Section):
     settle_cycles: int = 2
     #: 'inertial' (Lagrangian dynamics) or 'overdamped' (no inertia: force and torque balance)
     dynamics: str = "inertial"
+    #: 'auto' (native where it can run the solve, else jax), 'jax' or 'native'; derivatives
+    #: (sensitivities, optimisation, brackets) always run on jax
+    backend: str = "auto"
 
     def _check(self) -> None:
         self._require("t_end_s", self.t_end_s > 0, "must be > 0")
@@ -52,6 +60,7 @@ class Solver(Section):
                       f"must lie in [1, {MAX_STEPS_LIMIT:.0e}]")
         self._require("settle_cycles", self.settle_cycles >= 0, "must be >= 0")
         self._require("dynamics", self.dynamics in DYNAMICS, f"must be one of {DYNAMICS}")
+        self._require("backend", self.backend in BACKENDS, f"must be one of {BACKENDS}")
         rows = self.t_end_s * self.output_rate_Hz
         self._require(
             "output_rate_Hz", rows <= MAX_OUTPUT_ROWS,
