@@ -420,3 +420,68 @@ def test_covered_primitives_the_model_does_not_use_agree_with_xla(name):
     for row, (t, y) in enumerate(zip(ts, ys)):
         theirs = np.asarray(jax.jit(fn)(t, y, x), dtype=float)
         np.testing.assert_allclose(ours[row], theirs, rtol=1e-13, atol=1e-15, err_msg=name)
+
+
+# --- the default config ---------------------------------------------------------------------
+
+def _default_points():
+    """The five paper scenarios, the chains, the first point of each sweep of
+    config/config.yaml, and the point of the n x mu0 sweep whose displacement is
+    ill-conditioned at the default tolerances (n = 0.5, mu0 = 0.2): (name, RunParams)."""
+    from pathlib import Path
+
+    import yaml
+
+    from scallop.pipeline.sweeps import SCENARIO_SWEEP, build_plan
+
+    root = Path(__file__).resolve().parents[1]
+    plan = build_plan(yaml.safe_load((root / "config/config.yaml").read_text()))
+    points = [(p.scenario, p.params) for p in plan.sweeps[SCENARIO_SWEEP]]
+    points += [(f"{name}[0]", sweep[0].params) for name, sweep in plan.sweeps.items()
+               if name != SCENARIO_SWEEP]
+    points += [("n_x_mu0[n=0.5,mu0=0.2]", p.params) for p in plan.sweeps["n_x_mu0"]
+               if (p.params.fluid.n, p.params.fluid.mu0_Pa_s) == (0.5, 0.2)]
+    return points
+
+
+@pytest.mark.parametrize("name,params", [
+    pytest.param(name, params, id=name,
+                 marks=[] if name == "asymmetric" else [pytest.mark.slow])
+    for name, params in _default_points()])
+def test_every_kind_of_point_of_the_default_config_agrees_with_the_jax_path(name, params):
+    """Whole runs through ``simulate`` (the balanced torque's root solve included) on each
+    backend: the same status, and the closing torque, the final instant (a collision's),
+    the displacement and the last cycle start's state within AGREEMENT, or within ten times
+    the JAX path's own change for one ulp more of the initial angle where that is larger.
+    It is for two points of the default config: the collision instant of a run whose links
+    close slowly (n = 0.2, mu0 = 0.2: 3e-7) and the displacement of n = 0.5, mu0 = 0.2
+    (1.3e-5; at rtol 1e-10 the two backends agree to 3e-10)."""
+    from scallop.analysis.metrics import run_metrics
+    from scallop.model.simulation import simulate
+
+    runs = {b: simulate(params.with_overrides({"solver.backend": b})) for b in ("jax", "native")}
+    theirs, ours = runs["jax"], runs["native"]
+    assert ours.params.solver.backend == "native" and ours.status == theirs.status != "failed"
+    if theirs.tau_close_N_m is not None:
+        assert abs(ours.tau_close_N_m - theirs.tau_close_N_m) <= (
+            AGREEMENT * abs(theirs.tau_close_N_m))
+    length = params.geometry.per_link("length")[0]
+
+    def differences(a, b):
+        """(final instant, displacement, last cycle start's state) relative differences."""
+        d_a, d_b = (run_metrics(t)["displacement_m"] for t in (a, b))
+        n = params.geometry.links + 2
+        unit = np.concatenate([np.full(2, length), np.ones(n - 2)])  # positions, angles
+        y_a, y_b = a.cycle_states[-1, :n], b.cycle_states[-1, :n]
+        return (abs(a.t_final_s - b.t_final_s) / b.t_final_s,
+                abs(d_a - d_b) / max(d_b, 1e-3 * length),
+                float(np.max(np.abs(y_a - y_b) / np.maximum(np.abs(y_b), unit))))
+
+    nudged = simulate(params.with_overrides({
+        "solver.backend": "jax",
+        "initial.alpha_rad": float(np.nextafter(params.initial.alpha_rad, 7.0))}),
+        tau_close_N_m=theirs.tau_close_N_m)
+    bounds = [max(AGREEMENT, 10 * d) for d in differences(nudged, theirs)]
+    assert ours.cycle_states.shape == theirs.cycle_states.shape
+    found = differences(ours, theirs)
+    assert all(f <= b for f, b in zip(found, bounds)), (name, found, bounds)
