@@ -86,31 +86,33 @@ def on(params, backend: str):
     return params.with_overrides({"solver.backend": backend})
 
 
-#: A fresh process that compiles (or loads) the asymmetric run's native program into the
-#: cache folder argv[1] and runs it once (which loads numba's cached loop too), and prints
-#: the CPU and wall seconds that took (the run itself: about 15 ms), then numba's import.
+#: A fresh process that compiles (or loads) the compiled loop and then the asymmetric run's
+#: native program, with the cache folder argv[1], and runs it once; prints the CPU seconds
+#: of the loop, of the program, and the CPU and wall seconds of both with the first run
+#: (the run itself: about 20 ms), and whether numba was imported.
 NATIVE_PROCESS = """
 import sys, time
-wall, cpu = time.perf_counter(), time.process_time()
-import numba
-numba_s = time.perf_counter() - wall
 from scallop.model import jaxconfig
 from scallop.model.calls import prepare
 from scallop.model.layout import Layout
 from scallop.scenarios import scenario_params
-from scallop import native
 jaxconfig.enable_compilation_cache(sys.argv[1])
 params = scenario_params("asymmetric")
 call = prepare(params, 1e-3, params.solver.t_end_s, Layout.for_params(params))
 wall, cpu = time.perf_counter(), time.process_time()
-native.run_program(call.key, *call.args)
-print(time.process_time() - cpu, time.perf_counter() - wall, numba_s)
+from scallop.native import integrator, loop
+loop.library()
+loop_s = time.process_time() - cpu
+integrator.program(call.key)(*call.args)
+print(loop_s, time.process_time() - cpu - loop_s, time.process_time() - cpu,
+      time.perf_counter() - wall, int(sys.modules.get("numba") is not None))
 """
 
 
 def native_compile_and_load(env) -> tuple[list[float], list[float]]:
-    """(compile, load): [CPU s, wall s, numba's import s] of the asymmetric run's native
-    program in a fresh process with an empty cache folder, then in another that loads it."""
+    """(compile, load): [loop CPU s, program CPU s, CPU s, wall s, numba imported] of the
+    asymmetric run's native program in a fresh process with an empty cache folder, then in
+    another that loads it."""
     with tempfile.TemporaryDirectory() as tmp:
         runs = [subprocess.run([sys.executable, "-c", NATIVE_PROCESS, tmp], check=True,
                                env=env, capture_output=True, text=True).stdout.split()
@@ -222,12 +224,11 @@ def main() -> None:
         print(f"`scallop simulate --backend {backend}` process: empty cache {empty:5.2f} s; "
               f"with cache {filled:5.2f} s (target < 4 s)")
 
-    (compile_cpu, compile_wall, _), (load_cpu, load_wall, numba_s) = native_compile_and_load(
-        dict(os.environ))
-    print(f"native program of the asymmetric run: compiled in {compile_cpu:.2f} s of CPU "
-          f"({compile_wall:.2f} s wall; target < 10 s), loaded from the cache in "
-          f"{load_cpu:.3f} s of CPU ({load_wall:.3f} s wall; target < 0.5 s), after "
-          f"numba's import ({numba_s:.2f} s)")
+    compiled, loaded = native_compile_and_load(dict(os.environ))
+    print(f"native program of the asymmetric run: compiled in {compiled[1]:.2f} s of CPU "
+          f"(target < 10 s; the loop, once per machine and numba: {compiled[0]:.2f} s more), "
+          f"loaded from the cache with its first run in {loaded[2]:.3f} s of CPU "
+          f"({loaded[3]:.3f} s wall; target < 0.5 s; numba imported: {bool(loaded[4])})")
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ from scallop.model.closing import resolve_tau_close
 from scallop.model.integrate import OUTPUTS, ProgramKey, run_program
 from scallop.model.layout import Layout
 from scallop.model.system import state_scale
-from scallop.native import dopri8, kernels
+from scallop.native import dopri8, kernels, loop
 from scallop.native import integrator as native_program
 from scallop.native.graph import Graph
 from scallop.native.lower import SUPPORTED, primitives
@@ -162,7 +162,7 @@ def test_kernels_give_the_traced_functions_values(kind, law):
     ts = rng.uniform(0.0, 3.0, size=6)
     for name, mode in (("field", native_program.FIELD), ("diagnose", native_program.DIAGNOSE)):
         f = functions[name]
-        ours = dopri8.rows(program.address["step"], mode, inputs, ts, ys, f.out_size)
+        ours = loop.rows(program.address["step"], mode, inputs, ts, ys, f.out_size)
         fn = jax.jit(jax.extend.core.jaxpr_as_fun(f.closed))
         for row, (t, y) in enumerate(zip(ts, ys)):
             theirs = np.concatenate([np.ravel(v) for v in fn(t, y, *arrays)])
@@ -299,6 +299,46 @@ def test_a_cached_program_is_loaded_and_runs_the_same(tmp_path, monkeypatch):
         np.testing.assert_array_equal(np.asarray(x), np.asarray(y), err_msg=name)
 
 
+#: A process that loads the loop from the cache folder argv[1] with numba blocked, and
+#: integrates dy/dt = -y over 2 s with it (a kernel built here): prints y(2) and whether
+#: numba was imported.
+DECAY = """
+import sys
+sys.modules["numba"] = None
+import jax.numpy as jnp
+import numpy as np
+from scallop.model import jaxconfig
+from scallop.native import kernels, loop
+from scallop.native.graph import Graph
+jaxconfig.enable_compilation_cache(sys.argv[1])
+traced = kernels.trace("decay", lambda t, y: -y, jnp.zeros(()), jnp.ones(1), [])
+library = kernels.Library(kernels.build([("decay", [kernels.lower(Graph(), traced)])])
+                          .object_code, ["decay"])
+out = loop.solve(library.addresses["decay"], 0, np.zeros(0, np.int64), np.ones(1), 0.0, 2.0,
+                 np.array([2.0]), 1, np.full(8, np.inf), 1e-10, 1e-12, 10_000,
+                 *loop.tableau(), True, np.zeros(1), False)
+print(out[1][0, 0], out[4], sys.modules.get("numba") is not None)
+"""
+
+
+def test_the_cached_loop_runs_without_numba(tmp_path, monkeypatch):
+    """The loop compiled once by numba is object code in the cache: a process that finds it
+    there neither needs nor imports numba, and its solve of y' = -y is exp(-2) at t = 2."""
+    from scallop.model import jaxconfig
+
+    monkeypatch.setitem(jaxconfig._cache, "dir", tmp_path)
+    loop.library.cache_clear()
+    try:
+        loop.library()
+        assert loop.cache_path().exists()
+    finally:
+        loop.library.cache_clear()
+    out = subprocess.run([sys.executable, "-c", DECAY, str(tmp_path)], capture_output=True,
+                         text=True, check=True).stdout.split()
+    assert abs(float(out[0]) - np.exp(-2.0)) <= 1e-9 and out[1:] == [str(loop.SUCCESSFUL),
+                                                                        "False"]
+
+
 def test_batched_programs_and_other_methods_are_refused():
     call = prepared(case_params("torque", "carreau", "inertial"))
     with pytest.raises(native.NativeError, match="batch"):
@@ -416,7 +456,7 @@ def test_covered_primitives_the_model_does_not_use_agree_with_xla(name):
     library = kernels.Library(built.object_code, [name])
     inputs = np.array([x.ctypes.data], dtype=np.int64)
     ts, ys = np.array([0.2, 0.7]), rng.normal(size=(2, 3))
-    ours = dopri8.rows(library.addresses[name], 0, inputs, ts, ys, traced.out_size)
+    ours = loop.rows(library.addresses[name], 0, inputs, ts, ys, traced.out_size)
     for row, (t, y) in enumerate(zip(ts, ys)):
         theirs = np.asarray(jax.jit(fn)(t, y, x), dtype=float)
         np.testing.assert_allclose(ours[row], theirs, rtol=1e-13, atol=1e-15, err_msg=name)

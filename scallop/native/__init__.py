@@ -3,9 +3,10 @@ integrated by a compiled loop that takes diffrax's steps (issue 22; docs/speed.m
 
 The model is traced once with JAX (``jax.make_jaxpr``) and each primitive of the jaxpr is
 translated into scalar LLVM instructions (``lower``, ``graph``): one straight-line function
-per kernel, no second copy of the physics. A numba-compiled Dopri8 loop (``dopri8``) calls
-the kernels by address with diffrax's tableau, step-size rule, jumps, dense output and
-event. ``run_program(key, *args)`` returns what ``model.integrate.run_program`` does.
+per kernel, no second copy of the physics. A Dopri8 loop (``dopri8``, compiled once by
+numba into C functions whose object code is cached and loaded by ``loop`` without numba)
+calls the kernels by address with diffrax's tableau, step-size rule, jumps, dense output
+and event. ``run_program(key, *args)`` returns what ``model.integrate.run_program`` does.
 
 It needs the ``native`` extra (numba, with its llvmlite): without it ``available()`` is
 False and ``program`` raises ``NativeUnavailable``. A traced function with a primitive the

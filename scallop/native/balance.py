@@ -20,7 +20,7 @@ import numpy as np
 
 from ..model import balance as jax_balance
 from ..model.balance import BalanceKey, BalanceResult, _Start
-from . import integrator, kernels
+from . import integrator, kernels, loop
 from .errors import NativeError
 
 #: model.balance's pure functions, in the order of the object code's symbols.
@@ -55,22 +55,18 @@ class BalanceProgram:
     ``model.balance._example_arguments(key)``; it returns a BalanceResult."""
 
     def __init__(self, key: BalanceKey, object_code: bytes):
-        from . import dopri8
-
         self.key = key
         self.solver = integrator.program(key.solve)
         self.functions = _functions(key)
         self.library = kernels.Library(object_code, FUNCTIONS)
-        self._dopri8 = dopri8
 
     def _call(self, name: str, *args):
         return kernels.call_pytree(self.functions[name], self.library.addresses[name], *args)
 
     def _stopped(self, status: int) -> tuple[bool, bool, bool]:
         """(collided, max_steps_reached, failed otherwise), as ``integrate.stopped``."""
-        d8 = self._dopri8
-        return (status == d8.EVENT, status == d8.MAX_STEPS,
-                status not in (d8.SUCCESSFUL, d8.EVENT))
+        return (status == loop.EVENT, status == loop.MAX_STEPS,
+                status not in (loop.SUCCESSFUL, loop.EVENT))
 
     def __call__(self, args, tau_start_N_m, first_stroke_s, i_one, i_two, xtol_rel,
                  log_slope_hint, tau_free_s) -> BalanceResult:

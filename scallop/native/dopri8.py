@@ -26,7 +26,14 @@ paths take the same steps (file and function named at each):
 - ``max_steps`` bounds all steps, accepted and rejected.
 
 The tableau and the interpolation's coefficients are diffrax's own arrays (``tableau()``),
-passed in, not copied here. Everything is allocated once per solve.
+passed in, not copied here. The caller allocates everything (``loop``): the functions here
+allocate nothing and cannot raise (numpy's error model: 1 / 0 is inf), so that their object
+code needs none of numba's runtime.
+
+This module is the loop's source, compiled by numba into two C functions (``compile_loop``:
+``solve_c`` and ``rows_c``, their arguments pointers and sizes) whose object code is cached
+beside the kernels and loaded by ``loop`` with llvmlite alone: a process that finds it
+cached never imports numba (0.3 s) nor runs numba's first-call set-up (0.5 to 0.9 s).
 """
 
 from __future__ import annotations
@@ -34,14 +41,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import carray, cfunc, njit, types
 
 from .call import kernel_call
+from .loop import EVENT, FAILED, MAX_STEPS, STAGES, STATS, SUCCESSFUL
 
-#: Status codes of a solve (diffrax's RESULTS as the package reads them).
-SUCCESSFUL, EVENT, MAX_STEPS, FAILED = 0, 1, 2, 3
-#: Dopri8: stages and the order its error estimate is controlled at.
-STAGES, ERROR_ORDER = 14, 8
+#: Dopri8: the order its error estimate is controlled at.
+ERROR_ORDER = 8
 #: The PID controller's defaults (diffrax.PIDController).
 SAFETY, FACTOR_MIN, FACTOR_MAX = 0.9, 0.2, 10.0
 #: optimistix.root_find's default step bound, and the package's bisection tolerances
@@ -49,20 +55,7 @@ SAFETY, FACTOR_MIN, FACTOR_MAX = 0.9, 0.2, 10.0
 ROOT_MAX_STEPS, ROOT_RTOL, ROOT_ATOL = 256, 1e-12, 1e-12
 
 
-def tableau():
-    """(a (13, 13) lower rows padded with zeros, c (13,), b_error (14,), dense (14, 6)):
-    diffrax's Dopri8 tableau and its interpolation's polynomial coefficients."""
-    from diffrax._solver.dopri8 import _dopri8_tableau, _Dopri8Interpolation
-
-    tab = _dopri8_tableau
-    a = np.zeros((STAGES - 1, STAGES - 1))
-    for i, row in enumerate(tab.a_lower):
-        a[i, :row.size] = row
-    return (a, np.asarray(tab.c, float), np.asarray(tab.b_error, float),
-            np.asarray(_Dopri8Interpolation.eval_coeffs, float))
-
-
-@njit(cache=True)
+@njit(error_model="numpy")
 def _nextafter(x):
     """eqxi.nextafter: the next float up, the smallest normal after 0."""
     if x == 0.0:
@@ -70,14 +63,14 @@ def _nextafter(x):
     return np.nextafter(x, np.inf)
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _prevbefore(x):
     if x == 0.0:
         return -2.2250738585072014e-308
     return np.nextafter(x, -np.inf)
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _maximum(a, b):
     """jnp.maximum: NaN if either is."""
     if a != a or b != b:
@@ -85,14 +78,14 @@ def _maximum(a, b):
     return a if a > b else b
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _minimum(a, b):
     if a != a or b != b:
         return math.nan
     return a if a < b else b
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _rms_scaled(x, y0, y1, rtol, atol):
     """RMS of x / (atol + rtol max(|y0|, |y1|)) (lineax's rms_norm of the scaled error)."""
     total = 0.0
@@ -102,14 +95,14 @@ def _rms_scaled(x, y0, y1, rtol, atol):
     return math.sqrt(total) / math.sqrt(x.size)
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _contains(ts, x):
     """Whether the sorted ``ts`` holds x."""
     i = np.searchsorted(ts, x)
     return i < ts.size and ts[i] == x
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _index_after(ts, t, hint):
     """The first index whose instant exceeds t (``_find_idx_with_hint``)."""
     i = hint
@@ -120,12 +113,12 @@ def _index_after(ts, t, hint):
     return i
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _jump_at(ts, i):
     return math.inf if i >= ts.size else ts[i]
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _dense(t, t0, t1, y0, k, coeffs, out):
     """The step's dense output at t into out (``_Dopri8Interpolation.evaluate``)."""
     s = 0.0 if t0 == t1 else (t - t0) / (t1 - t0)
@@ -149,13 +142,13 @@ def _dense(t, t0, t1, y0, k, coeffs, out):
 FIRST_STEP = 0.01
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _margin(margin, inputs, t, y, scratch):
     kernel_call(margin, 0, t, y, inputs, scratch)
     return scratch[0]
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _sign(x):
     if x > 0:
         return 1.0
@@ -164,35 +157,41 @@ def _sign(x):
     return x  # 0 or NaN, as jnp.sign
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol, max_steps,
-          a, c, b_error, coeffs, first_step0, f_fsal0, made_jump0):
+          a, c, b_error, coeffs, first_step0, f_fsal, made_jump0, out_ts, out_ys, y_final,
+          work, stats):
     """Integrate from (t0, y0) to t1 as diffrax does with the package's set-up
     (``model.solve.solve``), y in the integrator's units.
 
     ``field`` and ``margin`` are kernel addresses (``margin`` 0: no event), ``inputs`` the
     addresses of their input arrays; ``save_ts`` the saved instants, its first ``n_out`` one
     non-decreasing series, the rest another; ``jump_ts`` sorted (+inf padded). The solver's
-    state (``first_step0``, ``f_fsal0``: a fresh solve's True and anything) and
+    state (``first_step0``, ``f_fsal``: a fresh solve's True and anything) and
     ``made_jump0`` (False) carry on from an earlier solve, as diffrax's continuation does.
 
-    Returns (saved instants, saved states (+inf where not reached), final instant, final
-    state, status, steps, and the solver's state and made_jump to carry on from)."""
+    Writes the saved instants and states (+inf where not reached) into ``out_ts`` and
+    ``out_ys``, the final state into ``y_final``, the solver's state to carry on from into
+    ``f_fsal``, and into ``stats`` (``loop.STATS``) the final instant, status, steps,
+    first_step and made_jump. ``work``: (2 STAGES + 6, n) scratch."""
     n = y0.size
     n_save = save_ts.size
-    out_ts = np.full(n_save, np.inf)
-    out_ys = np.full((n_save, n), np.inf)
-    k = np.zeros((STAGES, n))
-    y = y0.copy()
-    y_step0 = np.empty(n)
-    y_stage = np.empty(n)
-    y_err = np.empty(n)
-    f_fsal = f_fsal0.copy()
-    f_stage = np.empty(n)
-    tmp = np.empty(n)
-    scratch = np.empty(1)
-    event_k = np.zeros((STAGES, n))
-    event_y0 = np.empty(n)
+    for idx in range(n_save):
+        out_ts[idx] = np.inf
+        for i in range(n):
+            out_ys[idx, i] = np.inf
+    k = work[:STAGES]
+    event_k = work[STAGES:2 * STAGES]
+    y, y_step0, y_stage = work[2 * STAGES], work[2 * STAGES + 1], work[2 * STAGES + 2]
+    y_err, f_stage, tmp = work[2 * STAGES + 3], work[2 * STAGES + 4], work[2 * STAGES + 5]
+    for j in range(STAGES):
+        for i in range(n):
+            k[j, i] = 0.0
+            event_k[j, i] = 0.0
+    for i in range(n):
+        y[i] = y0[i]
+    event_y0 = y_final  # the event step's start, until the final state is written there
+    scratch = stats[:1]
 
     # Controller and solver initialisation (diffeqsolve, ClipStepSizeController.init).
     t1_floor = t1
@@ -207,7 +206,6 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
     made_jump = made_jump0
     status = SUCCESSFUL
     steps = 0
-    save_end = (n_out, n_save)
     out_i = 0
     grid_i = n_out
     event_value = _margin(margin, inputs, t0, y, scratch) if margin != 0 else 1.0
@@ -276,7 +274,7 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
             # Saves inside this step, read off its dense output.
             for sub in range(2):
                 idx = out_i if sub == 0 else grid_i
-                end = save_end[sub]
+                end = n_out if sub == 0 else n_save
                 while idx < end and save_ts[idx] <= tnext:
                     _dense(save_ts[idx], tprev, tnext, y, k, coeffs, tmp)
                     out_ts[idx] = save_ts[idx]
@@ -308,14 +306,23 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
             status = EVENT
             break
 
-    t_final, y_final = tprev, y.copy()
+    t_final = tprev
     if had_event:
         t_final, ok = _bisect(margin, inputs, event_t0, event_t1, event_y0, event_k, coeffs,
                               tmp, scratch)
         if steps > 0:
-            _dense(t_final, event_t0, event_t1, event_y0, event_k, coeffs, y_final)
+            # event_y0 is y_final: the dense output is read from a copy of the step's start.
+            for i in range(n):
+                y_step0[i] = event_y0[i]
+            _dense(t_final, event_t0, event_t1, y_step0, event_k, coeffs, y_final)
+        else:
+            for i in range(n):
+                y_final[i] = y[i]
         if not ok:
             status = FAILED
+    else:
+        for i in range(n):
+            y_final[i] = y[i]
     # diffrax deletes the saves after the final instant.
     for idx in range(n_save):
         if out_ts[idx] > t_final:
@@ -329,10 +336,11 @@ def solve(field, margin, inputs, y0, t0, t1, save_ts, n_out, jump_ts, rtol, atol
                 out_ys[idx, i] = y_final[i]
     if status == SUCCESSFUL and tprev < t1:
         status = MAX_STEPS
-    return out_ts, out_ys, t_final, y_final, status, steps, first_step, f_fsal, made_jump
+    stats[0], stats[1], stats[2] = t_final, status, steps
+    stats[3], stats[4] = 1.0 if first_step else 0.0, 1.0 if made_jump else 0.0
 
 
-@njit(cache=True)
+@njit(error_model="numpy")
 def _bisect(margin, inputs, lower, upper, y0, k, coeffs, y, scratch):
     """optimistix's Bisection of the margin on the step's dense output over [lower,
     upper], from upper: (root, converged)."""
@@ -361,13 +369,88 @@ def _bisect(margin, inputs, lower, upper, y0, k, coeffs, y, scratch):
     return t, False
 
 
-@njit(cache=True)
-def rows(kernel, mode, inputs, ts, ys, width):
-    """Output group ``mode`` of the kernel at each row (ts[r], ys[r]): (rows, width)."""
-    out = np.empty((ts.size, width))
-    y = np.empty(ys.shape[1])
+@njit(error_model="numpy")
+def rows(kernel, mode, inputs, ts, ys, y, out):
+    """Output group ``mode`` of the kernel at each row (ts[r], ys[r]) into out[r]; ``y``
+    scratch of a row's size."""
     for r in range(ts.size):
         for i in range(y.size):
             y[i] = ys[r, i]
         kernel_call(kernel, mode, ts[r], y, inputs, out[r])
-    return out
+
+
+_F64P, _I64P = types.CPointer(types.float64), types.CPointer(types.int64)
+#: ``solve_c``'s C signature: (field, margin, inputs, n_inputs, y0, n, t0, t1, save_ts,
+#: n_save, n_out, jump_ts, n_jump, rtol, atol, max_steps, a, c, b_error, coeffs,
+#: first_step0, f_fsal, made_jump0, out_ts, out_ys, y_final, work, stats).
+SOLVE_SIGNATURE = types.void(
+    types.int64, types.int64, _I64P, types.int64, _F64P, types.int64, types.float64,
+    types.float64, _F64P, types.int64, types.int64, _F64P, types.int64, types.float64,
+    types.float64, types.int64, _F64P, _F64P, _F64P, _F64P, types.int64, _F64P, types.int64,
+    _F64P, _F64P, _F64P, _F64P, _F64P)
+#: ``rows_c``'s: (kernel, mode, inputs, n_inputs, ts, ys, n_rows, n, y, out, width).
+ROWS_SIGNATURE = types.void(types.int64, types.int64, _I64P, types.int64, _F64P, _F64P,
+                            types.int64, types.int64, _F64P, _F64P, types.int64)
+
+
+def _solve_c(field, margin, inputs, n_inputs, y0, n, t0, t1, save_ts, n_save, n_out, jump_ts,
+             n_jump, rtol, atol, max_steps, a, c, b_error, coeffs, first_step0, f_fsal,
+             made_jump0, out_ts, out_ys, y_final, work, stats):
+    solve(field, margin, carray(inputs, (n_inputs,)), carray(y0, (n,)), t0, t1,
+          carray(save_ts, (n_save,)), n_out, carray(jump_ts, (n_jump,)), rtol, atol,
+          max_steps, carray(a, (STAGES - 1, STAGES - 1)), carray(c, (STAGES - 1,)),
+          carray(b_error, (STAGES,)), carray(coeffs, (STAGES, 6)), first_step0 != 0,
+          carray(f_fsal, (n,)), made_jump0 != 0, carray(out_ts, (n_save,)),
+          carray(out_ys, (n_save, n)), carray(y_final, (n,)),
+          carray(work, (2 * STAGES + 6, n)), carray(stats, (STATS,)))
+
+
+def _rows_c(kernel, mode, inputs, n_inputs, ts, ys, n_rows, n, y, out, width):
+    rows(kernel, mode, carray(inputs, (n_inputs,)), carray(ts, (n_rows,)),
+         carray(ys, (n_rows, n)), carray(y, (n,)), carray(out, (n_rows, width)))
+
+
+#: numba's runtime symbols the loop's object code names (``loop`` defines them): an array's
+#: destructor, the GIL, libm's nextafter, and the C functions' path for an exception, which
+#: nothing here can raise.
+RUNTIME_SYMBOLS = ("NRT_MemInfo_call_dtor", "NRT_Free", "numba_gil_ensure",
+                   "numba_gil_release", "numba_nextafter", "numba_runtime_build_excinfo_struct",
+                   "numba_unpickle", "numba_do_raise")
+
+
+def compile_loop() -> tuple[bytes, dict[str, str]]:
+    """The object code of ``solve_c`` and ``rows_c`` as numba compiles them, and their
+    symbols by name. Raises NativeError if the code needs a runtime symbol beyond
+    RUNTIME_SYMBOLS (another numba version may: the JAX path then runs)."""
+    import re
+
+    from numba.core import codegen
+
+    from .errors import NativeError
+
+    # numba keeps a library's object code only if asked before it is finalised (its own
+    # cache asks so); its printed IR does not round-trip, its object code does.
+    init = codegen.JITCodeLibrary.__init__
+
+    def keeping_object_code(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        self.enable_object_caching()
+
+    codegen.JITCodeLibrary.__init__ = keeping_object_code
+    try:
+        compiled = {"solve": cfunc(SOLVE_SIGNATURE, error_model="numpy")(_solve_c),
+                    "rows": cfunc(ROWS_SIGNATURE, error_model="numpy")(_rows_c)}
+    finally:
+        codegen.JITCodeLibrary.__init__ = init
+    objects, names = [], {}
+    for name, fn in compiled.items():
+        ir = fn._library.get_llvm_str()
+        needed = set(re.findall(r"^declare [^@]*@\"?([\w.$]+)", ir, flags=re.M))
+        unknown = sorted(s for s in needed if (s.startswith(("NRT", "numba"))
+                                               and s not in RUNTIME_SYMBOLS))
+        if unknown:
+            raise NativeError(f"native backend: the compiled loop needs numba's {unknown} "
+                              "(a numba other than the one tested)")
+        objects.append(fn._library._get_compiled_object())
+        names[name] = fn.native_name
+    return objects, names

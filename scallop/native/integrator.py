@@ -20,7 +20,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..model.integrate import OUTPUTS, ProgramKey, example_arguments
-from . import kernels, refusal
+from . import kernels, loop, refusal
 from .errors import NativeError
 from .graph import Graph, reachable_count
 
@@ -77,7 +77,7 @@ class Compiled(NamedTuple):
     kernels: tuple[str, ...]  #: the symbols of the object code
     grid: tuple[str, int]  #: the kernel and mode of the metric grid's rows
     diagnose_sizes: tuple[int, ...]  #: sizes of diagnose's outputs (y, then Diagnostics)
-    #: diffrax's Dopri8 tableau and interpolation (``dopri8.tableau``), kept with the code so
+    #: diffrax's Dopri8 tableau and interpolation (``loop.tableau``), kept with the code so
     #: that loading it needs no diffrax (whose import takes 0.5 s)
     tableau: tuple[np.ndarray, ...]
     seconds: dict[str, float]  #: CPU time of trace, lower, print, optimise [s]
@@ -109,10 +109,9 @@ def compile_key(key: ProgramKey) -> Compiled:
         grid_at = ("grid", 0)
     specs += [("margin", [margin]), ("scale", [scale])]
     built = kernels.build(specs)
-    from .dopri8 import tableau
 
     return Compiled(built.object_code, tuple(name for name, _ in specs), grid_at, sizes,
-                    tableau(), {"trace": traced_s - start, "lower": lowered_s - traced_s,
+                    loop.tableau(), {"trace": traced_s - start, "lower": lowered_s - traced_s,
                      "print": built.lower_s, "optimise": built.optimise_s,
                      "instructions": built.instructions})
 
@@ -202,7 +201,7 @@ class Solved(NamedTuple):
     ys: np.ndarray  #: the saved states
     t_final: float  #: t1, the collision instant, or where the solve stopped
     y_final: np.ndarray
-    status: int  #: dopri8's SUCCESSFUL, EVENT, MAX_STEPS or FAILED
+    status: int  #: loop's SUCCESSFUL, EVENT, MAX_STEPS or FAILED
     steps: int  #: accepted and rejected
     carry: Carry
 
@@ -223,13 +222,10 @@ class Program:
     ``example_arguments(key)`` (unbatched); it returns the arrays of OUTPUTS."""
 
     def __init__(self, key: ProgramKey, compiled: Compiled):
-        from . import dopri8
-
         self.key, self.compiled = key, compiled
         self.library = kernels.Library(compiled.object_code, compiled.kernels)
         self.address = self.library.addresses
         self._tableau = compiled.tableau
-        self._dopri8 = dopri8
 
     def inputs(self, system, size: int) -> Inputs:
         """The input arrays of ``system``, the state scale (size ``size``) computed."""
@@ -242,7 +238,7 @@ class Program:
         scale = np.ones(size)
         arrays = [*leaves, scale]
         addresses = np.array([a.ctypes.data for a in arrays], dtype=np.int64)
-        scale[:] = self._dopri8.rows(self.address["scale"], 0, addresses, np.zeros(1),
+        scale[:] = loop.rows(self.address["scale"], 0, addresses, np.zeros(1),
                                      scale[None, :], size)[0]
         return Inputs(arrays, addresses)
 
@@ -252,7 +248,7 @@ class Program:
         (its first ``n_out`` one series, the rest another), carrying on from ``carry``."""
         y0 = np.asarray(y0, dtype=np.float64)
         carry = carry or Carry.fresh(y0.size)
-        out = self._dopri8.solve(
+        out = loop.solve(
             self.address["step"], self.address["margin"], inputs.addresses, y0, float(t0),
             float(t1), np.asarray(save_ts, dtype=np.float64), n_out,
             np.sort(np.asarray(jump_ts, dtype=np.float64)), float(rtol), float(atol),
@@ -263,7 +259,6 @@ class Program:
                       Carry(bool(first_step), f_fsal, bool(made_jump)))
 
     def __call__(self, system, y0, t_end, ts_save, jump_ts, rtol, atol):
-        d8 = self._dopri8
         y0 = np.asarray(y0, dtype=np.float64)
         inputs = self.inputs(system, y0.size)
         n_out = self.key.n_out
@@ -273,14 +268,14 @@ class Program:
         row_ys = np.concatenate([sol.ys[:n_out], sol.y_final[None, :]])
         sizes = self.compiled.diagnose_sizes
         step, (grid_name, grid_mode) = self.address["step"], self.compiled.grid
-        table = d8.rows(step, DIAGNOSE, inputs.addresses, row_ts, row_ys, sum(sizes))
-        grid = d8.rows(self.address[grid_name], grid_mode, inputs.addresses, sol.ts[n_out:],
+        table = loop.rows(step, DIAGNOSE, inputs.addresses, row_ts, row_ys, sum(sizes))
+        grid = loop.rows(self.address[grid_name], grid_mode, inputs.addresses, sol.ts[n_out:],
                        sol.ys[n_out:], sizes[0] + 1)
         state, torque, *scalars = np.split(table, np.cumsum(sizes)[:-1], axis=1)
         return (row_ts, state, torque, *(c[:, 0] for c in scalars),
                 sol.ts[n_out:], grid[:, :-1], grid[:, -1],
-                np.bool_(sol.status == d8.EVENT), np.bool_(sol.status == d8.MAX_STEPS),
-                np.bool_(sol.status not in (d8.SUCCESSFUL, d8.EVENT)), np.int64(sol.steps))
+                np.bool_(sol.status == loop.EVENT), np.bool_(sol.status == loop.MAX_STEPS),
+                np.bool_(sol.status not in (loop.SUCCESSFUL, loop.EVENT)), np.int64(sol.steps))
 
 
 def program(key: ProgramKey) -> Program:
@@ -292,6 +287,7 @@ def program(key: ProgramKey) -> Program:
     why = refusal(key.spec, key.method)
     if why is not None:
         raise NativeError(f"native backend: {why}")
+    loop.library()  # loaded (or compiled) now, so that a failure to is a NativeError here
     return _program(key._replace(batch=0), cache_path(key))
 
 

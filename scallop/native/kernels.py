@@ -179,7 +179,7 @@ def call_pytree(function: PytreeFunction, address: int, *args):
     """``function.fn(*args)`` by its kernel at ``address``: numpy results in its pytree."""
     import jax
 
-    from .dopri8 import rows
+    from .loop import rows
 
     arrays = [np.asarray(v, dtype=d, order="C")
               for v, d in zip(jax.tree.leaves(args), function.in_dtypes)]
