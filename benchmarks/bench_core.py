@@ -6,14 +6,20 @@
    - a plain scipy ``solve_ivp`` (LSODA, NumPy right-hand side vectorised over the quadrature
      nodes, stroke by stroke): the package's target is at least 20x faster than this;
    - the package (diffrax, compiled with JAX);
+   - the package's native backend (``scallop.native``: the same traced functions compiled
+     into native kernels, in a compiled loop that takes diffrax's steps). Target: at or
+     below the numba peer (ratio <= 1.0), its displacement within 1e-8 of the package's;
    - a numba peer (allocation-free right-hand side, Dormand-Prince 5(4) with PI control,
      the strokes stepped onto exactly): how far the package is from a hand-written loop.
    Printed as a markdown table with steps and times per step and per field evaluation (CPU
-   time of the process, the package and its peer timed in turn, best of 15), then
-   the numba peer's displacement checked against the package's at rtol 1e-8 and 1e-10.
+   time of the process, the package, its native backend and the peer timed in turn, best of
+   15), then the numba peer's displacement checked against the package's at rtol 1e-8 and
+   1e-10.
 2. The balanced closing-torque root solve, in units of one warm run. Target: 0.5 or less.
 3. Whole ``scallop simulate --scenario asymmetric`` processes: with an empty compilation
    cache, then with the cache it filled. Target: under 4 s with the cache.
+4. The native program of a new field, compiled in a fresh process (target < 10 s), and
+   loaded from the program cache in another (target < 0.5 s).
 """
 
 from __future__ import annotations
@@ -75,6 +81,45 @@ def interleaved_best_of(fns, repeat, clock=time.process_time):
     return list(zip(best, results))
 
 
+def on(params, backend: str):
+    """``params`` run by ``backend`` ('jax' or 'native': solver.backend)."""
+    return params.with_overrides({"solver.backend": backend})
+
+
+#: A fresh process that compiles (or loads) the compiled loop and then the asymmetric run's
+#: native program, with the cache folder argv[1], and runs it once; prints the CPU seconds
+#: of the loop, of the program, and the CPU and wall seconds of both with the first run
+#: (the run itself: about 20 ms), and whether numba was imported.
+NATIVE_PROCESS = """
+import sys, time
+from scallop.model import jaxconfig
+from scallop.model.calls import prepare
+from scallop.model.layout import Layout
+from scallop.scenarios import scenario_params
+jaxconfig.enable_compilation_cache(sys.argv[1])
+params = scenario_params("asymmetric")
+call = prepare(params, 1e-3, params.solver.t_end_s, Layout.for_params(params))
+wall, cpu = time.perf_counter(), time.process_time()
+from scallop.native import integrator, loop
+loop.library()
+loop_s = time.process_time() - cpu
+integrator.program(call.key)(*call.args)
+print(loop_s, time.process_time() - cpu - loop_s, time.process_time() - cpu,
+      time.perf_counter() - wall, int(sys.modules.get("numba") is not None))
+"""
+
+
+def native_compile_and_load(env) -> tuple[list[float], list[float]]:
+    """(compile, load): [loop CPU s, program CPU s, CPU s, wall s, numba imported] of the
+    asymmetric run's native program in a fresh process with an empty cache folder, then in
+    another that loads it."""
+    with tempfile.TemporaryDirectory() as tmp:
+        runs = [subprocess.run([sys.executable, "-c", NATIVE_PROCESS, tmp], check=True,
+                               env=env, capture_output=True, text=True).stdout.split()
+                for _ in range(2)]
+    return [[float(v) for v in run] for run in runs]
+
+
 def timed_process(args, env):
     start = time.perf_counter()
     subprocess.run(args, check=True, env=env, capture_output=True)
@@ -106,16 +151,19 @@ def agreement(params, tau_close_N_m) -> list[list[str]]:
 
 
 def main() -> None:
-    params = scenario_params("asymmetric")
+    params = on(scenario_params("asymmetric"), "jax")
+    fast = on(params, "native")
     tau_close, _ = resolve_tau_close(params)  # also compiles
     t_eval = output_times(params.solver)
     simulate(params, tau_close)
+    simulate(fast, tau_close)  # compiles (or loads the program cache)
     simulate_numba(params, tau_close, t_eval=t_eval)  # compiles (or loads numba's cache)
 
-    (warm, traj), (peer_time, peer) = interleaved_best_of(
-        [lambda: simulate(params, tau_close),
+    (warm, traj), (native_time, native_traj), (peer_time, peer) = interleaved_best_of(
+        [lambda: simulate(params, tau_close), lambda: simulate(fast, tau_close),
          lambda: simulate_numba(params, tau_close, t_eval=t_eval)], REPEAT)
     ours = run_metrics(traj)["displacement_m"]
+    native_displacement = run_metrics(native_traj)["displacement_m"]
     base, _ = best_of(lambda: simulate_numpy(params, tau_close, t_eval=t_eval), 3,
                       time.process_time)
     counts: dict = {}
@@ -127,6 +175,9 @@ def main() -> None:
                   counts["evaluations"], float(np.hypot(*(final[-1, :2] - final[0, :2]))), ours),
         speed_row(f"scallop (diffrax {params.solver.method}, JAX)", warm, traj.steps,
                   traj.steps * per_step if per_step else traj.steps, ours, ours),
+        speed_row(f"scallop native ({params.solver.method}, LLVM kernels, numba loop)",
+                  native_time, native_traj.steps, native_traj.steps * per_step,
+                  native_displacement, ours),
         speed_row("numba (DP5(4), PI control)", peer_time, peer.accepted + peer.rejected,
                   peer.evaluations, hinge_displacement_m(peer), ours),
     ]
@@ -141,25 +192,43 @@ def main() -> None:
     print(f"\nscallop / numba time: {warm / peer_time:.2f}; "
           f"LSODA / scallop: {base / warm:.1f}x (target >= 20x)"
           + ("" if per_step else "; scallop's evaluations are its steps (implicit method)"))
+    print(f"native / numba time: {native_time / peer_time:.2f} (target <= 1.0); "
+          f"scallop / native: {warm / native_time:.1f}x; native displacement vs scallop's "
+          f"{abs(native_displacement - ours) / ours:.1e} (target <= 1e-8)")
 
     print("\nAgreement of the displacement (same closing torque):\n")
     print(markdown_table(["rtol", "scallop [um]", "numba [um]", "relative difference",
                           "bound", ""], agreement(params, tau_close)))
 
-    (cpu_balance, _), (cpu_run, _) = interleaved_best_of(
-        [lambda: resolve_tau_close(params), lambda: simulate(params, tau_close)], REPEAT)
+    resolve_tau_close(fast)  # compiles (or loads the program cache)
+    (cpu_balance, _), (cpu_run, _), (native_balance, (tau_native, _)), (native_run, _) = (
+        interleaved_best_of([lambda: resolve_tau_close(params),
+                             lambda: simulate(params, tau_close),
+                             lambda: resolve_tau_close(fast),
+                             lambda: simulate(fast, tau_close)], REPEAT))
     print(f"\nbalanced root solve: CPU time {cpu_balance * 1e3:.1f} ms = "
           f"{cpu_balance / cpu_run:.2f} runs of {cpu_run * 1e3:.1f} ms (best of {REPEAT} "
           "interleaved; target <= 0.5)")
+    print(f"native balanced root solve: {native_balance * 1e3:.1f} ms = "
+          f"{native_balance / native_run:.2f} native runs of {native_run * 1e3:.1f} ms; "
+          f"JAX / native {cpu_balance / native_balance:.1f}x; its torque vs the JAX path's "
+          f"{abs(tau_native - tau_close) / abs(tau_close):.1e}")
 
     exe = [sys.executable, "-m", "scallop.cli", "simulate", "--scenario", "asymmetric"]
-    with tempfile.TemporaryDirectory() as tmp:
-        env = {**os.environ, "SCALLOP_JAX_CACHE": str(Path(tmp) / "cache")}
-        out = ["--out", str(Path(tmp) / "a.parquet")]
-        empty = timed_process(exe + out, env)
-        filled = min(timed_process(exe + out, env) for _ in range(3))
-    print(f"`scallop simulate` process: empty cache {empty:5.2f} s; with cache {filled:5.2f} s "
-          "(target < 4 s)")
+    for backend in ("jax", "native"):
+        with tempfile.TemporaryDirectory() as tmp:
+            env = {**os.environ, "SCALLOP_JAX_CACHE": str(Path(tmp) / "cache")}
+            out = ["--backend", backend, "--out", str(Path(tmp) / "a.parquet")]
+            empty = timed_process(exe + out, env)
+            filled = min(timed_process(exe + out, env) for _ in range(3))
+        print(f"`scallop simulate --backend {backend}` process: empty cache {empty:5.2f} s; "
+              f"with cache {filled:5.2f} s (target < 4 s)")
+
+    compiled, loaded = native_compile_and_load(dict(os.environ))
+    print(f"native program of the asymmetric run: compiled in {compiled[1]:.2f} s of CPU "
+          f"(target < 10 s; the loop, once per machine and numba: {compiled[0]:.2f} s more), "
+          f"loaded from the cache with its first run in {loaded[2]:.3f} s of CPU "
+          f"({loaded[3]:.3f} s wall; target < 0.5 s; numba imported: {bool(loaded[4])})")
 
 
 if __name__ == "__main__":
