@@ -152,9 +152,11 @@ def _up_to_final(params: RunParams, saved: dict[str, np.ndarray], final: dict,
         rows = {k: np.concatenate([v, np.asarray(final[k])[None]]) for k, v in rows.items()}
     states = rows.pop("ys")
     n_links = params.geometry.links
-    field = rows.pop("field_T")  # (rows, 2): 0 without a field, in every file alike
-    columns = {"time_s": rows.pop("ts"), **state_columns(states, n_links), **rows,
-               "B_x_T": field[:, 0], "B_y_T": field[:, 1]}
+    columns = {"time_s": rows.pop("ts"), **state_columns(states, n_links)}
+    field = rows.pop("field_T", None)  # (rows, 2): 0 without a field, in every file alike
+    columns.update(rows)
+    if field is not None:  # the output rows (the metric grid's have no diagnostics)
+        columns.update(B_x_T=field[:, 0], B_y_T=field[:, 1])
     columns.update(link_pose_columns(params, states[:, :n_links + 2]))
     return {name: columns[name] for name in COLUMNS if name in columns}
 
