@@ -272,7 +272,9 @@ class Program:
         grid = loop.rows(self.address[grid_name], grid_mode, inputs.addresses, sol.ts[n_out:],
                        sol.ys[n_out:], sizes[0] + 1)
         state, torque, *scalars = np.split(table, np.cumsum(sizes)[:-1], axis=1)
-        return (row_ts, state, torque, *(c[:, 0] for c in scalars),
+        # The torques per joint stay (rows, J); the other diagnostics are scalars per row but
+        # for the field's (rows, 2).
+        return (row_ts, state, torque, *(c[:, 0] if c.shape[1] == 1 else c for c in scalars),
                 sol.ts[n_out:], grid[:, :-1], grid[:, -1],
                 np.bool_(sol.status == loop.EVENT), np.bool_(sol.status == loop.MAX_STEPS),
                 np.bool_(sol.status not in (loop.SUCCESSFUL, loop.EVENT)), np.int64(sol.steps))
