@@ -61,16 +61,15 @@ def rotational_drag(params: RunParams) -> float:
 def moment_angle(columns, row: int) -> float:
     """The total moment's direction: the body axis of link 1 (theta + pi/2 for N = 2), as link
     1's own direction."""
-    return float(columns["link_1_angle_rad"][row])
+    return float(columns["link_angle_rad"][row, 0])
 
 
 def body_centre(params: RunParams, columns) -> np.ndarray:
     """(rows, 2) the mean of the equal links' centres [m]."""
     length = params.geometry.per_link("length")[0]
-    return np.mean([np.column_stack([
-        columns[f"link_{i}_x_m"] + length / 2 * np.cos(columns[f"link_{i}_angle_rad"]),
-        columns[f"link_{i}_y_m"] + length / 2 * np.sin(columns[f"link_{i}_angle_rad"])])
-        for i in range(1, params.geometry.links + 1)], axis=0)
+    angle = columns["link_angle_rad"]  # (rows, N)
+    return np.stack([np.mean(columns["link_x_m"] + length / 2 * np.cos(angle), axis=1),
+                     np.mean(columns["link_y_m"] + length / 2 * np.sin(angle), axis=1)], axis=1)
 
 
 RATIOS = (0.5, 0.9, 1.25, 2.0, 4.0)  # omega / omega_c
@@ -148,10 +147,9 @@ def magnetic_energy_J(params: RunParams, columns, row: int, field_angle: float,
     """U = -sum_i m_i B (cos(phi_i + beta_i - psi)) [J] from the saved link directions, in a
     field of ``magnitude`` along ``field_angle``."""
     g = params.geometry
-    return -sum(m * magnitude * math.cos(columns[f"link_{i}_angle_rad"][row] + beta
+    return -sum(m * magnitude * math.cos(columns["link_angle_rad"][row, i] + beta
                                          - field_angle)
-                for i, (m, beta) in enumerate(zip(g.magnetic("moment"), g.magnetic("direction")),
-                                              start=1))
+                for i, (m, beta) in enumerate(zip(g.magnetic("moment"), g.magnetic("direction"))))
 
 
 @pytest.mark.parametrize("scenario", ["magnetic_both", "magnetic_one_wall"])
@@ -223,7 +221,7 @@ def test_inertial_runs_approach_the_overdamped_limit_as_the_masses_vanish():
 
     def pose(traj):
         c = traj.columns
-        return np.array([c["x_m"][-1], c["y_m"][-1], c["alpha_rad"][-1] * PLATE_M])
+        return np.array([c["x_m"][-1], c["y_m"][-1], c["alpha_rad"][-1, 0] * PLATE_M])
 
     target = pose(overdamped)
     errors = []

@@ -73,8 +73,16 @@ def _plain(series: pd.Series) -> np.ndarray:
     return np.array(["" if pd.isna(v) else str(v) for v in series], dtype=object)
 
 
+def _hashable(value):
+    """A list value (one per link or joint) as a tuple, so that equal values count as one."""
+    return tuple(value) if isinstance(value, (list, np.ndarray)) else value
+
+
 def _attribute(value):
-    """A parameter value as a NetCDF attribute, or None when it has none."""
+    """A parameter value as a NetCDF attribute, or None when it has none; a value per link or
+    joint (a list) an array."""
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return np.asarray(value, dtype=float)
     if value is None or (not isinstance(value, str) and pd.isna(value)):
         return None
     if isinstance(value, (bool, np.bool_)):
@@ -114,7 +122,7 @@ def _cube(rows: pd.DataFrame, dims: list[str], keys: list[str], attrs: dict) -> 
     for dim, key in zip(dims, keys):
         cube[dim].attrs["parameter"] = key
     constant = {c: _attribute(rows[c].iloc[0]) for c in parameters
-                if c not in dims and rows[c].nunique(dropna=False) == 1}
+                if c not in dims and rows[c].map(_hashable).nunique(dropna=False) == 1}
     cube.attrs.update({**attrs, **{c: v for c, v in constant.items() if v is not None}})
     return cube
 
