@@ -38,7 +38,8 @@ UNITS = {
     "xdot_m_per_s": "m/s", "ydot_m_per_s": "m/s", "thetadot_rad_per_s": "rad/s",
     "alphadot_rad_per_s": "rad/s", "torque_N_m": "N m", "input_power_W": "W",
     "dissipation_W": "W", "kinetic_energy_J": "J", "carreau_factor_min": "1 (dimensionless)",
-    "carreau_factor_max": "1 (dimensionless)", "B_x_T": "T", "B_y_T": "T", "work_in_J": "J", "dissipated_J": "J",
+    "carreau_factor_max": "1 (dimensionless)", "B_x_T": "T", "B_y_T": "T", "work_in_J": "J",
+    "dissipated_J": "J",
     "link_x_m": "m", "link_y_m": "m", "link_angle_rad": "rad",
 }
 
