@@ -387,7 +387,8 @@ def test_cli_prints_a_block_per_case_and_set(capsys):
     assert main(["accessibility", "--state", "0,0,0.523,0.5618,0,0,0,0", "--fluid", "newtonian",
                  "--depth", "3"]) == 0
     out = capsys.readouterr().out
-    assert "given | newtonian | paper (8 brackets, dimensionless; inputs: a torque on each link)" in out
+    assert ("given | newtonian | paper (8 brackets, dimensionless; inputs: a torque on each "
+            "link)") in out
     assert "given | newtonian | hall-3 (14 brackets, dimensionless)" in out
     assert "rank 6 of 8: does NOT span" in out
     assert "singular values: " in out and "tolerance" in out and "gap" in out
