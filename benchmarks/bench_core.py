@@ -37,13 +37,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from benchmarks.markdown import markdown_table  # noqa: E402
-from benchmarks.numba_model import hinge_displacement_m, simulate_numba  # noqa: E402
-from benchmarks.numpy_model import simulate_numpy  # noqa: E402
 from scallop.analysis.metrics import run_metrics  # noqa: E402
 from scallop.model.closing import resolve_tau_close  # noqa: E402
 from scallop.model.layout import output_times  # noqa: E402
 from scallop.model.simulation import simulate  # noqa: E402
 from scallop.scenarios import scenario_params  # noqa: E402
+from tests.reference.numba_model import hinge_displacement_m, simulate_numba  # noqa: E402
+from tests.reference.numpy_model import simulate_numpy  # noqa: E402
 
 #: Field evaluations per step of the package's explicit methods (stages, less the first
 #: one, which reuses the last of the previous step).

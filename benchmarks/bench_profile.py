@@ -31,7 +31,6 @@ from numba import njit  # noqa: E402
 
 from benchmarks.bench_core import EVALUATIONS_PER_STEP, best_of  # noqa: E402
 from benchmarks.markdown import markdown_table  # noqa: E402
-from benchmarks.numba_model import DIM, constants, rhs  # noqa: E402
 from scallop.model import jaxconfig  # noqa: E402
 from scallop.model.calls import initial_state, prepare  # noqa: E402
 from scallop.model.closing import resolve_tau_close  # noqa: E402
@@ -42,6 +41,7 @@ from scallop.model.simulation import simulate  # noqa: E402
 from scallop.model.solve import solve as package_solve  # noqa: E402
 from scallop.model.system import spec_of, state_scale  # noqa: E402
 from scallop.scenarios import scenario_params  # noqa: E402
+from tests.reference.numba_model import DIM, constants, rhs  # noqa: E402
 
 EVALUATIONS = 20_000  #: about one run's worth
 #: Repetitions of each timing (the least counts), in CPU seconds of the process: on a shared

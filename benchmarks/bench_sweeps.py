@@ -34,9 +34,9 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from benchmarks.numpy_model import simulate_numpy  # noqa: E402
 from scallop.pipeline.sweeps import build_plan, recording_file  # noqa: E402
 from scallop.scenarios import SCENARIOS, scenario_params  # noqa: E402
+from tests.reference.numpy_model import simulate_numpy  # noqa: E402
 
 BIN = Path(sys.executable).parent
 CORES = 2

@@ -1,19 +1,28 @@
-"""Shared fixtures. The repository root is importable so tests can reach ``benchmarks``,
-the independent NumPy implementation used as a reference."""
+"""Shared fixtures and the tiers. The tests are a package (``tests``) laid out like
+``scallop`` (a folder per layer); helpers shared between test modules are in
+``tests.support``, the independent reference models in ``tests.reference``.
+
+Tiers: ``slow`` marks the long physics runs; ``workflow`` marks every test under
+``tests/workflow/`` (they spawn Snakemake), set here, so that no module has to remember it.
+The fast tier is ``pytest -m "not slow and not workflow"``."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from scallop.model.jaxconfig import enable_compilation_cache
+from scallop.model.simulation import simulate
+from scallop.scenarios import scenario_params
 
-from scallop.model.jaxconfig import enable_compilation_cache  # noqa: E402
-from scallop.model.simulation import simulate  # noqa: E402
-from scallop.scenarios import scenario_params  # noqa: E402
+WORKFLOW_TESTS = Path(__file__).resolve().parent / "workflow"
+
+
+def pytest_collection_modifyitems(items):
+    for item in items:
+        if WORKFLOW_TESTS in Path(item.fspath).resolve().parents:
+            item.add_marker(pytest.mark.workflow)
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -39,7 +39,7 @@ def method_of(name: str, rtol=None, atol=None):
         # The chord iteration's default contraction test (kappa = 0.01) rejects almost every
         # step of a light scallop in a strongly shear-thinning fluid, where the drag is far
         # from linear in the velocity; 0.5 converges and keeps the error within the step's
-        # tolerance (tests/test_scallop_theorem.py).
+        # tolerance (tests/model/test_scallop_theorem.py).
         return diffrax.Kvaerno5(root_finder=diffrax.VeryChord(rtol=rtol, atol=atol, kappa=0.5))
     return {"dopri8": diffrax.Dopri8, "tsit5": diffrax.Tsit5}[name]()
 

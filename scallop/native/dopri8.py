@@ -138,7 +138,7 @@ def _dense(t, t0, t1, y0, k, coeffs, out):
 
 #: The first step [s]. diffrax's ``_select_initial_step`` returns 0.01 for any term that is
 #: not an ``ODETerm``, and ``diffeqsolve`` wraps every term in a ``WrapTerm`` before it asks:
-#: Hairer's starting step is never taken (diffrax 0.7.2; ``tests/test_native.py`` checks it).
+#: Hairer's starting step is never taken (diffrax 0.7.2; ``tests/native/test_native.py`` checks it).
 FIRST_STEP = 0.01
 
 
