@@ -10,7 +10,7 @@ STAMP  := $(VENV)/.installed
 DOCS_STAMP := $(VENV)/.installed-docs
 BENCH_STAMP := $(VENV)/.installed-bench
 
-.PHONY: venv sweep lint test test-fast docs bench bench-quadrature bench-profile bench-lean bench-field bench-chain bench-sweeps report clean
+.PHONY: venv sweep lint test test-fast docs bench bench-quadrature bench-profile bench-lean bench-field bench-chain bench-sweeps report report-screenshot clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -76,6 +76,11 @@ bench-sweeps: $(STAMP)
 
 report: $(STAMP)
 	$(BIN)/snakemake -c$(CORES) --report report.html
+
+# The docs' picture of the report on a sweep's table (docs/images/report_sweep_table.png):
+# runs .test's tiny config and photographs its report in headless Chromium.
+report-screenshot: $(STAMP)
+	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/python tools/report_screenshot.py --cores $(CORES)
 
 clean:
 	rm -rf results logs report.html .snakemake site

@@ -142,7 +142,8 @@ sweeps:
 # where 16 a job would start 63); a number fixes it (logs/timings/ has each job's phases).
 chunk_size: auto
 
-# Write a Rerun recording (.rrd) per run under results/recordings/ (same folders as runs).
+# Write a Rerun recording (.rrd) per run under results/recordings/ (same folders as runs),
+# and one per sweep with all its runs (results/recordings/sweep=<name>/sweep.rrd).
 recordings: true
 
 # Sweep tables get d_settled_speed_m_per_s/d_<key>, the settled speed's derivative by the key

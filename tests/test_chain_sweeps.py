@@ -233,6 +233,7 @@ def test_every_reader_reads_every_row_and_column_of_two_link_and_chain_runs(tmp_
     workdir = make_workdir(tmp_path, "config_chains")
     snakemake(workdir)
     results = workdir / "results"
+    assert not (results / "recordings").exists()  # off: neither the runs' nor the sweeps'
     readers = read_everything(results)
     assert all(got == expected(results) for got in readers.values()), readers
     scenarios = pd.read_parquet(results / "tables/scenarios.parquet").set_index("scenario")

@@ -35,10 +35,10 @@ from workflow_runs import (
 
 from scallop.analysis.claims import CLAIMS as SCENARIO_CLAIMS
 from scallop.io.dataset import HIVE_TYPES, runs_dataset
-from scallop.io.recording import ENTITIES, recording_ids, sample_counts
+from scallop.io.recording import ENTITIES, HINGE, recording_ids, sample_counts
 from scallop.io.trajectory import parameter_fields, read_record
 from scallop.pipeline.integrity import damage
-from scallop.pipeline.sweeps import build_plan
+from scallop.pipeline.sweeps import build_plan, sweep_application_id, sweep_recording_file
 from scallop.scenarios import SCENARIOS
 
 TINY = load_config()  # .test/config/config.yaml
@@ -69,6 +69,7 @@ def test_dry_run_lists_the_expected_jobs(tmp_path):
     assert not [k for k in counts if k.startswith("record")]  # each job writes its recordings
     assert counts["sweep_table"] == len(TINY["sweeps"]) + 1  # and the scenarios' table
     assert counts["sweep_figure"] == counts["sweep_cube"] == len(TINY["sweeps"])
+    assert counts["sweep_recording"] == len(TINY["sweeps"]) + 1  # and the scenarios' one
     assert counts["runs_index"] == counts["run_summary"] == 1
     assert counts["scenario_figure"] == len(TINY["scenarios"])
     assert counts["paper_scenarios"] == counts["accessibility"] == counts["all"] == 1
@@ -209,14 +210,21 @@ def test_every_reader_recipe_reads_the_runs_tree(complete):
 
 def test_recordings_read_back(complete):
     for sweep, points in build_plan(TINY).sweeps.items():
+        rows = []
         for point in points:
             rrd = complete / "results/recordings" / point.path / "trajectory.rrd"
             trajectory = complete / "results/runs" / point.path / "trajectory.parquet"
-            rows = pq.read_metadata(trajectory).num_rows
+            rows.append(pq.read_metadata(trajectory).num_rows)
             counts = sample_counts(rrd)
             assert set(counts) == {f"/{e}" for e in ENTITIES}
-            assert set(counts.values()) == {rows}
+            assert set(counts.values()) == {rows[-1]}
             assert recording_ids(rrd) == (f"scallop-{sweep}", point.path)
+        # and every run of the sweep in one recording, in the sweep's order
+        rrd = complete / sweep_recording_file(sweep)
+        assert recording_ids(rrd) == (sweep_application_id(sweep), sweep)
+        hinges = {e: n for e, n in sample_counts(rrd).items() if e.endswith(f"/{HINGE}")}
+        assert [hinges[e] for e in sorted(hinges)] == rows  # runs/<k>_<label>: k padded
+        assert all(e.startswith(f"/runs/{k}_") for k, e in enumerate(sorted(hinges)))
 
 
 def test_second_run_has_nothing_to_do(complete):

@@ -1,9 +1,9 @@
 """Rerun recordings (``.rrd``) of a run: the two links moving in the lab plane with the
-hinge's trail, and time series of position, velocity, angles, torque and the Carreau factor
-on a timeline in seconds. A run with an external field also shows the field's direction (an
-arrow at the links' mean centre, its length in proportion to |B|) and its components in mT;
-one near a wall shows the wall, a rectangle under the trajectory at z = -h, labelled with its
-distance.
+hinge's trail, and time series of position, velocity, angles, torque, the Carreau factor and
+the power on a timeline in seconds. A run with an external field also shows the field's
+direction (an arrow at the links' mean centre, its length in proportion to |B|) and its
+components in mT; one near a wall shows the wall, a rectangle under the trajectory at z = -h,
+labelled with its distance.
 
 The lab frame is drawn as the paper draws it, x to the right and y up: the scene is logged in
 3-D in the plane z = 0 with view coordinates ``RIGHT_HAND_Y_UP`` (x right, y up, z towards
@@ -14,7 +14,8 @@ and torque in nN um (1e-15 N m, so the paper's 2.5e-14 N m reads 25); each unit 
 entity path, the series name and the view title.
 
 Everything time-varying is sent columnar (``send_columns``), once per entity. Recordings of
-one sweep share an application id, so the viewer opens them side by side.
+one sweep share an application id, so the viewer opens them side by side; the whole sweep in
+one recording is ``io.sweep_recording``'s, drawn by the same functions.
 """
 
 from __future__ import annotations
@@ -22,8 +23,9 @@ from __future__ import annotations
 import errno
 import os
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 import numpy as np
 import pyarrow as pa
@@ -33,12 +35,23 @@ import rerun.blueprint as rrb
 from ..core.atomic import atomic_path
 
 if TYPE_CHECKING:  # the model (and JAX) only for annotations
-    from ..model.simulation import Trajectory
+    from ..params import RunParams
+
+
+class Run(Protocol):
+    """What a recording draws of a run: a ``model.simulation.Trajectory``, or one read back
+    from its file (``io.trajectory.StoredRun``)."""
+
+    params: RunParams
+    columns: dict[str, np.ndarray]  #: ``Trajectory.columns``
+    status: str
+    failure: str | None
 
 
 TIMELINE = "time"  #: a duration timeline [s]
 UM_PER_M = 1e6
 NN_UM_PER_N_M = 1e15  #: torque unit of the plots: 1 nN um = 1e-15 N m
+FW_PER_W = 1e15  #: power unit of the plots: 1 fW = 1 nN um/s (the paper's runs: tens of fW)
 SCENE = "lab_um"  #: the lab plane (z = 0), in micrometres
 LINKS, HINGE, TRAIL = f"{SCENE}/links", f"{SCENE}/hinge", f"{SCENE}/trail"
 FIELD, WALL = f"{SCENE}/field", f"{SCENE}/wall"
@@ -75,6 +88,8 @@ SERIES = {
     "plots/torque_nN_um": Series("torque_N_m", NN_UM_PER_N_M, "torque [nN um]", joint=0),
     "plots/carreau_factor/min": Series("carreau_factor_min", 1.0, "min [1]"),
     "plots/carreau_factor/max": Series("carreau_factor_max", 1.0, "max [1]"),
+    "plots/power_fW/input": Series("input_power_W", FW_PER_W, "input [fW]"),
+    "plots/power_fW/dissipation": Series("dissipation_W", FW_PER_W, "dissipation [fW]"),
 }
 #: (view title, origin) of the plots
 PLOTS = (
@@ -83,6 +98,7 @@ PLOTS = (
     ("Angles [rad]", "plots/angle_rad"),
     ("Torque [nN um = 1e-15 N m]", "plots/torque_nN_um"),
     ("Carreau factor [1]", "plots/carreau_factor"),
+    ("Power [fW = 1e-15 W]", "plots/power_fW"),
 )
 ENTITIES = (LINKS, HINGE, TRAIL, *SERIES)
 #: with an external field: its components, plotted
@@ -115,35 +131,40 @@ def top_view(strips_um: np.ndarray) -> Eye:
                (0.0, 1.0, 0.0))
 
 
-def blueprint(eye: Eye, field: bool = False) -> rrb.Blueprint:
-    """The lab plane seen from above (x right, y up) on the left; the plots on the right
-    (``field``: the field's too)."""
+def scene_view(eye: Eye, origin: str, trails: list[str], name: str) -> rrb.Spatial3DView:
+    """The lab plane under ``origin`` seen from ``eye``, each of the ``trails`` (entity
+    paths) drawn up to the time cursor, on a 100 um grid in the swimming plane."""
     trail_so_far = rrb.VisibleTimeRanges(
         timeline=TIMELINE,
         start=rrb.TimeRangeBoundary.infinite(),
         end=rrb.TimeRangeBoundary.cursor_relative(),
     )
-    scene = rrb.Spatial3DView(
-        name="Lab frame, x right, y up [um]", origin=SCENE,
-        overrides={f"/{TRAIL}": trail_so_far},
+    return rrb.Spatial3DView(
+        name=name, origin=origin,
+        overrides={f"/{trail}": trail_so_far for trail in trails},
         eye_controls=rrb.EyeControls3D(position=eye.position, look_target=eye.look_target,
                                        eye_up=eye.eye_up),
-        # a 100 um grid in the swimming plane
         line_grid=rrb.LineGrid3D(visible=True, spacing=100.0, plane=rr.components.Plane3D.XY),
     )
+
+
+def scene_and_plots(scene: rrb.Spatial3DView, plots: list[rrb.TimeSeriesView]) -> rrb.Blueprint:
+    """The scene on the left, the plots in a grid of two columns on the right."""
     return rrb.Blueprint(
-        rrb.Horizontal(
-            scene,
-            rrb.Grid(*(rrb.TimeSeriesView(name=title, origin=origin)
-                       for title, origin in PLOTS + ((FIELD_PLOT,) if field else ())),
-                     grid_columns=2),
-            column_shares=[1, 1],
-        ),
+        rrb.Horizontal(scene, rrb.Grid(*plots, grid_columns=2), column_shares=[1, 1]),
         collapse_panels=True,
     )
 
 
-def _link_strips_um(traj: Trajectory) -> np.ndarray:
+def blueprint(eye: Eye, field: bool = False) -> rrb.Blueprint:
+    """The lab plane seen from above (x right, y up) on the left; the plots on the right
+    (``field``: the field's too)."""
+    scene = scene_view(eye, SCENE, [TRAIL], "Lab frame, x right, y up [um]")
+    return scene_and_plots(scene, [rrb.TimeSeriesView(name=title, origin=origin)
+                                   for title, origin in PLOTS + ((FIELD_PLOT,) if field else ())])
+
+
+def link_strips_um(traj: Run) -> np.ndarray:
     """(rows, N, 2, 2): per row, per link, its base point and its tip [um].
 
     From the trajectory's link poses (base points link_x_m, link_y_m and directions
@@ -158,7 +179,7 @@ def _link_strips_um(traj: Trajectory) -> np.ndarray:
     return np.stack([base, tip], axis=2) * UM_PER_M
 
 
-def _series(columns: dict, field: bool = False) -> dict[str, Series]:
+def run_series(columns: dict, field: bool = False) -> dict[str, Series]:
     """Time-series entity -> what it plots: SERIES for two links; for longer chains every
     joint's angle and torque instead of alpha and the one torque; the field's components if
     the run has a field."""
@@ -175,7 +196,7 @@ def _series(columns: dict, field: bool = False) -> dict[str, Series]:
     return {**out, **field}
 
 
-def has_field(traj: Trajectory) -> bool:
+def has_field(traj: Run) -> bool:
     """The run has an external field (its B_x_T, B_y_T columns are then drawn; without one
     they are 0)."""
     return traj.params.field.kind != "none"
@@ -225,33 +246,56 @@ def _strips(points_um: np.ndarray) -> pa.Array:
                                     type=rr.components.LineStrip3DBatch._ARROW_DATATYPE)
 
 
-def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None:
+class Look(NamedTuple):
+    """How a run is drawn: a run's own recording at the root, its links graded red to blue;
+    in a sweep's, each run under its own ``prefix``, everything it draws in its ``colour``,
+    its hinge and every series named by its ``label``."""
+
+    prefix: str = ""  #: entity path of the run, ending in '/' (or '' for the root)
+    colour: tuple[int, int, int] | None = None  #: RGB; None: a run's own colours
+    label: str | None = None  #: the run's name on its hinge and series
+
+
+OWN_LOOK = Look()  #: a run's own recording
+
+
+def send_run(rec: rr.RecordingStream, traj: Run, strips: np.ndarray,
+             look: Look = OWN_LOOK) -> None:
+    """Send the run's scene (links, hinge, trail, the field's arrow, the wall) and time series
+    (``run_series``) to ``rec``, columnar, under ``look.prefix``; ``strips`` from
+    ``link_strips_um``."""
     c = traj.columns
     n = c["time_s"].size
+    at = look.prefix
     # Rounded nanoseconds: duration= with float seconds truncates (0.35 s -> 349999999 ns).
     nanoseconds = np.round(c["time_s"] * 1e9).astype("timedelta64[ns]")
     times = [rr.TimeColumn(TIMELINE, duration=nanoseconds)]
 
     def send(entity, columns):
-        rr.send_columns(entity, indexes=times, columns=columns, recording=rec, strict=True)
+        rr.send_columns(at + entity, indexes=times, columns=columns, recording=rec, strict=True)
 
     def style(entity, archetype):
-        rec.log(entity, archetype, static=True, strict=True)
+        rec.log(at + entity, archetype, static=True, strict=True)
+
+    def colour(own):
+        return own if look.colour is None else list(look.colour)
 
     style(SCENE, SCENE_AXES)
     links = strips.shape[1]
-    style(LINKS, rr.LineStrips3D.from_fields(colors=_colours(links),
+    link_colours = _colours(links) if look.colour is None else [list(look.colour)] * links
+    style(LINKS, rr.LineStrips3D.from_fields(colors=link_colours,
                                              labels=[f"link {i}" for i in range(1, links + 1)],
                                              radii=rr.Radius.ui_points(2.0)))
     link_strips = _strips(_in_plane(strips.reshape(links * n, 2, 2)))
     send(LINKS, rr.LineStrips3D.columns(strips=link_strips).partition(np.full(n, links)))
     hinge = _in_plane(np.column_stack([c["x_m"], c["y_m"]]) * UM_PER_M)  # the base joint
-    style(HINGE, rr.Points3D.from_fields(colors=[0, 0, 0], radii=rr.Radius.ui_points(4.0)))
+    style(HINGE, rr.Points3D.from_fields(colors=colour([0, 0, 0]), radii=rr.Radius.ui_points(4.0),
+                                         labels=look.label))
     send(HINGE, rr.Points3D.columns(positions=hinge))
     # One segment per row, previous hinge to this one; the blueprint shows (-inf, cursor],
     # so the trail grows with the time cursor while storage stays linear in N.
     previous = np.vstack([hinge[:1], hinge[:-1]])
-    style(TRAIL, rr.LineStrips3D.from_fields(colors=[120, 120, 120],
+    style(TRAIL, rr.LineStrips3D.from_fields(colors=colour([120, 120, 120]),
                                              radii=rr.Radius.ui_points(1.0)))
     send(TRAIL, rr.LineStrips3D.columns(strips=_strips(np.stack([previous, hinge], axis=1))))
     if has_field(traj):  # the field's direction and strength, at the links' mean centre
@@ -266,24 +310,26 @@ def _send(rec: rr.RecordingStream, traj: Trajectory, strips: np.ndarray) -> None
         style(WALL, rr.LineStrips3D([wall_outline_um(strips, wall)], colors=[150, 110, 60],
                                     radii=rr.Radius.ui_points(1.0),
                                     labels=[f"wall, {wall * UM_PER_M:.4g} um below"]))
-    for entity, series in _series(c, has_field(traj)).items():
-        style(entity, rr.SeriesLines(names=series.name))
+    for entity, series in run_series(c, has_field(traj)).items():
+        style(entity, rr.SeriesLines.from_fields(names=look.label or series.name,
+                                                 colors=look.colour))
         send(entity, rr.Scalars.columns(scalars=series.values(c)))
 
 
-def write_recording(path: str | os.PathLike, traj: Trajectory, *, application_id: str,
-                    recording_id: str) -> Path:
-    """Write ``traj`` to ``path`` atomically (``core.atomic``), checking that the file is
-    complete (its footer) before it takes the final name."""
+def save_recording(path: str | os.PathLike, *, application_id: str, recording_id: str,
+                   default_blueprint: rrb.Blueprint,
+                   send: Callable[[rr.RecordingStream], None]) -> Path:
+    """A recording of what ``send`` sends, written to ``path`` atomically
+    (``core.atomic``), checking that the file is complete (its footer) before it takes the
+    final name."""
     path = Path(path)
     rec = rr.RecordingStream(application_id=application_id, recording_id=recording_id)
     if not rec.is_enabled():  # RERUN=off in the environment makes save() a silent no-op
         raise RuntimeError("Rerun logging is disabled (RERUN=off); no recording written")
-    strips = _link_strips_um(traj)
     with atomic_path(path) as tmp:
         try:
-            rec.save(tmp, default_blueprint=blueprint(top_view(strips), field=has_field(traj)))
-            _send(rec, traj, strips)
+            rec.save(tmp, default_blueprint=default_blueprint)
+            send(rec)
             rec.flush()
             rec.disconnect()  # closes the file sink and writes the footer
         except RuntimeError as err:  # Rerun's "Failed to write: ... (os error 28)"
@@ -291,6 +337,16 @@ def write_recording(path: str | os.PathLike, traj: Trajectory, *, application_id
         if not rr.bindings.check_for_rrd_footer(tmp):
             raise OSError(errno.EIO, "the recording was not completely written")
     return path
+
+
+def write_recording(path: str | os.PathLike, traj: Run, *, application_id: str,
+                    recording_id: str) -> Path:
+    """Write ``traj`` to ``path`` (``save_recording``): its scene and plots, with the
+    blueprint of one run."""
+    strips = link_strips_um(traj)
+    return save_recording(path, application_id=application_id, recording_id=recording_id,
+                          default_blueprint=blueprint(top_view(strips), field=has_field(traj)),
+                          send=lambda rec: send_run(rec, traj, strips))
 
 
 def sample_counts(path: str | os.PathLike) -> dict[str, int]:

@@ -18,7 +18,7 @@ from __future__ import annotations
 import json
 import os
 from functools import cache
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import pyarrow as pa
@@ -29,6 +29,7 @@ from .units import split_unit
 
 if TYPE_CHECKING:  # the model (and JAX) only for annotations
     from ..model.simulation import Trajectory
+    from ..params import RunParams
 
 METADATA_KEY = b"scallop"
 
@@ -218,6 +219,42 @@ def damage(path: str | os.PathLike) -> str | None:
     if not rows or "status" not in record:
         return "no rows or no run status"
     return None
+
+
+class StoredRun(NamedTuple):
+    """A run read back from its file: what a recording draws of it (``io.recording``), the
+    same names as a ``Trajectory``'s."""
+
+    params: RunParams
+    #: one array per trajectory column, as ``Trajectory.columns``: (rows,) for the body,
+    #: (rows, N - 1) for the joints, (rows, N) for the links
+    columns: dict[str, np.ndarray]
+    status: str  #: 'ok', 'collided' or 'failed'
+    failure: str | None  #: why a 'failed' run stopped
+    point: dict[str, Any] | None  #: where it sits in a sweep (``run_record``), if it does
+
+
+def read_run(path: str | os.PathLike) -> StoredRun:
+    """The run in a trajectory file: its parameters, status and columns (those with a unit in
+    their field metadata, in the file's order; the constant parameter columns left out)."""
+    from ..params import RunParams
+
+    record = read_record(path)
+    schema = pq.read_schema(path)
+    names = [f.name for f in schema if f.metadata and b"unit" in f.metadata]
+    table = pq.read_table(path, columns=names)
+    return StoredRun(RunParams.from_dict(record["params"]),
+                     {name: _column_values(table.column(name)) for name in names},
+                     record["status"], record.get("failure"), record.get("point"))
+
+
+def _column_values(column: pa.ChunkedArray) -> np.ndarray:
+    """A float64 column as (rows,), a list<double> one as (rows, k): ``_column_array``
+    inverted."""
+    column = column.combine_chunks()
+    if not pa.types.is_list(column.type):
+        return column.to_numpy()
+    return np.asarray(column.flatten()).reshape(len(column), -1)
 
 
 def read_record(path: str | os.PathLike) -> dict:

@@ -114,6 +114,17 @@ def application_id(sweep: str) -> str:
     return f"scallop-{sweep}"
 
 
+def sweep_recording_file(sweep: str) -> str:
+    """Where the recording of every run of a sweep goes: beside its runs' folders."""
+    return f"{RECORDINGS_DIR}/sweep={sweep}/sweep.rrd"
+
+
+def sweep_application_id(sweep: str) -> str:
+    """The Rerun application id of a sweep's own recording: not its runs' (the viewer keeps
+    one blueprint per application id, and the sweep's lays out every run)."""
+    return f"scallop-{sweep}-sweep"
+
+
 def column_name(dotted: str) -> str:
     """``'fluid.mu0_Pa_s'`` -> ``'fluid_mu0_Pa_s'``: the column of a parameter in the
     trajectory files and the tables."""

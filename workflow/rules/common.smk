@@ -20,6 +20,7 @@ from scallop.pipeline.sweeps import (
     build_plan,
     column_name,
     recording_file,
+    sweep_recording_file,
     trajectory_file,
 )
 
@@ -67,10 +68,17 @@ def point_files(points=None):
     return files
 
 
+def sweep_recordings():
+    """The recording of every run of each sweep, if recordings are on."""
+    return [sweep_recording_file(sweep) for sweep in PLAN.sweeps] if RECORDINGS else []
+
+
 # A result cut short or unreadable is set aside here, one line each, so that this run makes it
 # again (the jobs' own processes read this file too: check once, in the main process).
 if workflow.is_main_process:
-    set_aside_damaged(point_files(), log=lambda line: print(line, file=sys.stderr))
+    set_aside_damaged(
+        point_files() + sweep_recordings(), log=lambda line: print(line, file=sys.stderr)
+    )
 
 
 wildcard_constraints:
@@ -101,7 +109,7 @@ def scenario_trajectory(wildcards):
 
 
 def all_targets():
-    targets = point_files()
+    targets = point_files() + sweep_recordings()
     tables = ["parquet", "csv", "html"]
     targets += expand("results/tables/{sweep}.{ext}", sweep=PLAN.sweeps, ext=tables)
     targets += expand("results/tables/{sweep}.nc", sweep=SWEEPS)

@@ -212,7 +212,7 @@ properties:
     default: auto
     examples: [16]
   recordings:
-    description: "Write a Rerun recording (.rrd) for every run under results/recordings/, in the job that simulates it (switching recordings on later simulates again)."
+    description: "Write a Rerun recording (.rrd) for every run under results/recordings/, in the job that simulates it (switching recordings on later simulates again), and one per sweep with all its runs (results/recordings/sweep=<name>/sweep.rrd)."
     type: boolean
     default: true
     examples: [false]
