@@ -1,4 +1,4 @@
-# Chains in the workflow (tests/test_chain_sweeps.py): the paper's five on short runs, two chain
+# Chains in the workflow (tests/workflow/test_chain_workflow.py): the paper's five on short runs, two chain
 # scenarios from package scenarios (on their own base: 1 s cycles, here two of them), a
 # sweep over N (2, 3 and 5 links in one runs tree with the two-link scenarios: the readers'
 # test) and two over Purcell's square; no recordings.

@@ -1,4 +1,4 @@
-# The provenance test (tests/test_provenance.py): the paper's five on short runs and one
+# The provenance test (tests/workflow/test_provenance_reruns.py): the paper's five on short runs and one
 # small sweep, no recordings, a shallow bracket depth; the smallest run with every kind of
 # job whose re-runs it counts.
 base:

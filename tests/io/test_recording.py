@@ -14,6 +14,7 @@ from scallop.io.recording import (
     sample_counts,
     write_recording,
 )
+from tests.support.recording import entity_columns
 
 
 def test_recording_reads_back(tmp_path, asymmetric_run):
@@ -26,15 +27,6 @@ def test_recording_reads_back(tmp_path, asymmetric_run):
     assert list(tmp_path.iterdir()) == [path]
 
 
-def _columns(chunks, entity: str) -> dict[str, list]:
-    """Column name -> values of every chunk of ``entity``, static chunks included."""
-    out: dict[str, list] = {}
-    for chunk in chunks:
-        if chunk.entity_path == entity:
-            batch = chunk.to_record_batch()
-            for name in batch.schema.names:
-                out.setdefault(name, []).extend(batch.column(name).to_pylist())
-    return out
 
 
 def test_recording_draws_the_lab_frame_with_y_up(tmp_path, asymmetric_run):
@@ -45,13 +37,13 @@ def test_recording_draws_the_lab_frame_with_y_up(tmp_path, asymmetric_run):
                            recording_id="b")
     reader = rr.chunk.RrdReader(path)
     chunks = list(reader.stream())
-    hinge = np.array([row[0] for row in _columns(chunks, f"/{HINGE}")["Points3D:positions"]])
+    hinge = np.array([row[0] for row in entity_columns(chunks, f"/{HINGE}")["Points3D:positions"]])
     c = asymmetric_run.columns
     np.testing.assert_allclose(hinge[:, 0], c["x_m"] * 1e6, rtol=1e-6, atol=1e-3)
     np.testing.assert_allclose(hinge[:, 1], c["y_m"] * 1e6, rtol=1e-6, atol=1e-3)
     assert np.all(hinge[:, 2] == 0)
     assert hinge[-1, 1] > 0  # the run swims towards +y (theta0 = 0.523 rad): up on screen
-    [axes] = _columns(chunks, f"/{SCENE}")["ViewCoordinates:xyz"]
+    [axes] = entity_columns(chunks, f"/{SCENE}")["ViewCoordinates:xyz"]
     assert list(axes[0]) == [d.value for d in (rr.encodings.ViewDir.Right, rr.encodings.ViewDir.Up,
                                                rr.encodings.ViewDir.Back)]
     [blueprint] = reader.blueprints()
@@ -77,10 +69,10 @@ def test_recording_plots_in_readable_units(tmp_path, asymmetric_run):
     path = write_recording(tmp_path / "a.rrd", asymmetric_run, application_id="a",
                            recording_id="b")
     chunks = list(rr.chunk.RrdReader(path).stream())
-    torque = np.array(_columns(chunks, "/plots/torque_nN_um")["Scalars:scalars"]).ravel()
+    torque = np.array(entity_columns(chunks, "/plots/torque_nN_um")["Scalars:scalars"]).ravel()
     # the opening torque 2.5e-14 N m reads 25 nN um
     assert torque.max() == pytest.approx(asymmetric_run.params.drive.tau_open_N_m * 1e15)
-    x = np.array(_columns(chunks, "/plots/hinge_position_um/x")["Scalars:scalars"]).ravel()
+    x = np.array(entity_columns(chunks, "/plots/hinge_position_um/x")["Scalars:scalars"]).ravel()
     np.testing.assert_allclose(x, asymmetric_run.columns["x_m"] * 1e6)
     for entity, series in SERIES.items():
         unit = series.name.split("[")[1].rstrip("]")
@@ -103,7 +95,7 @@ def test_a_magnetic_run_near_a_wall_records_the_field_and_the_wall(tmp_path):
     assert counts[f"/{FIELD}"] == rows
     assert counts["/plots/field_mT/x"] == counts["/plots/field_mT/y"] == rows
     chunks = list(rr.chunk.RrdReader(path).stream())
-    vectors = np.array([r[0] for r in _columns(chunks, f"/{FIELD}")["Arrows3D:vectors"]])
+    vectors = np.array([r[0] for r in entity_columns(chunks, f"/{FIELD}")["Arrows3D:vectors"]])
     c = traj.columns
     field = np.column_stack([c["B_x_T"], c["B_y_T"]])
     angle = np.arctan2(vectors[:, 1], vectors[:, 0])
@@ -111,7 +103,7 @@ def test_a_magnetic_run_near_a_wall_records_the_field_and_the_wall(tmp_path):
     lengths = np.hypot(vectors[:, 0], vectors[:, 1])
     np.testing.assert_allclose(lengths / lengths.max(), np.hypot(*field.T)
                                / np.hypot(*field.T).max(), rtol=1e-6)
-    wall = _columns(chunks, f"/{WALL}")
+    wall = entity_columns(chunks, f"/{WALL}")
     [outline] = wall["LineStrips3D:strips"]
     np.testing.assert_allclose([point[2] for point in outline[0]], -800.0)  # 0.8 mm [um]
     assert "800 um" in wall["LineStrips3D:labels"][0][0]
