@@ -36,6 +36,7 @@ nav:
   - Speed: speed.md
   - Inputs and limits: inputs.md
   - Extending scallop: extending.md
+  - Examples: generated/gallery    # mkdocs-gallery fills in its pages (plugins, below)
   - API reference:
       - Overview: api/index.md
       - Foundation: api/core.md
@@ -63,15 +64,32 @@ markdown_extensions:
 
 exclude_docs: |
   hooks/
+  /generated/gallery/*.md5
+  /generated/gallery/*_codeobj.pickle
+# mkdocs-gallery's table of each example's run time: built, not listed
+not_in_nav: |
+  /generated/gallery/mg_execution_times.md
 
 hooks:
   - docs/hooks/mathjax.py
+  - docs/hooks/gallery_links.py
 
 extra_javascript:
   - javascripts/mathjax-config.js
   - javascripts/mathjax/tex-svg.js
 
 plugins:
+  # The gallery: each docs/examples/plot_*.py runs in the build (nothing precomputed) and
+  # becomes a page of its code, its output and its figures, with the script and a notebook
+  # to download. The pages are generated into docs/generated/gallery/ (gitignored).
+  # gallery_conf.py adds a scraper for the figures made without pyplot, as the package's are.
+  - gallery:
+      conf_script: docs/gallery_conf.py
+      examples_dirs: docs/examples
+      gallery_dirs: docs/generated/gallery
+      within_subsection_order: FileNameSortKey
+      run_stale_examples: true    # every build runs them: the build is their test
+      abort_on_example_error: true
   - search
   - mkdocstrings:
       default_handler: python
