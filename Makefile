@@ -32,11 +32,14 @@ lint: $(STAMP)
 	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/snakemake --lint
 
 # The README's test command: ruff, the documentation built strictly, then the whole suite.
+# Both tiers run a pytest worker per core (pytest-xdist), each test file on one worker, so
+# that a module's fixtures (a whole workflow run) are made once.
+PYTEST := $(BIN)/python -m pytest -n $(CORES) --dist loadfile
 test: lint docs
-	$(BIN)/python -m pytest
+	$(PYTEST)
 
 test-fast: lint
-	$(BIN)/python -m pytest -m "not slow"
+	$(PYTEST) -m "not slow and not workflow"
 
 $(DOCS_STAMP): $(STAMP)
 	$(BIN)/python -m pip install --quiet -e '.[docs]'

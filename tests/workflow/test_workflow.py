@@ -238,7 +238,8 @@ def test_changing_one_value_reruns_only_what_it_affects(complete, tmp_path):
     make_workdir(workdir, config)
     counts = job_counts(snakemake(workdir, "-n").stdout)
     assert counts == {"simulate_n_000": 1, "sweep_table": 1, "sweep_cube": 1,
-                      "sweep_figure": 1, "runs_index": 1, "run_summary": 1, "all": 1}
+                      "sweep_figure": 1, "sweep_recording": 1, "runs_index": 1,
+                      "run_summary": 1, "all": 1}
 
 
 @pytest.mark.parametrize("change, needle", [
@@ -369,7 +370,8 @@ def test_added_sweep_reruns_nothing_else_and_every_reader_follows(complete, tmp_
         "scenario": "asymmetric", "grid": {"geometry.length_1_m": [0.6e-3, 1.0e-3]}}))
     jobs = job_counts(snakemake(workdir, "-n").stdout)
     assert jobs == {"simulate_length_000": 1, "sweep_table": 1, "sweep_cube": 1,
-                    "sweep_figure": 1, "runs_index": 1, "run_summary": 1, "all": 1}
+                    "sweep_figure": 1, "sweep_recording": 1, "runs_index": 1,
+                    "run_summary": 1, "all": 1}
     snakemake(workdir)
     after = checksums(workdir)
     for name in before:  # every earlier point's files are untouched
