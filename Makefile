@@ -26,7 +26,7 @@ sweep: $(STAMP)
 # ruff on the Python; snakefmt (its settings: pyproject.toml) and Snakemake's own linter on the
 # workflow (the Snakefile stays at the top level, its rules under workflow/rules/).
 lint: $(STAMP)
-	$(BIN)/ruff check scallop tests workflow/scripts benchmarks
+	$(BIN)/ruff check scallop tests workflow/scripts benchmarks tools
 	$(BIN)/lint-imports --no-cache
 	$(BIN)/snakefmt --check Snakefile workflow/rules
 	PATH=$(CURDIR)/$(BIN):$$PATH $(BIN)/snakemake --lint
