@@ -3,7 +3,8 @@
 Every key of ``workflow/schemas/config.schema.yaml`` is a row: what it does (its
 ``description``), its default and an example (its ``examples``), grouped by section. The
 schema is the one source; ``tests/pipeline/test_config.py`` checks that the README holds the
-reference of the current schema. After editing the schema, rewrite the README's generated part with::
+reference of the current schema. After editing the schema, rewrite the README's generated
+part with::
 
     python -m scallop.pipeline.config_reference config/README.md
 """
