@@ -32,7 +32,8 @@ def add_parser(sub) -> None:
     sim.add_argument("--backend", choices=BACKENDS,
                      help="what integrates the run (solver.backend): jax (diffrax), native "
                      "(the same model compiled to native code; the 'native' extra), or auto "
-                     "(native where it can run, else jax); default: the config's, auto")
+                     "(native where it can run, up to 20 links, else jax); default: the "
+                     "config's, auto")
     sim.add_argument("--out", type=Path, required=True, metavar="PATH.parquet",
                      help="trajectory file to write (atomically)")
     sim.add_argument("--rrd", type=Path, metavar="PATH.rrd",

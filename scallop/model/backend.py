@@ -2,7 +2,8 @@
 
 ``solver.backend`` asks for one: 'jax' (the compiled diffrax program of ``integrate``),
 'native' (the same traced model as native kernels in a compiled loop, ``scallop.native``),
-or 'auto': native where it can run the solve, else jax. A run's main integration and its
+or 'auto': native where it can run the solve and the chain has at most
+``AUTO_NATIVE_MAX_LINKS`` links, else jax. A run's main integration and its
 balanced root solve are decided here alike; derivatives (sensitivities, optimisation,
 brackets) never come here: they differentiate the JAX program.
 
@@ -24,17 +25,23 @@ from ..params import RunParams
 from .system import Spec, spec_of
 
 JAX, NATIVE = "jax", "native"
+#: The longest chain 'auto' runs natively. The native kernels hold every array element by
+#: element, so they grow faster with N than XLA's programs: a 10-cycle travelling wave of
+#: 20 links runs in 3.0 s warm natively against 3.5 s on JAX, one of 50 links in 5.0 s
+#: against 3.5 s, and compiles in 73 to 148 s against 15 s (docs/speed.md, "Cost with N").
+#: 'native' asked for by name still runs natively at any N.
+AUTO_NATIVE_MAX_LINKS = 20
 
 
 def _refused(reason: str) -> ParameterError:
     return ParameterError("solver.backend", NATIVE, f"{reason}; use 'auto' or 'jax'")
 
 
-def choose(requested: str, spec: Spec, method: str) -> str:
-    """The backend a solve of ``spec`` by ``method`` runs on, as far as is known before the
-    model is traced ('jax' or 'native'); ``requested`` 'native' that cannot run: a
-    ParameterError."""
-    if requested == JAX:
+def choose(requested: str, spec: Spec, method: str, links: int) -> str:
+    """The backend a solve of ``spec`` by ``method`` for a chain of ``links`` runs on, as far
+    as is known before the model is traced ('jax' or 'native'); ``requested`` 'native' that
+    cannot run: a ParameterError."""
+    if requested == JAX or (requested != NATIVE and links > AUTO_NATIVE_MAX_LINKS):
         return JAX
     from .. import native
 
@@ -49,7 +56,8 @@ def choose(requested: str, spec: Spec, method: str) -> str:
 def check(params: RunParams) -> str:
     """The backend the run's solves are expected to run on; a ParameterError, before any
     work, if the run asks for 'native' and it cannot be had."""
-    return choose(params.solver.backend, spec_of(params), params.solver.method)
+    return choose(params.solver.backend, spec_of(params), params.solver.method,
+                  params.geometry.links)
 
 
 @lru_cache(maxsize=64)
@@ -64,11 +72,11 @@ def _native_or_refusal(kind: str, key):
         return err
 
 
-def native_program(requested: str, kind: str, key, spec: Spec, method: str):
+def native_program(requested: str, kind: str, key, spec: Spec, method: str, links: int):
     """The native program for ``key`` if the backend is native (asked for, or 'auto' and
     it can run), else None: the JAX program runs. ``kind`` 'run' (a ``ProgramKey``) or
     'balance' (a ``BalanceKey``)."""
-    if choose(requested, spec, method) != NATIVE:
+    if choose(requested, spec, method, links) != NATIVE:
         return None
     from .. import native
 
@@ -83,7 +91,8 @@ def native_program(requested: str, kind: str, key, spec: Spec, method: str):
 def run_native(requested: str, key, args) -> dict[str, np.ndarray] | None:
     """The outputs of ``key``'s program by name (as ``integrate.run_program``) from the
     native backend, or None if the JAX program is to run them."""
-    program = native_program(requested, "run", key._replace(batch=0), key.spec, key.method)
+    program = native_program(requested, "run", key._replace(batch=0), key.spec, key.method,
+                             key.links)
     if program is None:
         return None
     from .integrate import OUTPUTS

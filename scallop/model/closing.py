@@ -61,7 +61,8 @@ def balanced_tau_close(runs: list[RunParams], batch: int = 0,
     for i, (p, g) in enumerate(zip(runs, guess)):
         key, args = balance_arguments(p, ratio * g, xtol_rel, slope)
         balance_key = BalanceKey(key, BALANCE_MAX_ITER)
-        solve = native_program(p.solver.backend, "balance", balance_key, key.spec, key.method)
+        solve = native_program(p.solver.backend, "balance", balance_key, key.spec, key.method,
+                               key.links)
         if solve is None and batch:
             continue
         out = (solve or program(balance_key))(*args)

@@ -16,7 +16,8 @@ METHODS = ("dopri8", "tsit5", "kvaerno5")
 DYNAMICS = ("inertial", "overdamped")
 #: What integrates a run's forward solves (``model.backend``): 'jax' the compiled diffrax
 #: program; 'native' the same traced model as native kernels in a compiled loop
-#: (``scallop.native``, the 'native' extra); 'auto' native where it can run, else jax.
+#: (``scallop.native``, the 'native' extra); 'auto' native where it can run (chains up to 20
+#: links), else jax.
 BACKENDS = ("auto", "jax", "native")
 
 
@@ -47,8 +48,8 @@ class Solver(Section):
     settle_cycles: int = 2
     #: 'inertial' (Lagrangian dynamics) or 'overdamped' (no inertia: force and torque balance)
     dynamics: str = "inertial"
-    #: 'auto' (native where it can run the solve, else jax), 'jax' or 'native'; derivatives
-    #: (sensitivities, optimisation, brackets) always run on jax
+    #: 'auto' (native where it can run the solve, up to 20 links, else jax), 'jax' or
+    #: 'native'; derivatives (sensitivities, optimisation, brackets) always run on jax
     backend: str = "auto"
 
     def _check(self) -> None:

@@ -25,6 +25,7 @@ from scallop.model import backend
 from scallop.model.simulation import simulate
 from scallop.model.system import Spec
 from scallop.params import RunParams
+from scallop.scenarios import scenario_params
 
 SHORT = {"solver.t_end_s": 4.0, "drive.tau_close_N_m": "zero_mean"}
 
@@ -74,9 +75,22 @@ def test_native_with_another_method_is_refused_before_any_work():
 def test_an_external_load_runs_on_jax():
     """Loads are JAX-only until tested natively: auto falls back, native is refused."""
     spec = Spec("free", "carreau", "inertial", "magnet")
-    assert backend.choose("auto", spec, "dopri8") == "jax"
+    assert backend.choose("auto", spec, "dopri8", 2) == "jax"
     with pytest.raises(ParameterError, match="external load"):
-        backend.choose("native", spec, "dopri8")
+        backend.choose("native", spec, "dopri8", 2)
+
+
+def test_auto_runs_long_chains_on_jax_and_native_by_name_at_any_length():
+    """The native kernels grow faster with N than XLA's programs (docs/speed.md): 'auto'
+    keeps chains longer than AUTO_NATIVE_MAX_LINKS on JAX; 'native' asked for runs them."""
+    spec = Spec("fourier", "carreau", "inertial")
+    longest = backend.AUTO_NATIVE_MAX_LINKS
+    assert backend.choose("auto", spec, "dopri8", longest) == "native"
+    assert backend.choose("auto", spec, "dopri8", longest + 1) == "jax"
+    assert backend.choose("native", spec, "dopri8", longest + 1) == "native"
+    wave = scenario_params("travelling_wave", {"geometry.links": longest + 1})
+    assert backend.check(wave) == "jax"
+    assert backend.check(wave.with_overrides({"solver.backend": "native"})) == "native"
 
 
 def test_a_primitive_refused_once_traced_falls_back_or_is_refused(monkeypatch):

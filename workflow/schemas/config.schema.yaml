@@ -166,7 +166,7 @@ properties:
           max_steps: {type: integer, minimum: 1, maximum: 1000000000, default: 1000000, description: "Step budget, at most 1e9; exceeding it fails the run.", examples: [100000]}
           settle_cycles: {type: integer, minimum: 0, default: 2, description: "Cycles discarded as transient before per-cycle metrics.", examples: [4]}
           dynamics: {type: string, enum: [inertial, overdamped], default: inertial, description: "inertial (Lagrangian) or overdamped (force and torque balance, no inertia).", examples: [overdamped]}
-          backend: {type: string, enum: [auto, jax, native], default: auto, description: "What integrates the runs and their balanced torques: jax (diffrax), native (the same model compiled to native code; needs numba), auto (native where it can run, else jax). Derivatives always run on jax.", examples: [jax]}
+          backend: {type: string, enum: [auto, jax, native], default: auto, description: "What integrates the runs and their balanced torques: jax (diffrax), native (the same model compiled to native code; needs numba), auto (native where it can run and the chain has at most 20 links, else jax). Derivatives always run on jax.", examples: [jax]}
   scenarios:
     description: "Named changes to the base; each is run once. The paper's five are required."
     examples: [{stiff_fluid: {drive.opening_fraction: 0.75, fluid.n: 0.2}}]
