@@ -76,7 +76,7 @@ class Compiled(NamedTuple):
     object_code: bytes
     kernels: tuple[str, ...]  #: the symbols of the object code
     grid: tuple[str, int]  #: the kernel and mode of the metric grid's rows
-    diagnose_sizes: tuple[int, ...]  #: sizes of diagnose's outputs (y, then Diagnostics)
+    diagnose_shapes: tuple[tuple[int, ...], ...]  #: of diagnose's outputs (y, Diagnostics)
     #: diffrax's Dopri8 tableau and interpolation (``loop.tableau``), kept with the code so
     #: that loading it needs no diffrax (whose import takes 0.5 s)
     tableau: tuple[np.ndarray, ...]
@@ -96,6 +96,7 @@ def compile_key(key: ProgramKey) -> Compiled:
     graph = Graph()
     field, margin, diagnose, scale = (kernels.lower(graph, f) for f in functions)
     sizes = functions[2].out_sizes
+    shapes = functions[2].out_shapes
     kinetic = sum(sizes[:4])  # y, torque, input power, dissipation, then the kinetic energy
     grid = [*diagnose[:sizes[0]], diagnose[kinetic]]
     lowered_s = time.process_time()
@@ -110,7 +111,7 @@ def compile_key(key: ProgramKey) -> Compiled:
     specs += [("margin", [margin]), ("scale", [scale])]
     built = kernels.build(specs)
 
-    return Compiled(built.object_code, tuple(name for name, _ in specs), grid_at, sizes,
+    return Compiled(built.object_code, tuple(name for name, _ in specs), grid_at, shapes,
                     loop.tableau(), {"trace": traced_s - start, "lower": lowered_s - traced_s,
                      "print": built.lower_s, "optimise": built.optimise_s,
                      "instructions": built.instructions})
@@ -166,7 +167,7 @@ def _save(path: Path, compiled: Compiled) -> None:
     from ..core.atomic import write_bytes_atomic
 
     header = json.dumps({"kernels": compiled.kernels, "grid": compiled.grid,
-                         "diagnose_sizes": compiled.diagnose_sizes,
+                         "diagnose_shapes": compiled.diagnose_shapes,
                          "tableau": [t.tolist() for t in compiled.tableau]}).encode()
     write_bytes_atomic(path, header + b"\n" + compiled.object_code)
 
@@ -177,7 +178,7 @@ def _load(path: Path) -> Compiled:
     meta = json.loads(header)
     # JSON keeps floats exactly (shortest repr round-trips).
     return Compiled(obj, tuple(meta["kernels"]), tuple(meta["grid"]),
-                    tuple(meta["diagnose_sizes"]),
+                    tuple(tuple(shape) for shape in meta["diagnose_shapes"]),
                     tuple(np.asarray(t, dtype=np.float64) for t in meta["tableau"]), {})
 
 
@@ -266,15 +267,17 @@ class Program:
                          atol)
         row_ts = np.concatenate([sol.ts[:n_out], [sol.t_final]])
         row_ys = np.concatenate([sol.ys[:n_out], sol.y_final[None, :]])
-        sizes = self.compiled.diagnose_sizes
+        shapes = self.compiled.diagnose_shapes
+        sizes = [int(np.prod(shape, dtype=int)) for shape in shapes]
         step, (grid_name, grid_mode) = self.address["step"], self.compiled.grid
         table = loop.rows(step, DIAGNOSE, inputs.addresses, row_ts, row_ys, sum(sizes))
         grid = loop.rows(self.address[grid_name], grid_mode, inputs.addresses, sol.ts[n_out:],
                        sol.ys[n_out:], sizes[0] + 1)
-        state, torque, *scalars = np.split(table, np.cumsum(sizes)[:-1], axis=1)
-        # The torques per joint stay (rows, J); the other diagnostics are scalars per row but
-        # for the field's (rows, 2).
-        return (row_ts, state, torque, *(c[:, 0] if c.shape[1] == 1 else c for c in scalars),
+        # Each output per row in its traced shape: the state (n,), the torques (J,), the field
+        # (2,), the scalars ().
+        columns = [c.reshape(-1, *shape) for c, shape in
+                   zip(np.split(table, np.cumsum(sizes)[:-1], axis=1), shapes)]
+        return (row_ts, *columns,
                 sol.ts[n_out:], grid[:, :-1], grid[:, -1],
                 np.bool_(sol.status == loop.EVENT), np.bool_(sol.status == loop.MAX_STEPS),
                 np.bool_(sol.status not in (loop.SUCCESSFUL, loop.EVENT)), np.int64(sol.steps))

@@ -29,11 +29,16 @@ Y_INPUT = -1
 
 
 class Traced(NamedTuple):
-    """A function traced for a kernel: its jaxpr and the sizes of its outputs."""
+    """A function traced for a kernel: its jaxpr and the shapes of its outputs."""
 
     name: str
     closed: object  #: jax ClosedJaxpr of (t, y, *inputs)
-    out_sizes: tuple[int, ...]  #: elements of each output, in order
+    out_shapes: tuple[tuple[int, ...], ...]  #: of each output, in order
+
+    @property
+    def out_sizes(self) -> tuple[int, ...]:
+        """Elements of each output, in order."""
+        return tuple(int(np.prod(shape, dtype=int)) for shape in self.out_shapes)
 
     @property
     def out_size(self) -> int:
@@ -45,8 +50,7 @@ def trace(name: str, fn: Callable, t, y, inputs: Sequence) -> Traced:
     import jax
 
     closed = jax.make_jaxpr(fn)(t, y, *inputs)
-    sizes = tuple(int(np.prod(v.aval.shape, dtype=int)) for v in closed.jaxpr.outvars)
-    return Traced(name, closed, sizes)
+    return Traced(name, closed, tuple(tuple(v.aval.shape) for v in closed.jaxpr.outvars))
 
 
 def lower(graph: Graph, traced: Traced) -> list:
