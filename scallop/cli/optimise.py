@@ -41,20 +41,14 @@ OPTIONS = {"objective": "--objective", "harmonics": "--harmonics", "family": "--
            "min_body_lengths": "--min-displacement-body-lengths",
            "peak_torque_N_m": "--peak-torque-N-m", "waveform": "--waveform",
            "peak_field_T": "--peak-field-T", "scenario": "--scenario"}
-#: The options each problem reads, and every such option's default: another problem's
-#: option given another value is an error (it would be ignored).
+#: The options each problem reads: another problem's option given a value other than its
+#: default (the parser's, kept on the parsed arguments) is an error (it would be ignored).
 PROBLEM_OPTIONS = {
     "stroke": ("direction", "fluid", "peak_torque_N_m", "waveform"),
     "gait": ("scenario", "links", "harmonics", "family", "angle_bound_rad",
              "min_displacement_body_lengths"),
     "field": ("scenario", "direction", "fluid", "peak_field_T"),
 }
-OPTION_DEFAULTS = {"direction": "forward", "fluid": "both", "peak_torque_N_m": d.PEAK_TORQUE_N_M,
-                   "waveform": d.WAVEFORM, "scenario": None, "links": d.GAIT_LINKS,
-                   "harmonics": d.GAIT_HARMONICS, "family": d.GAIT_FAMILY,
-                   "angle_bound_rad": d.GAIT_BOUND_RAD,
-                   "min_displacement_body_lengths": d.GAIT_MIN_BODY_LENGTHS,
-                   "peak_field_T": d.PEAK_FIELD_T}
 #: The drive keys ``--set`` may give: the period (every other drive key is a variable of the
 #: optimisation or fixed by it).
 SET_DRIVE_KEYS = ("drive.period_s",)
@@ -116,6 +110,8 @@ def add_parser(sub) -> None:
                      help="the torque waveform optimised: the paper's square wave (2 "
                      "variables) or the smooth wave (7 variables); default: "
                      f"{d.WAVEFORM}")
+    options = dict.fromkeys(name for names in PROBLEM_OPTIONS.values() for name in names)
+    opt.set_defaults(option_defaults={name: opt.get_default(name) for name in options})
 
 
 def _gait_options(opt) -> None:
@@ -210,7 +206,7 @@ def check_options(args) -> None:
     (the others are the optimiser's variables, or set by --waveform), an --out-dir that can
     be made and written."""
     own = PROBLEM_OPTIONS[args.problem]
-    for name, default in OPTION_DEFAULTS.items():
+    for name, default in args.option_defaults.items():
         if name not in own and getattr(args, name) != default:
             problems = [p for p, names in PROBLEM_OPTIONS.items() if name in names]
             raise ParameterError(f"--{name.replace('_', '-')}", getattr(args, name),
