@@ -112,22 +112,15 @@ def covering() -> list[tuple[str, str, str]]:
     return list(dict.fromkeys(out))
 
 
-def cases(slow_when):
-    return [pytest.param(kind, law, dynamics,
-                         marks=[pytest.mark.slow] if slow_when(kind, law, dynamics) else [],
-                         id=f"{kind}-{law}-{dynamics}")
+def cases():
+    return [pytest.param(kind, law, dynamics, id=f"{kind}-{law}-{dynamics}")
             for kind, law, dynamics in covering()]
 
 
 # --- the translator ------------------------------------------------------------------------
 
-def _heavy(kind, law, dynamics):
-    """The overdamped solve of a non-Newtonian law: 15,000 equations, seconds to trace."""
-    return dynamics == "overdamped" and law != "newtonian"
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("kind,law,dynamics", cases(_heavy))
+@pytest.mark.parametrize("kind,law,dynamics", cases())
 def test_every_primitive_a_case_traces_is_covered(kind, law, dynamics):
     key = case_call(kind, law, dynamics).key
     needed = {f.name: primitives(f.closed) for f in native_program.traced(key)}
@@ -248,18 +241,8 @@ def _compare_outputs(call, ours, theirs, bound):
                                    err_msg=name)
 
 
-def _rough_or_heavy(kind, law, dynamics):
-    """The fast tier keeps one case per drive kind and one per law, inertial, and the
-    Newtonian overdamped torque drive; the rest (a JAX compilation each) are slow."""
-    fast = {("torque", "carreau", "inertial"), ("smooth_torque", "newtonian", "inertial"),
-            ("prescribed", "power_law", "inertial"), ("polygon", "cross", "inertial"),
-            ("fourier", "carreau_yasuda", "inertial"), ("torque", "newtonian", "overdamped"),
-            ("free", "carreau", "inertial")}
-    return (kind, law, dynamics) not in fast
-
-
 @pytest.mark.slow
-@pytest.mark.parametrize("kind,law,dynamics", cases(_rough_or_heavy))
+@pytest.mark.parametrize("kind,law,dynamics", cases())
 def test_runs_agree_with_the_jax_path(kind, law, dynamics):
     call = case_call(kind, law, dynamics)
     theirs = run_program(call.key, *call.args)
