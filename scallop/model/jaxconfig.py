@@ -48,7 +48,15 @@ CACHE_ENV = "SCALLOP_JAX_CACHE"
 #: the vector field twice a stage in 75 ms instead of 178 ms (100 s asymmetric run), and the
 #: forward-sensitivity solve in about half the time. The arithmetic, and so every result, is
 #: the same (docs/gradients.md).
-COMPILER_OPTIONS = {"xla_cpu_scheduler_type": "CPU_SCHEDULER_TYPE_MEMORY_OPTIMIZED"}
+#:
+#: XLA's CPU backend emits each fusion through MLIR by default; its older elemental emitters
+#: compile the same program in half to three quarters of the time, and in half the memory for
+#: an implicit filament's (40 links, Kvaerno5: 16 s of CPU and 0.72 GB at the peak against
+#: 20.5 s and 1.37 GB). The run takes the same time for the paper's asymmetric stroke and 6 %
+#: longer for that filament. The arithmetic is the same but for the order of a few sums: the
+#: asymmetric run's states move by 2e-13 of their scale, its rates by 1.3e-11.
+COMPILER_OPTIONS = {"xla_cpu_scheduler_type": "CPU_SCHEDULER_TYPE_MEMORY_OPTIMIZED",
+                    "xla_cpu_use_fusion_emitters": False}
 #: Equinox error modes that trace to no host callback, so that a program can be exported.
 EXPORTABLE_ERROR_MODES = ("nan", "off")
 

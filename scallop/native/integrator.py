@@ -145,11 +145,19 @@ def _versions() -> tuple[str, ...]:
     return tuple(version(lib) for lib in NATIVE_LIBRARIES)
 
 
+def kernel_key(key: ProgramKey) -> ProgramKey:
+    """Of ``key``, what its kernels depend on: the traced functions take only the instant,
+    the state and the System, whose shapes the rest of the key fixes. The method, the step
+    budget and the saved instants are the loop's arguments, so programs that differ only in
+    them (a longer run, another output rate) share one compilation."""
+    return key._replace(batch=0, method="", max_steps=0, n_save=0, n_out=0)
+
+
 def cache_path(key: ProgramKey) -> Path | None:
-    """Where the compiled program for ``key`` is kept (None: not kept), beside the JAX
-    programs' exports: keyed by the source (``source_digest``), the libraries and the host
-    CPU, so that any change misses it."""
-    return object_path(f"native-{key.kind}", tuple(key._replace(batch=0)))
+    """Where the compiled kernels for ``key`` are kept (None: not kept), beside the JAX
+    programs' exports: keyed by the source (``source_digest``), the libraries, the host
+    CPU and ``kernel_key(key)``, so that any change to what they compute misses it."""
+    return object_path(f"native-{key.kind}", tuple(kernel_key(key)))
 
 
 def object_path(kind: str, ident: tuple) -> Path | None:
@@ -223,9 +231,10 @@ class Program:
     """The native integrator for one key: call it with the arguments of
     ``example_arguments(key)`` (unbatched); it returns the Outputs."""
 
-    def __init__(self, key: ProgramKey, compiled: Compiled):
+    def __init__(self, key: ProgramKey, compiled: Compiled,
+                 library: kernels.Library | None = None):
         self.key, self.compiled = key, compiled
-        self.library = kernels.Library(compiled.object_code, compiled.kernels)
+        self.library = library or kernels.Library(compiled.object_code, compiled.kernels)
         self.address = self.library.addresses
         self._tableau = compiled.tableau
 
@@ -302,12 +311,20 @@ def program(key: ProgramKey) -> Program:
 
 @lru_cache(maxsize=32)
 def _program(key: ProgramKey, path: Path | None) -> Program:
+    return Program(key, *_kernels(kernel_key(key), path))
+
+
+@lru_cache(maxsize=32)
+def _kernels(key: ProgramKey, path: Path | None) -> tuple[Compiled, kernels.Library]:
+    """The compiled kernels of a ``kernel_key`` and their loaded library, shared by every
+    program that differs only in the loop's arguments."""
     if path is not None and path.exists():
-        return Program(key, _load(path))
-    compiled = compile_key(key)
-    if path is not None:
-        _save(path, compiled)
-    return Program(key, compiled)
+        compiled = _load(path)
+    else:
+        compiled = compile_key(key)
+        if path is not None:
+            _save(path, compiled)
+    return compiled, kernels.Library(compiled.object_code, compiled.kernels)
 
 
 def run_program(key: ProgramKey, args: RunArgs) -> dict[str, np.ndarray]:
