@@ -5,8 +5,8 @@
   traced functions' values at random states;
 - the loop: diffrax's own first step, and whole runs of every law, drive kind and dynamics
   agreeing with ``model.integrate.run_program`` output by output (the displacement and the
-  final state within 1e-8, or within ten times the JAX path's own change from a one-ulp
-  change of the initial state where the law is not smooth at rest), a collision, a run cut
+  final state within 1e-8, or within the JAX path's own integration error, its change at a
+  hundredth of the tolerances, where the law is not smooth at rest), a collision, a run cut
   short by max_steps;
 - the program cache, and the refusals: without numba, another method, a batched key, an
   external load.
@@ -29,7 +29,7 @@ from scallop.drives import DRIVES, TORQUE_DRIVES
 from scallop.laws import LAWS
 from scallop.model.integrate import OUTPUTS, ProgramKey, run_program
 from scallop.model.layout import Layout
-from scallop.model.state import coordinates, joints, pose, position
+from scallop.model.state import position
 from scallop.model.system import layout_of, state_scale
 from scallop.native import dopri8, kernels, loop
 from scallop.native import integrator as native_program
@@ -46,7 +46,8 @@ KINDS = tuple(kind for kind, cls in DRIVES.items() if cls.NATIVE)
 DYNAMICS = ("inertial", "overdamped")
 #: Laws whose viscosity has an infinite derivative at rest (the Cross law, Carreau-Yasuda
 #: with a < 2, as used here): a run through rest is then sensitive to rounding (the JAX path
-#: moves its own displacement by about 1e-7 for one ulp of the initial angle).
+#: moves its own displacement by about 1e-7 for one ulp of the initial angle), so the two
+#: backends agree there within the integration error, not AGREEMENT.
 ROUGH_LAWS = ("cross", "carreau_yasuda")
 SMOOTH_LAWS = ("carreau", "power_law")  #: non-Newtonian laws smooth at rest
 
@@ -213,15 +214,14 @@ def _agreement(key: ProgramKey, args, ours, theirs):
 
 
 def _bound(law, call, theirs):
-    """AGREEMENT, or for a law that is not smooth at rest ten times the JAX path's own
-    change from one ulp more of the initial joint angle."""
+    """AGREEMENT, or for a law that is not smooth at rest (a run through rest amplifies the
+    backends' different rounding) the JAX path's own integration error: its change at a
+    hundredth of the tolerances (``tests.support.native``)."""
     if law not in ROUGH_LAWS:
         return AGREEMENT, AGREEMENT
-    q = call.state.unpack(np.asarray(call.args.y0)).q
-    nudged_q = coordinates(pose(q), np.nextafter(joints(q), np.inf))
-    args = call.args._replace(y0=call.state.replace(jnp.asarray(call.args.y0), q=nudged_q))
-    nudged = run_program(call.key, args)
-    return tuple(max(AGREEMENT, 10 * d) for d in _agreement(call.key, call.args, nudged, theirs))
+    args = call.args._replace(rtol=call.args.rtol / 100, atol=call.args.atol / 100)
+    tight = run_program(call.key, args)
+    return tuple(max(AGREEMENT, d) for d in _agreement(call.key, call.args, tight, theirs))
 
 
 def _compare_outputs(call, ours, theirs, bound):
@@ -564,8 +564,8 @@ def _default_points():
 def test_every_kind_of_point_of_the_default_config_agrees_with_the_jax_path(name, params):
     """Whole runs through ``simulate`` (the balanced torque's root solve included) on each
     backend: the same status, and the closing torque, the final instant (a collision's),
-    the displacement and the last cycle start's state within AGREEMENT, or within ten times
-    the JAX path's own change for one ulp more of the initial body angle where that is larger;
+    the displacement and the last cycle start's state within AGREEMENT, or within the JAX
+    path's own integration error (its change at a hundredth of the tolerances) where larger;
     a point with an external field runs on the JAX path only (and 'native' is refused).
     It is for two points of the default config: the collision instant of a run whose links
     close slowly (n = 0.2, mu0 = 0.2: 3e-7) and the displacement of n = 0.5, mu0 = 0.2

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from scallop.analysis.sensitivity import METRICS, cycle_metrics
+from scallop.model.solve import IMPLICIT
 from scallop.params import RunParams
 from scallop.simulation.closing import balanced_tau_close
 from scallop.simulation.runs import simulate
@@ -17,6 +18,12 @@ FD_SOLVER = {"solver.rtol": 1e-12, "solver.atol": 1e-14}
 AD_SOLVER = {"solver.rtol": 1e-11, "solver.atol": 1e-13}
 STEP = 1e-4  #: relative finite-difference step: truncation error ~ STEP^2 = 1e-8
 RTOL = 1e-5
+#: The metrics' integration noise under FD_SOLVER (relative), what a difference of two runs a
+#: step apart carries: an explicit method's ~1e-12; an implicit one's chord iterations stop
+#: at the step's tolerance, so a heaved four-link filament's metrics (Kvaerno5) move by up to
+#: 4e-11 between the two runs, with the compiler's rounding. Ten times that, and a tenth of
+#: RTOL, fix the metric's own scale below.
+NOISE = {"explicit": 1e-12, "implicit": 1e-10}
 
 #: A metric along the net direction of motion, and its part along the body axis: the first's
 #: derivative is the projection of dc's derivative on the direction of motion, which nearly
@@ -60,20 +67,22 @@ def compared_metrics(sens, metrics=None) -> list[str]:
 
 def check_against_differences(sens, fd, metrics=None) -> float:
     """The worst error of the derivatives against the differences, relative to the larger of
-    the difference itself, the metric's own scale |value / parameter| times 1e-2 (the
-    differences' noise is the metrics' integration error, ~1e-12 relative, over the step,
-    1e-4 relative: ~1e-8 of that scale) and, for a metric along the direction of motion, the
-    derivative of its axial part (ALONG_THE_AXIS); over ``compared_metrics``."""
+    the difference itself, the metric's own scale |value / parameter| times the differences'
+    noise (NOISE over the step: 1e-8 of that scale for an explicit method) over a tenth of
+    RTOL, and, for a metric along the direction of motion, the derivative of its axial part
+    (ALONG_THE_AXIS); over ``compared_metrics``."""
     worst = 0.0
     names = compared_metrics(sens, metrics)
     rows = [METRICS.index(m) for m in names]
     values = np.abs([sens.values[m] for m in names])
+    noise = NOISE["implicit" if sens.params.solver.method in IMPLICIT else "explicit"]
     for key, full in fd.items():
         column = np.asarray(full)[rows]
         ad = np.array([sens.derivatives[m][key] for m in names])
         axial = np.array([abs(full[METRICS.index(ALONG_THE_AXIS.get(m, m))])
                           for m in names])
-        scale = np.maximum(1e-2 * values / abs(sens.parameters[key]), axial)
+        scale = np.maximum(noise / STEP / (RTOL / 10) * values / abs(sens.parameters[key]),
+                           axial)
         # Derivatives equal both ways (zero, for a metric that barely moves) agree whatever
         # the scale.
         with np.errstate(invalid="ignore", divide="ignore"):

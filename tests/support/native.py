@@ -1,7 +1,7 @@
 """Whole runs on both backends, compared: what the native backend promises of every kind it
 takes (the same status, closing torque, final instant, displacement and last cycle start's
-state within AGREEMENT, or within ten times the JAX path's own change for one ulp more of
-the initial body angle where that is larger), and the one-line refusal where it takes none."""
+state within AGREEMENT, or within the JAX path's own integration error where that is
+larger), and the one-line refusal where it takes none."""
 
 from __future__ import annotations
 
@@ -47,11 +47,17 @@ def check_backends(params: RunParams, name: str) -> str:
     if theirs.tau_close_N_m is not None:
         assert abs(ours.tau_close_N_m - theirs.tau_close_N_m) <= (
             AGREEMENT * abs(theirs.tau_close_N_m))
-    nudged = simulate(params.with_overrides({
-        "solver.backend": "jax",
-        "initial.theta_rad": float(np.nextafter(params.initial.theta_rad, 7.0))}),
-        tau_close_N_m=theirs.tau_close_N_m)
-    bounds = [max(AGREEMENT, 10 * d) for d in _differences(params, nudged, theirs)]
+    # The two backends round differently (libmvec, the order of sums). Where a run amplifies
+    # rounding (a collision instant of links that close slowly, an ill-conditioned
+    # displacement) they may then differ by more than AGREEMENT, but not by more than the
+    # JAX path's own integration error: its change when the tolerances are a hundredth.
+    # (One ulp more of an initial angle, a single sample of that amplification, moved the
+    # slow collision's instant by 3e-8 to 1.3e-6 with the sign and the compiler's rounding.)
+    solver = params.solver
+    tight = simulate(params.with_overrides({
+        "solver.backend": "jax", "solver.rtol": solver.rtol / 100,
+        "solver.atol": solver.atol / 100}), tau_close_N_m=theirs.tau_close_N_m)
+    bounds = [max(AGREEMENT, d) for d in _differences(params, tight, theirs)]
     assert ours.cycle_times_s.shape == theirs.cycle_times_s.shape
     found = _differences(params, ours, theirs)
     assert all(f <= b for f, b in zip(found, bounds)), (name, found, bounds)
