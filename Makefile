@@ -33,8 +33,12 @@ lint: $(STAMP)
 
 # The README's test command: ruff, the documentation built strictly, then the whole suite.
 # Both tiers run a pytest worker per core (pytest-xdist), each test file on one worker, so
-# that a module's fixtures (a whole workflow run) are made once.
-PYTEST := $(BIN)/python -m pytest -n $(CORES) --dist loadfile
+# that a module's fixtures (a whole workflow run) are made once. They write bytecode even
+# where the environment says not to (PYTHONDONTWRITEBYTECODE): otherwise every worker
+# rewrites the assertions of every test module again, and each of the suite's Python
+# processes (the command line's, Snakemake's jobs) compiles the package from source; the
+# fast tier takes 57 s instead of 66 to 75 s.
+PYTEST := env -u PYTHONDONTWRITEBYTECODE $(BIN)/python -m pytest -n $(CORES) --dist loadfile
 test: lint docs
 	$(PYTEST)
 

@@ -339,6 +339,7 @@ def test_in_newtonian_fluid_f1_f0_f1_stays_in_the_span_of_the_controls(moving):
     assert _relative(carreau[:, :2] @ coefficients, carreau[:, 2]) > 1e-3  # moving Carreau: not
 
 
+@pytest.mark.slow
 def test_newtonian_hall_basis_at_rest_misses_the_axial_translation():
     report = rank_report(bracket_vectors(NEWTONIAN, HALL4, REST), NAMES4)
     assert report.rank == 7 and report.gap > 1e10

@@ -88,6 +88,7 @@ def test_derivatives_agree_with_central_differences():
                                atol=1e-7)
 
 
+@pytest.mark.slow
 def test_the_displacement_does_not_depend_on_where_the_cycle_starts():
     prob = problem()
     mean, cos, sin = go.gsp_coefficients(STORED["gsp_max_efficiency"])

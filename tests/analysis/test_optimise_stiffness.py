@@ -22,6 +22,7 @@ def pitched(links, sperm=4.0, **changes):
         "geometry.sperm_number": sperm, **changes})
 
 
+@pytest.mark.slow
 def test_the_thrust_function_is_the_chains_and_its_gradient_the_differences():
     params = pitched(6)
     thrust = thrust_of_stiffness(params)

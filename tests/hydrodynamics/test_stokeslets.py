@@ -36,6 +36,7 @@ def test_a_straight_link_is_slender_body_theorys_spheroid(aspect):
     assert np.abs(exact - johnson).max() < 4.0 / aspect**2 * math.log(aspect)
 
 
+@pytest.mark.slow
 def test_a_straight_links_drag_converges_with_the_panels():
     """The turning link (the one whose velocity varies along it) at L/a = 100: the change per
     doubling of the panels falls, thirtyfold from 16 to 256 panels, to 1e-4 of the torque; a
