@@ -98,10 +98,10 @@ def _weights(chain, rows: int) -> Array:
     return jnp.concatenate([jnp.ones(2), jnp.full(rows - 2, inv_length)])
 
 
-def _free_weights(partition: Partition | None, chain, q: Array) -> Array:
-    """``_weights`` of the free rows."""
-    weights = _weights(chain, q.shape[0])
-    return weights if partition is None else partition.take(weights, "free")
+def _free_size(partition: Partition | None, q: Array) -> int:
+    """How many rates the balance solves for: the free coordinates (every one without a
+    partition)."""
+    return q.shape[0] if partition is None else len(partition.free)
 
 
 def balanced_velocity(fluid: type[Hydrodynamics], model, q: Array, memory: Array,
@@ -133,12 +133,13 @@ def _residual(fluid, partition, chain, arrays, q, memory, known, imposed, v, fro
 @partial(jax.custom_jvp, nondiff_argnums=(0, 1))
 def _free_rates(fluid, partition, chain, arrays, q, memory, known, imposed):
     """The balanced free rates (``_solve_balance``)."""
-    weights = _free_weights(partition, chain, q)
+    weights = _weights(chain, q.shape[0])
+    weights = weights if partition is None else partition.take(weights, "free")
 
     def balance(v, frozen):
         return _residual(fluid, partition, chain, arrays, q, memory, known, imposed, v, frozen)
 
-    return _solve_balance(fluid.LINEAR, balance, weights.shape[0], weights)
+    return _solve_balance(fluid.LINEAR, balance, _free_size(partition, q), weights)
 
 
 @_free_rates.defjvp
@@ -150,7 +151,7 @@ def _free_rates_tangent(fluid, partition, primals, tangents):
         # The resistance does not depend on the rates: the one Jacobian at rest gives both
         # the balanced rates (the primal's own step) and the inverse below, so that the rule
         # traces and evaluates the loads' Jacobian once, not twice.
-        size = _free_weights(partition, primals[0], primals[2]).shape[0]
+        size = _free_size(partition, primals[2])
         jac, v = _linear_balance(lambda u: residual(*primals, u), size)
     else:
         v = _free_rates(fluid, partition, *primals)

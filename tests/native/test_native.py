@@ -39,7 +39,7 @@ from scallop.params import RunParams
 from scallop.scenarios import scenario_params
 from scallop.simulation.calls import prepare
 from scallop.simulation.closing import resolve_tau_close
-from tests.support.native import AGREEMENT, check_backends
+from tests.support.native import AGREEMENT, TIGHTER, check_backends
 
 #: every registered drive kind the native backend takes (the others: refused in one line)
 KINDS = tuple(kind for kind, cls in DRIVES.items() if cls.NATIVE)
@@ -219,7 +219,7 @@ def _bound(law, call, theirs):
     hundredth of the tolerances (``tests.support.native``)."""
     if law not in ROUGH_LAWS:
         return AGREEMENT, AGREEMENT
-    args = call.args._replace(rtol=call.args.rtol / 100, atol=call.args.atol / 100)
+    args = call.args._replace(rtol=call.args.rtol / TIGHTER, atol=call.args.atol / TIGHTER)
     tight = run_program(call.key, args)
     return tuple(max(AGREEMENT, d) for d in _agreement(call.key, call.args, tight, theirs))
 

@@ -16,6 +16,8 @@ from scallop.simulation.runs import simulate
 
 #: The agreement asked of the native path (relative): far below the solver's tolerance.
 AGREEMENT = 1e-8
+#: The JAX path's own integration error is its change with the tolerances divided by this.
+TIGHTER = 100
 
 
 def _differences(params: RunParams, a, b) -> tuple[float, float, float]:
@@ -50,13 +52,13 @@ def check_backends(params: RunParams, name: str) -> str:
     # The two backends round differently (libmvec, the order of sums). Where a run amplifies
     # rounding (a collision instant of links that close slowly, an ill-conditioned
     # displacement) they may then differ by more than AGREEMENT, but not by more than the
-    # JAX path's own integration error: its change when the tolerances are a hundredth.
+    # JAX path's own integration error: its change at tolerances TIGHTER times smaller.
     # (One ulp more of an initial angle, a single sample of that amplification, moved the
     # slow collision's instant by 3e-8 to 1.3e-6 with the sign and the compiler's rounding.)
     solver = params.solver
     tight = simulate(params.with_overrides({
-        "solver.backend": "jax", "solver.rtol": solver.rtol / 100,
-        "solver.atol": solver.atol / 100}), tau_close_N_m=theirs.tau_close_N_m)
+        "solver.backend": "jax", "solver.rtol": solver.rtol / TIGHTER,
+        "solver.atol": solver.atol / TIGHTER}), tau_close_N_m=theirs.tau_close_N_m)
     bounds = [max(AGREEMENT, d) for d in _differences(params, tight, theirs)]
     assert ours.cycle_times_s.shape == theirs.cycle_times_s.shape
     found = _differences(params, ours, theirs)
